@@ -1,0 +1,109 @@
+//! Geometry for the kernel: exact predicates, the empty-circle test in the
+//! plane and on unfolded surface triangles, triangle angles, closest points,
+//! segment/triangle intersection and the sweep of a line scalpel.
+//!
+//! Every decision that changes the mesh's topology goes through the exact
+//! predicates of the [`robust`] crate (Shewchuk's adaptive arithmetic), so a
+//! Delaunay flip never depends on a hand-tuned epsilon. Tolerances that remain
+//! (the paper's `eps_edge`, `eps_entry`, `eps_exit`) are parameters of the
+//! cutter, not of this module.
+//!
+//! No `bevy` import here: this module is usable from a plain `cargo test`.
+
+mod predicates;
+mod segment;
+
+pub use predicates::{
+    incircle, is_delaunay_edge_2d, is_delaunay_edge_unfolded, orient2d, unfold_quad,
+    Orientation,
+};
+pub use segment::{
+    closest_points_segments, point_segment_distance, segment_triangle_intersection,
+    ClosestPoints, SegmentTriangleHit,
+};
+
+use glam::{DVec2, DVec3};
+
+/// The three interior angles of triangle `abc`, in radians, at `a`, `b` and `c`.
+///
+/// Works in 3D (a 2D triangle is given with z = 0). A degenerate triangle gives
+/// angles that still sum to π where they are defined; a repeated point gives
+/// `0` at the two coincident corners and π at the third.
+pub fn triangle_angles(a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
+    [angle_at(a, b, c), angle_at(b, c, a), angle_at(c, a, b)]
+}
+
+/// The angle at `p` between the rays `p→q` and `p→r`, in radians, in `[0, π]`.
+///
+/// Computed with `atan2(|u×v|, u·v)`, which stays accurate for angles close to
+/// 0 and π (unlike `acos`).
+pub fn angle_at(p: DVec3, q: DVec3, r: DVec3) -> f64 {
+    let u = q - p;
+    let v = r - p;
+    let cross = u.cross(v).length();
+    let dot = u.dot(v);
+    if cross == 0.0 && dot == 0.0 {
+        return 0.0;
+    }
+    cross.atan2(dot)
+}
+
+/// Twice the signed area of the planar triangle `abc` (positive when
+/// counter-clockwise), computed exactly in sign by [`orient2d`].
+pub fn signed_area_2d(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    0.5 * orient2d(a, b, c)
+}
+
+/// The (unsigned) area of triangle `abc` in 3D.
+pub fn triangle_area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    0.5 * (b - a).cross(c - a).length()
+}
+
+/// The non-normalized normal `(b − a) × (c − a)` of triangle `abc`.
+pub fn triangle_normal(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    (b - a).cross(c - a)
+}
+
+/// Relative threshold below which a 3D triangle counts as flat: its area is
+/// below `FLAT_TRIANGLE_RELATIVE_AREA` times the square of its longest edge.
+///
+/// This is the one tolerance of the kernel for 3D surfaces, where exactness is
+/// not available for "is this triangle degenerate": the positions themselves
+/// are rounded. Planar triangles (all z = 0) use the exact [`orient2d`] instead.
+/// A triangle at this limit has a smallest angle of about 2·10⁻¹⁰ rad.
+pub const FLAT_TRIANGLE_RELATIVE_AREA: f64 = 1e-10;
+
+/// Whether triangle `abc` is degenerate (zero area or flatter than
+/// [`FLAT_TRIANGLE_RELATIVE_AREA`]).
+///
+/// When all three points lie in the plane z = 0 the answer is exact
+/// (`orient2d == 0`); otherwise the relative area test is used.
+pub fn is_degenerate_triangle(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    if a.z == 0.0 && b.z == 0.0 && c.z == 0.0 {
+        return orient2d(a.truncate(), b.truncate(), c.truncate()) == 0.0;
+    }
+    let longest = (b - a)
+        .length_squared()
+        .max((c - b).length_squared())
+        .max((a - c).length_squared());
+    let doubled_area = triangle_normal(a, b, c).length();
+    !(doubled_area > 2.0 * FLAT_TRIANGLE_RELATIVE_AREA * longest)
+}
+
+/// Whether the triangle `abc` has the same orientation as a reference normal.
+///
+/// In the plane (all z = 0, reference along +z) this is the exact test
+/// `orient2d(a, b, c) > 0`. On a surface it asks that the triangle's normal
+/// make an acute angle with `reference` and that the triangle is not
+/// degenerate. Used to refuse operations that would invert or flatten a
+/// triangle.
+pub fn keeps_orientation(a: DVec3, b: DVec3, c: DVec3, reference: DVec3) -> bool {
+    if a.z == 0.0 && b.z == 0.0 && c.z == 0.0 && reference.x == 0.0 && reference.y == 0.0 {
+        let o = orient2d(a.truncate(), b.truncate(), c.truncate());
+        return if reference.z > 0.0 { o > 0.0 } else { o < 0.0 };
+    }
+    if is_degenerate_triangle(a, b, c) {
+        return false;
+    }
+    triangle_normal(a, b, c).dot(reference) > 0.0
+}

@@ -1,0 +1,139 @@
+//! Quality metrics: triangle angles and their histograms (Figure 5.17),
+//! counts, the mean edge length h̄, and the Hausdorff distance between two
+//! polylines.
+
+use super::SurfaceMesh;
+use crate::geom::point_segment_distance;
+use glam::DVec3;
+
+/// Summary figures of a mesh's size and shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshQuality {
+    /// Live triangles.
+    pub triangles: usize,
+    /// Live vertices.
+    pub vertices: usize,
+    /// Live edges.
+    pub edges: usize,
+    /// The smallest triangle angle, in degrees.
+    pub min_angle_deg: f64,
+    /// The largest triangle angle, in degrees.
+    pub max_angle_deg: f64,
+    /// The mean edge length h̄.
+    pub mean_edge_length: f64,
+}
+
+/// The quality summary of `mesh`.
+pub fn quality(mesh: &SurfaceMesh) -> MeshQuality {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for f in mesh.faces() {
+        for a in mesh.face_angles(f) {
+            lo = lo.min(a);
+            hi = hi.max(a);
+        }
+    }
+    MeshQuality {
+        triangles: mesh.face_count(),
+        vertices: mesh.vertex_count(),
+        edges: mesh.edge_count(),
+        min_angle_deg: lo.to_degrees(),
+        max_angle_deg: hi.to_degrees(),
+        mean_edge_length: mean_edge_length(mesh),
+    }
+}
+
+/// The mean length h̄ of the live edges: the paper's unit for `eps_edge`,
+/// `eps_entry` and `eps_exit` (§5.4).
+pub fn mean_edge_length(mesh: &SurfaceMesh) -> f64 {
+    let n = mesh.edge_count();
+    if n == 0 {
+        return 0.0;
+    }
+    mesh.edges().map(|e| mesh.edge_length(e)).sum::<f64>() / n as f64
+}
+
+/// Each live triangle's smallest and largest angle, in degrees.
+pub fn triangle_extreme_angles(mesh: &SurfaceMesh) -> Vec<(f64, f64)> {
+    mesh.faces()
+        .map(|f| {
+            let a = mesh.face_angles(f);
+            (
+                a.iter().copied().fold(f64::INFINITY, f64::min).to_degrees(),
+                a.iter().copied().fold(0.0, f64::max).to_degrees(),
+            )
+        })
+        .collect()
+}
+
+/// Histograms of the per-triangle smallest and largest angles over
+/// [0°, 180°], in bins of equal width (Figure 5.17).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AngleHistogram {
+    /// The width of a bin in degrees.
+    pub bin_width_deg: f64,
+    /// Triangles whose smallest angle falls in each bin.
+    pub min_angle: Vec<usize>,
+    /// Triangles whose largest angle falls in each bin.
+    pub max_angle: Vec<usize>,
+}
+
+impl AngleHistogram {
+    /// The histograms of `mesh` with `bins` bins over [0°, 180°].
+    pub fn of(mesh: &SurfaceMesh, bins: usize) -> Self {
+        let bins = bins.max(1);
+        let width = 180.0 / bins as f64;
+        let mut out = Self {
+            bin_width_deg: width,
+            min_angle: vec![0; bins],
+            max_angle: vec![0; bins],
+        };
+        let bin = |deg: f64| ((deg / width) as usize).min(bins - 1);
+        for (lo, hi) in triangle_extreme_angles(mesh) {
+            out.min_angle[bin(lo)] += 1;
+            out.max_angle[bin(hi)] += 1;
+        }
+        out
+    }
+}
+
+/// The distance from `p` to the polyline `line` (a single point counts as a
+/// polyline of one point).
+pub fn point_polyline_distance(p: DVec3, line: &[DVec3]) -> f64 {
+    match line {
+        [] => f64::INFINITY,
+        [q] => (p - *q).length(),
+        _ => line
+            .windows(2)
+            .map(|w| point_segment_distance(p, w[0], w[1]).0)
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+/// The directed Hausdorff distance `sup_{p ∈ a} d(p, b)` between polylines,
+/// sampled: every segment of `a` is sampled at `samples_per_segment + 1`
+/// evenly spaced points, each measured exactly against `b`.
+pub fn directed_hausdorff(a: &[DVec3], b: &[DVec3], samples_per_segment: usize) -> f64 {
+    let k = samples_per_segment.max(1);
+    let mut worst: f64 = 0.0;
+    if a.len() == 1 {
+        return point_polyline_distance(a[0], b);
+    }
+    for w in a.windows(2) {
+        for i in 0..=k {
+            let p = w[0].lerp(w[1], i as f64 / k as f64);
+            worst = worst.max(point_polyline_distance(p, b));
+        }
+    }
+    worst
+}
+
+/// The (symmetric) Hausdorff distance between polylines `a` and `b`, sampled
+/// with 32 points per segment (see [`directed_hausdorff`]). Exact at the
+/// polylines' vertices; between samples it may under-estimate by at most half
+/// a sample spacing.
+pub fn hausdorff_polylines(a: &[DVec3], b: &[DVec3]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return if a.is_empty() && b.is_empty() { 0.0 } else { f64::INFINITY };
+    }
+    directed_hausdorff(a, b, 32).max(directed_hausdorff(b, a, 32))
+}

@@ -1,0 +1,190 @@
+//! SVG pictures of a mesh: triangles (optionally shaded by their smallest
+//! angle), boundary edges drawn heavier, and polylines (the scalpel path) on
+//! top. Used by the `mesh_svg` and figure examples.
+
+use super::SurfaceMesh;
+use glam::{DVec2, DVec3};
+use std::fmt::Write;
+
+/// How 3D points are laid onto the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Projection {
+    /// Seen from above: (x, y). The natural view of a planar mesh.
+    #[default]
+    Top,
+    /// Seen from the side: (x, z).
+    Side,
+    /// Seen from the front: (y, z).
+    Front,
+    /// An oblique view from direction (azimuth, elevation) in radians.
+    Oblique {
+        /// Rotation about z.
+        azimuth: f64,
+        /// Tilt above the xy-plane.
+        elevation: f64,
+    },
+}
+
+impl Projection {
+    /// The 2D picture coordinates (y up) of `p`.
+    pub fn project(self, p: DVec3) -> DVec2 {
+        match self {
+            Projection::Top => DVec2::new(p.x, p.y),
+            Projection::Side => DVec2::new(p.x, p.z),
+            Projection::Front => DVec2::new(p.y, p.z),
+            Projection::Oblique { azimuth, elevation } => {
+                let (s, c) = azimuth.sin_cos();
+                let x = c * p.x - s * p.y;
+                let depth = s * p.x + c * p.y;
+                let (se, ce) = elevation.sin_cos();
+                DVec2::new(x, ce * p.z - se * depth)
+            }
+        }
+    }
+}
+
+/// A polyline drawn over the mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Overlay {
+    /// The points, in the mesh's coordinates.
+    pub points: Vec<DVec3>,
+    /// An SVG colour.
+    pub color: String,
+    /// Dashed (the paper draws the scalpel trajectory dotted).
+    pub dashed: bool,
+}
+
+/// What to draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SvgOptions {
+    /// The projection.
+    pub projection: Projection,
+    /// Picture width in pixels (height follows the mesh's aspect).
+    pub width: f64,
+    /// Shade each triangle by its smallest angle (red at 0°, white at 60°).
+    pub shade_by_min_angle: bool,
+    /// Polylines over the mesh.
+    pub overlays: Vec<Overlay>,
+    /// A caption under the picture.
+    pub caption: Option<String>,
+}
+
+impl Default for SvgOptions {
+    fn default() -> Self {
+        Self {
+            projection: Projection::Top,
+            width: 480.0,
+            shade_by_min_angle: false,
+            overlays: Vec::new(),
+            caption: None,
+        }
+    }
+}
+
+/// The colour for a smallest angle: red at 0°, white at 60° (equilateral).
+fn shade(min_angle_deg: f64) -> String {
+    let t = (min_angle_deg / 60.0).clamp(0.0, 1.0);
+    let g = (90.0 + 165.0 * t) as u8;
+    format!("rgb(255,{g},{g})")
+}
+
+/// The mesh as an SVG document.
+pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
+    let proj = options.projection;
+    let mut lo = DVec2::splat(f64::INFINITY);
+    let mut hi = DVec2::splat(f64::NEG_INFINITY);
+    for v in mesh.vertices() {
+        let p = proj.project(mesh.position(v));
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    for o in &options.overlays {
+        for &p in &o.points {
+            let q = proj.project(p);
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    }
+    if !lo.is_finite() {
+        lo = DVec2::ZERO;
+        hi = DVec2::ONE;
+    }
+    let span = (hi - lo).max(DVec2::splat(1e-9));
+    let margin = 12.0;
+    let scale = (options.width - 2.0 * margin) / span.x.max(span.y);
+    let height = span.y * scale + 2.0 * margin;
+    let width = span.x * scale + 2.0 * margin;
+    let caption_h = if options.caption.is_some() { 22.0 } else { 0.0 };
+    let map = |p: DVec3| {
+        let q = proj.project(p);
+        DVec2::new(margin + (q.x - lo.x) * scale, margin + (hi.y - q.y) * scale)
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}" viewBox="0 0 {:.1} {:.1}">"#,
+        width,
+        height + caption_h,
+        width,
+        height + caption_h
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(s, r##"<g stroke="#555" stroke-width="0.8" stroke-linejoin="round">"##);
+    for f in mesh.faces() {
+        let pts: Vec<DVec2> = mesh.face_positions(f).into_iter().map(map).collect();
+        let fill = if options.shade_by_min_angle {
+            let min = mesh.face_angles(f).into_iter().fold(f64::INFINITY, f64::min);
+            shade(min.to_degrees())
+        } else {
+            "#eef3fb".to_string()
+        };
+        let _ = writeln!(
+            s,
+            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="{}"/>"#,
+            pts[0].x, pts[0].y, pts[1].x, pts[1].y, pts[2].x, pts[2].y, fill
+        );
+    }
+    let _ = writeln!(s, "</g>");
+    let _ = writeln!(s, r##"<g stroke="#111" stroke-width="2.4" stroke-linecap="round">"##);
+    for e in mesh.edges() {
+        if mesh.is_boundary_edge(e) {
+            let [a, b] = mesh.edge_vertices(e).map(|v| map(mesh.position(v)));
+            let _ = writeln!(s, r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}"/>"#, a.x, a.y, b.x, b.y);
+        }
+    }
+    let _ = writeln!(s, "</g>");
+    for o in &options.overlays {
+        let pts: Vec<String> = o
+            .points
+            .iter()
+            .map(|&p| {
+                let q = map(p);
+                format!("{:.2},{:.2}", q.x, q.y)
+            })
+            .collect();
+        let dash = if o.dashed { r#" stroke-dasharray="4 3""# } else { "" };
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.6"{}/>"#,
+            pts.join(" "),
+            o.color,
+            dash
+        );
+    }
+    if let Some(c) = &options.caption {
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="13" fill="#222">{}</text>"##,
+            margin,
+            height + 15.0,
+            xml_escape(c)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Escapes text for SVG.
+pub fn xml_escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}

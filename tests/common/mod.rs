@@ -1,0 +1,107 @@
+//! Fixture meshes and helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
+use glam::{DVec2, DVec3};
+
+pub fn p(x: f64, y: f64) -> DVec3 {
+    DVec3::new(x, y, 0.0)
+}
+
+/// Asserts the mesh is valid, with the error in the message.
+#[track_caller]
+pub fn valid(mesh: &SurfaceMesh) {
+    if let Err(e) = mesh.validate() {
+        panic!("mesh invalid: {e}");
+    }
+}
+
+/// The closed tetrahedron.
+pub fn tetrahedron() -> SurfaceMesh {
+    let pts = [
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(0.0, 0.0, 1.0),
+    ];
+    SurfaceMesh::from_triangles(&pts, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]).unwrap()
+}
+
+/// One triangle.
+pub fn single_triangle() -> SurfaceMesh {
+    SurfaceMesh::from_triangles(&[p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0)], &[[0, 1, 2]]).unwrap()
+}
+
+/// Two triangles sharing the edge (0,0)–(2,0), with the quad non-convex at (2,0).
+pub fn dart() -> SurfaceMesh {
+    SurfaceMesh::from_triangles(
+        &[p(0.0, 0.0), p(2.0, 0.0), p(1.0, 1.0), p(3.0, -0.5)],
+        &[[0, 1, 2], [1, 0, 3]],
+    )
+    .unwrap()
+}
+
+/// The unit square split by its diagonal, with a texture seam along the
+/// diagonal (the two triangles use different texture charts).
+pub fn seamed_square() -> SurfaceMesh {
+    let soup = TriangleSoup {
+        positions: vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        corner_uvs: Some(vec![
+            [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(0.5, 0.5)],
+            [DVec2::new(0.5, 0.5), DVec2::new(1.0, 1.0), DVec2::new(0.5, 1.0)],
+        ]),
+    };
+    SurfaceMesh::from_soup(&soup, Default::default()).unwrap()
+}
+
+/// A fan around a centre node at the origin whose rim is concave, so that
+/// collapsing the centre onto the rim node at (1, 0) would invert a triangle.
+pub fn concave_fan() -> SurfaceMesh {
+    SurfaceMesh::from_triangles(
+        &[p(0.0, 0.0), p(1.0, 0.0), p(0.5, 0.2), p(0.5, 0.6), p(-1.0, 0.0), p(0.0, -1.0)],
+        &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5], [0, 5, 1]],
+    )
+    .unwrap()
+}
+
+/// The vertex at `pos`.
+pub fn vertex_at(mesh: &SurfaceMesh, pos: DVec3) -> bevy_incision::mesh::VertexId {
+    mesh.vertices()
+        .find(|&v| mesh.position(v) == pos)
+        .unwrap_or_else(|| panic!("no vertex at {pos}"))
+}
+
+/// The edge between the vertices at `a` and `b`.
+pub fn edge_between(mesh: &SurfaceMesh, a: DVec3, b: DVec3) -> bevy_incision::mesh::EdgeId {
+    let (va, vb) = (vertex_at(mesh, a), vertex_at(mesh, b));
+    mesh.find_halfedge(va, vb).expect("edge exists").edge()
+}
+
+/// The half-edge from the vertex at `a` to the one at `b`.
+pub fn halfedge_between(mesh: &SurfaceMesh, a: DVec3, b: DVec3) -> bevy_incision::mesh::HalfEdgeId {
+    let (va, vb) = (vertex_at(mesh, a), vertex_at(mesh, b));
+    mesh.find_halfedge(va, vb).expect("edge exists")
+}
+
+/// Total area of the live faces.
+pub fn total_area(mesh: &SurfaceMesh) -> f64 {
+    mesh.faces().map(|f| mesh.face_area(f)).sum()
+}
+
+/// A canonical description of the mesh's triangles by corner positions, for
+/// comparing meshes regardless of handles.
+pub fn triangle_set(mesh: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {
+    let mut out: Vec<[[u64; 3]; 3]> = mesh
+        .faces()
+        .map(|f| {
+            let mut c = mesh.face_positions(f).map(|q| q.to_array().map(f64::to_bits));
+            // Rotate so the smallest corner comes first (keeps orientation).
+            let k = (0..3).min_by_key(|&i| c[i]).unwrap();
+            c.rotate_left(k);
+            c
+        })
+        .collect();
+    out.sort();
+    out
+}
