@@ -148,8 +148,6 @@ impl SurfaceMesh {
 
         // Zero-area, duplicate and planar-folded triangles.
         let mut seen_tri: HashMap<[u32; 3], usize> = HashMap::new();
-        let planar = tris.iter().all(|t| t.iter().all(|&w| pos(w).z == 0.0));
-        let mut planar_sign = 0.0;
         for (t, tri) in tris.iter().enumerate() {
             let [a, b, c] = tri.map(pos);
             if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || geom::is_degenerate_triangle(a, b, c) {
@@ -164,14 +162,6 @@ impl SurfaceMesh {
                 return Err(MeshError::DuplicateTriangle { first, second: t });
             }
             seen_tri.insert(key, t);
-            if planar {
-                let s = geom::orient2d(a.truncate(), b.truncate(), c.truncate()).signum();
-                if planar_sign == 0.0 {
-                    planar_sign = s;
-                } else if s != planar_sign {
-                    return Err(MeshError::InvertedTriangle { triangle: t });
-                }
-            }
         }
 
         // Edge use: three or more triangles, then orientation.
@@ -205,6 +195,18 @@ impl SurfaceMesh {
                     });
                 }
                 directed.insert((a, b), t);
+            }
+        }
+
+        // In the plane, a triangle wound against the others is folded over them.
+        if tris.iter().all(|t| t.iter().all(|&w| pos(w).z == 0.0)) {
+            let sign = |t: &[u32; 3]| {
+                let [a, b, c] = t.map(|w| pos(w).truncate());
+                geom::orient2d(a, b, c).signum()
+            };
+            let first = sign(&tris[0]);
+            if let Some(t) = tris.iter().position(|t| sign(t) != first) {
+                return Err(MeshError::InvertedTriangle { triangle: t });
             }
         }
 

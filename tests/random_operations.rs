@@ -1,0 +1,190 @@
+//! Property test: random sequences of operations on the grid, the bell and a
+//! random Delaunay patch, with `validate()` after every one and the element
+//! counts checked against what each operation promises. 100 cases of 100
+//! operations per mesh: 10,000 operations on each.
+
+mod common;
+use bevy_incision::mesh::generate::{bell, grid, random};
+use bevy_incision::mesh::{EdgeId, SurfaceMesh};
+use glam::DVec3;
+use proptest::prelude::*;
+
+#[derive(Clone, Copy, Debug)]
+struct Op {
+    kind: u8,
+    pick: u32,
+    s: f64,
+    t: f64,
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    (0u8..10, any::<u32>(), 0.05f64..0.95, 0.05f64..0.9).prop_map(|(kind, pick, s, t)| Op { kind, pick, s, t })
+}
+
+fn counts(m: &SurfaceMesh) -> (i64, i64, i64) {
+    (m.vertex_count() as i64, m.edge_count() as i64, m.face_count() as i64)
+}
+
+fn nth<T>(items: Vec<T>, pick: u32) -> Option<T> {
+    if items.is_empty() {
+        None
+    } else {
+        let i = pick as usize % items.len();
+        items.into_iter().nth(i)
+    }
+}
+
+/// Applies one operation if its check allows it; returns whether it ran.
+fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
+    let (v0, e0, f0) = counts(m);
+    let ran = match op.kind {
+        0 | 1 => {
+            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            if m.can_flip(e).is_err() {
+                return Ok(false);
+            }
+            m.flip(e);
+            prop_assert_eq!(counts(m), (v0, e0, f0));
+            true
+        }
+        2 => {
+            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            let [a, b] = m.edge_vertices(e);
+            let q = m.position(a).lerp(m.position(b), op.s);
+            if m.can_split_edge(e, q).is_err() {
+                return Ok(false);
+            }
+            let boundary = m.is_boundary_edge(e);
+            m.split_edge(e, q);
+            let expect = if boundary { (v0 + 1, e0 + 2, f0 + 1) } else { (v0 + 1, e0 + 3, f0 + 2) };
+            prop_assert_eq!(counts(m), expect);
+            true
+        }
+        3 => {
+            let Some(f) = nth(m.faces().collect(), op.pick) else { return Ok(false) };
+            let [a, b, c] = m.face_positions(f);
+            let w = [op.s * (1.0 - op.t), (1.0 - op.s) * (1.0 - op.t), op.t];
+            let q: DVec3 = a * w[0] + b * w[1] + c * w[2];
+            if m.can_insert_in_face(f, q).is_err() {
+                return Ok(false);
+            }
+            m.insert_in_face(f, q);
+            prop_assert_eq!(counts(m), (v0 + 1, e0 + 3, f0 + 2));
+            true
+        }
+        4 | 5 => {
+            let Some(h) = nth(m.halfedges().collect(), op.pick) else { return Ok(false) };
+            if m.can_collapse(h).is_err() {
+                return Ok(false);
+            }
+            let faces = [h, h.twin()].iter().filter(|&&x| m.face(x).is_some()).count() as i64;
+            m.collapse(h);
+            prop_assert_eq!(counts(m), (v0 - 1, e0 - 1 - faces, f0 - faces));
+            true
+        }
+        6 => {
+            let Some(v) = nth(m.vertices().collect(), op.pick) else { return Ok(false) };
+            match m.remove_vertex(v, |_, _| false) {
+                Ok(_) => {
+                    prop_assert_eq!(counts(m), (v0 - 1, e0 - 3, f0 - 2));
+                    true
+                }
+                Err(_) => {
+                    prop_assert_eq!(counts(m), (v0, e0, f0));
+                    false
+                }
+            }
+        }
+        7 => {
+            // A path of one or two edges through a common node.
+            let Some(e) = nth(m.edges().collect::<Vec<EdgeId>>(), op.pick) else { return Ok(false) };
+            let mut path = vec![e];
+            if op.s > 0.5 {
+                let b = m.edge_vertices(e)[1];
+                let others: Vec<EdgeId> = m.outgoing(b).map(|h| h.edge()).filter(|&x| x != e).collect();
+                if let Some(x) = nth(others, op.pick / 7) {
+                    path.push(x);
+                }
+            }
+            if m.can_dissect_path(&path).is_err() {
+                return Ok(false);
+            }
+            let d = m.dissect_path(&path);
+            prop_assert_eq!(
+                counts(m),
+                (v0 + d.duplicated.len() as i64, e0 + path.len() as i64, f0)
+            );
+            true
+        }
+        8 => {
+            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            if m.is_locked(e) {
+                m.unlock_edge(e);
+            } else {
+                m.lock_edge(e);
+            }
+            true
+        }
+        _ => {
+            if op.pick % 8 == 0 {
+                m.compact();
+                prop_assert_eq!(counts(m), (v0, e0, f0));
+                true
+            } else {
+                false
+            }
+        }
+    };
+    if let Err(e) = m.validate() {
+        return Err(TestCaseError::fail(format!("after {op:?}: {e}")));
+    }
+    Ok(ran)
+}
+
+fn run(mut m: SurfaceMesh, ops: Vec<Op>) -> Result<(), TestCaseError> {
+    common::valid(&m);
+    for op in ops {
+        apply(&mut m, op)?;
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_operations_keep_the_grid_valid(ops in prop::collection::vec(op(), 100)) {
+        run(grid(8, 8), ops)?;
+    }
+
+    #[test]
+    fn random_operations_keep_the_bell_valid(ops in prop::collection::vec(op(), 100)) {
+        run(bell(8), ops)?;
+    }
+
+    #[test]
+    fn random_operations_keep_a_random_patch_valid(ops in prop::collection::vec(op(), 100)) {
+        run(random(60, 3), ops)?;
+    }
+}
+
+/// Most operations must actually run (a test whose checks refused everything
+/// would prove nothing).
+#[test]
+fn random_operations_mostly_run() {
+    let mut m = grid(8, 8);
+    let mut rng = bevy_incision::mesh::generate::SplitMix64(11);
+    let mut ran = 0;
+    for _ in 0..2000 {
+        let op = Op {
+            kind: (rng.next_u64() % 10) as u8,
+            pick: rng.next_u64() as u32,
+            s: 0.05 + 0.9 * rng.next_f64(),
+            t: 0.05 + 0.85 * rng.next_f64(),
+        };
+        if apply(&mut m, op).unwrap() {
+            ran += 1;
+        }
+    }
+    assert!(ran > 800, "only {ran} of 2000 operations ran");
+}
