@@ -19,7 +19,10 @@ fn square() -> Vec<DVec3> {
 #[test]
 fn empty_mesh() {
     assert!(matches!(build(&[], &[]), Err(MeshError::Empty { .. })));
-    assert!(matches!(build(&square(), &[]), Err(MeshError::Empty { .. })));
+    assert!(matches!(
+        build(&square(), &[]),
+        Err(MeshError::Empty { .. })
+    ));
 }
 
 #[test]
@@ -42,7 +45,10 @@ fn nan_or_infinite_coordinate() {
     let mut pts = square();
     pts[2].y = f64::NAN;
     let err = build(&pts, &[[0, 1, 2]]).unwrap_err();
-    assert!(matches!(err, MeshError::NonFinitePosition { vertex: 2, .. }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::NonFinitePosition { vertex: 2, .. }),
+        "{err:?}"
+    );
     pts[2].y = f64::INFINITY;
     assert!(matches!(
         build(&pts, &[[0, 1, 2]]),
@@ -59,7 +65,10 @@ fn nan_texture_coordinate() {
     };
     assert!(matches!(
         SurfaceMesh::from_soup(&soup, BuildOptions::default()),
-        Err(MeshError::NonFiniteUv { triangle: 0, corner: 1 })
+        Err(MeshError::NonFiniteUv {
+            triangle: 0,
+            corner: 1
+        })
     ));
 }
 
@@ -77,14 +86,20 @@ fn zero_area_triangle() {
     ));
     // Also on a 3D surface.
     let pts3 = vec![DVec3::ZERO, DVec3::ONE, DVec3::ONE * 2.0];
-    assert!(matches!(build(&pts3, &[[0, 1, 2]]), Err(MeshError::ZeroAreaTriangle { .. })));
+    assert!(matches!(
+        build(&pts3, &[[0, 1, 2]]),
+        Err(MeshError::ZeroAreaTriangle { .. })
+    ));
 }
 
 #[test]
 fn duplicate_triangle() {
     assert!(matches!(
         build(&square(), &[[0, 1, 2], [0, 2, 3], [1, 2, 0]]),
-        Err(MeshError::DuplicateTriangle { first: 0, second: 2 })
+        Err(MeshError::DuplicateTriangle {
+            first: 0,
+            second: 2
+        })
     ));
 }
 
@@ -110,9 +125,18 @@ fn edge_shared_by_three_triangles() {
 #[test]
 fn non_manifold_vertex_bowtie() {
     // Two triangles touching at one vertex (two boundary gaps there).
-    let pts = vec![p(0.0, 0.0), p(1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0), p(-1.0, -1.0)];
+    let pts = vec![
+        p(0.0, 0.0),
+        p(1.0, -1.0),
+        p(1.0, 1.0),
+        p(-1.0, 1.0),
+        p(-1.0, -1.0),
+    ];
     let err = build(&pts, &[[0, 1, 2], [0, 3, 4]]).unwrap_err();
-    assert!(matches!(err, MeshError::NonManifoldVertex { vertex: 0, .. }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::NonManifoldVertex { vertex: 0, .. }),
+        "{err:?}"
+    );
 }
 
 #[test]
@@ -131,13 +155,19 @@ fn non_manifold_vertex_two_closed_cones() {
     let mut tris = tet(0, 1, 2, 3).to_vec();
     tris.extend(tet(0, 4, 6, 5));
     let err = build(&pts, &tris).unwrap_err();
-    assert!(matches!(err, MeshError::NonManifoldVertex { vertex: 0, .. }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::NonManifoldVertex { vertex: 0, .. }),
+        "{err:?}"
+    );
 }
 
 #[test]
 fn inconsistent_orientation() {
     let err = build(&square(), &[[0, 1, 2], [0, 3, 2]]).unwrap_err();
-    assert!(matches!(err, MeshError::InconsistentOrientation { .. }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::InconsistentOrientation { .. }),
+        "{err:?}"
+    );
 }
 
 #[test]
@@ -146,7 +176,10 @@ fn folded_planar_triangle() {
     // the first in the plane.
     let pts = vec![p(0.0, 0.0), p(1.0, 0.0), p(0.0, 1.0), p(0.2, 0.2)];
     let err = build(&pts, &[[0, 1, 2], [1, 0, 3]]).unwrap_err();
-    assert!(matches!(err, MeshError::InvertedTriangle { triangle: 1 }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::InvertedTriangle { triangle: 1 }),
+        "{err:?}"
+    );
 }
 
 #[test]
@@ -158,12 +191,19 @@ fn unreadable_file() {
 
 #[test]
 fn unsupported_format() {
-    assert!(matches!(load("skin.stl"), Err(MeshError::UnsupportedFormat { .. })));
+    assert!(matches!(
+        load("skin.stl"),
+        Err(MeshError::UnsupportedFormat { .. })
+    ));
 }
 
 #[test]
 fn malformed_obj() {
-    let err = obj_soup_from_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", Path::new("bad.obj")).unwrap_err();
+    let err = obj_soup_from_bytes(
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n",
+        Path::new("bad.obj"),
+    )
+    .unwrap_err();
     assert!(matches!(err, MeshError::Malformed { .. }), "{err:?}");
     assert!(err.to_string().contains("bad.obj"));
 }
@@ -186,9 +226,16 @@ fn non_triangle_primitive_in_gltf() {
     let dir = std::env::temp_dir().join("bevy_incision_lines_gltf");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("lines.gltf");
-    std::fs::write(&path, common_gltf::gltf_json(1, &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], &[0, 1])).unwrap();
+    std::fs::write(
+        &path,
+        common_gltf::gltf_json(1, &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], &[0, 1]),
+    )
+    .unwrap();
     let err = load(&path).unwrap_err();
-    assert!(matches!(err, MeshError::NonTrianglePrimitive { .. }), "{err:?}");
+    assert!(
+        matches!(err, MeshError::NonTrianglePrimitive { .. }),
+        "{err:?}"
+    );
 }
 
 mod common_gltf {

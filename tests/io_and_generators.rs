@@ -2,19 +2,22 @@
 //! round trip.
 
 mod common;
+use bevy::asset::RenderAssetUsages;
+use bevy::mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues};
+use bevy_incision::mesh::delaunay::is_delaunay;
 use bevy_incision::mesh::generate::{self, bell, folded_sheet, grid, random};
 use bevy_incision::mesh::io::{load, load_or_generate, obj_soup_from_bytes};
 use bevy_incision::mesh::metrics::{self, AngleHistogram, hausdorff_polylines};
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
-use bevy_incision::mesh::delaunay::is_delaunay;
 use bevy_incision::plugin::convert::{bevy_mesh_from_surface, surface_from_bevy_mesh};
-use bevy::asset::RenderAssetUsages;
-use bevy::mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues};
 use common::{p, triangle_set, valid};
 use glam::{DVec2, DVec3};
 use std::path::Path;
 
-const SPOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/spot/spot_triangulated.obj");
+const SPOT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/spot/spot_triangulated.obj"
+);
 
 #[test]
 fn spot_loads_with_5856_triangles_and_texture_coordinates() {
@@ -24,7 +27,10 @@ fn spot_loads_with_5856_triangles_and_texture_coordinates() {
     assert!(m.has_uvs());
     assert!(m.is_closed());
     // Genus 0: V - E + F = 2.
-    assert_eq!(m.vertex_count() as i64 - m.edge_count() as i64 + m.face_count() as i64, 2);
+    assert_eq!(
+        m.vertex_count() as i64 - m.edge_count() as i64 + m.face_count() as i64,
+        2
+    );
     // Spot has texture seams: some vertices carry two texture coordinates.
     assert!(m.vertices().any(|v| m.is_seam_vertex(v)));
     // Texture coordinates span the texture square (spot strays a little outside it).
@@ -35,7 +41,10 @@ fn spot_loads_with_5856_triangles_and_texture_coordinates() {
             hi = hi.max(uv);
         }
     }
-    assert!(lo.cmpge(DVec2::splat(-0.1)).all() && hi.cmple(DVec2::splat(1.1)).all(), "{lo} {hi}");
+    assert!(
+        lo.cmpge(DVec2::splat(-0.1)).all() && hi.cmple(DVec2::splat(1.1)).all(),
+        "{lo} {hi}"
+    );
     assert!((hi - lo).cmpgt(DVec2::splat(0.8)).all(), "{lo} {hi}");
 }
 
@@ -49,12 +58,22 @@ f 1/1 2/2 3/3\nf 4/4 5/5 6/6\n";
     let soup = obj_soup_from_bytes(obj, Path::new("seam.obj")).unwrap();
     let m = bevy_incision::mesh::SurfaceMesh::from_soup(&soup, Default::default()).unwrap();
     valid(&m);
-    assert_eq!((m.vertex_count(), m.face_count(), m.edge_count()), (4, 2, 5));
+    assert_eq!(
+        (m.vertex_count(), m.face_count(), m.edge_count()),
+        (4, 2, 5)
+    );
     let diag = common::edge_between(&m, p(0.0, 0.0), p(1.0, 1.0));
     assert!(m.is_seam_edge(diag));
     // v is flipped to the top-down convention.
-    let f = m.faces().find(|&f| m.face_positions(f).contains(&p(0.0, 1.0))).unwrap();
-    let h = m.face_halfedges(f).into_iter().find(|&h| m.position(m.origin(h)) == p(0.0, 1.0)).unwrap();
+    let f = m
+        .faces()
+        .find(|&f| m.face_positions(f).contains(&p(0.0, 1.0)))
+        .unwrap();
+    let h = m
+        .face_halfedges(f)
+        .into_iter()
+        .find(|&h| m.position(m.origin(h)) == p(0.0, 1.0))
+        .unwrap();
     assert_eq!(m.corner_uv(h), DVec2::new(0.0, 0.0));
 }
 
@@ -63,7 +82,15 @@ fn gltf_file_loads_with_its_node_transform() {
     let dir = std::env::temp_dir().join("bevy_incision_gltf_ok");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("square.gltf");
-    let json = common_gltf(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2, 0, 2, 3]);
+    let json = common_gltf(
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        &[0, 1, 2, 0, 2, 3],
+    );
     std::fs::write(&path, json).unwrap();
     let m = load(&path).unwrap();
     valid(&m);
@@ -116,9 +143,15 @@ fn generator_counts_match_the_paper() {
     assert_eq!(grid(3, 2).face_count(), 12);
     assert_eq!(grid(3, 2).vertex_count(), 12);
     // The bell's top is at the centre.
-    let top = b14.vertices().map(|v| b14.position(v).z).fold(0.0, f64::max);
+    let top = b14
+        .vertices()
+        .map(|v| b14.position(v).z)
+        .fold(0.0, f64::max);
     assert!((top - 1.0).abs() < 1e-12);
-    let corner = b14.vertices().find(|&v| b14.position(v).truncate() == DVec2::new(-1.0, -1.0)).unwrap();
+    let corner = b14
+        .vertices()
+        .find(|&v| b14.position(v).truncate() == DVec2::new(-1.0, -1.0))
+        .unwrap();
     assert!((b14.position(corner).z - (-8.0f64).exp()).abs() < 1e-15);
 }
 
@@ -181,7 +214,14 @@ fn specs_parse_and_bad_specs_say_why() {
     assert_eq!(load_or_generate("ring:6").unwrap().face_count(), 6);
     assert_eq!(load_or_generate("fold:8x2").unwrap().face_count(), 32);
     assert_eq!(load_or_generate("random:20:1").unwrap().vertex_count(), 24);
-    for bad in ["grid:5", "grid:0x3", "bell:x", "random:10", "cube:3", "ring:2"] {
+    for bad in [
+        "grid:5",
+        "grid:0x3",
+        "bell:x",
+        "random:10",
+        "cube:3",
+        "ring:2",
+    ] {
         let e = generate::from_spec(bad).unwrap_err();
         assert!(e.to_string().contains(bad), "{e}");
     }
@@ -240,8 +280,18 @@ fn bevy_mesh_round_trip_keeps_triangles_and_texture_coordinates() {
         [1.0, 1.0, 0.0],
         [0.0, 1.0, 0.0],
     ];
-    let uvs: Vec<[f32; 2]> = vec![[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.5, 0.5], [1.0, 1.0], [0.5, 1.0]];
-    let mut mesh = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::default());
+    let uvs: Vec<[f32; 2]> = vec![
+        [0.0, 0.0],
+        [0.5, 0.0],
+        [0.5, 0.5],
+        [0.5, 0.5],
+        [1.0, 1.0],
+        [0.5, 1.0],
+    ];
+    let mut mesh = Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    );
     mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
     mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, uvs.clone());
     mesh.insert_indices(Indices::U16(vec![0, 1, 2, 3, 4, 5]));
@@ -249,19 +299,27 @@ fn bevy_mesh_round_trip_keeps_triangles_and_texture_coordinates() {
     valid(&surface);
     assert_eq!((surface.vertex_count(), surface.face_count()), (4, 2));
     let back = bevy_mesh_from_surface(&surface);
-    let Some(VertexAttributeValues::Float32x3(pos)) = back.attribute(Mesh::ATTRIBUTE_POSITION) else {
+    let Some(VertexAttributeValues::Float32x3(pos)) = back.attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
         panic!("positions")
     };
     let Some(VertexAttributeValues::Float32x2(uv)) = back.attribute(Mesh::ATTRIBUTE_UV_0) else {
         panic!("uvs")
     };
-    let Some(Indices::U32(ix)) = back.indices() else { panic!("indices") };
+    let Some(Indices::U32(ix)) = back.indices() else {
+        panic!("indices")
+    };
     assert_eq!(ix.len(), 6);
     // Six render vertices: the seam splits the diagonal's two nodes.
     assert_eq!(pos.len(), 6);
     let mut corners: Vec<([u32; 3], [u32; 2])> = ix
         .iter()
-        .map(|&i| (pos[i as usize].map(f32::to_bits), uv[i as usize].map(f32::to_bits)))
+        .map(|&i| {
+            (
+                pos[i as usize].map(f32::to_bits),
+                uv[i as usize].map(f32::to_bits),
+            )
+        })
         .collect();
     corners.sort();
     let mut expected: Vec<([u32; 3], [u32; 2])> = [
@@ -285,12 +343,18 @@ fn bevy_mesh_round_trip_keeps_triangles_and_texture_coordinates() {
 #[test]
 fn bevy_mesh_that_is_not_a_triangle_list_is_refused() {
     let mut mesh = Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::default());
-    mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, vec![[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0]]);
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        vec![[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0]],
+    );
     assert!(matches!(
         surface_from_bevy_mesh(&mesh),
         Err(bevy_incision::mesh::MeshError::NonTrianglePrimitive { .. })
     ));
-    let empty = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::default());
+    let empty = Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    );
     assert!(matches!(
         surface_from_bevy_mesh(&empty),
         Err(bevy_incision::mesh::MeshError::MissingAttribute { .. })

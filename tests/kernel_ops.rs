@@ -112,7 +112,10 @@ fn split_interior_edge_makes_four_triangles_and_interpolates_uvs() {
     let area = total_area(&m);
     let v = m.split_edge(e, p(0.25, 0.25));
     valid(&m);
-    assert_eq!((m.face_count(), m.vertex_count(), m.edge_count()), (4, 5, 8));
+    assert_eq!(
+        (m.face_count(), m.vertex_count(), m.edge_count()),
+        (4, 5, 8)
+    );
     assert_eq!(m.degree(v), 4);
     assert!(!m.is_boundary_vertex(v));
     assert!((m.vertex_uv(v) - DVec2::new(0.25, 0.25)).length() < 1e-15);
@@ -147,10 +150,19 @@ fn split_keeps_a_locked_edge_locked_in_both_halves() {
 fn split_refuses_endpoints_non_finite_points_and_dead_edges() {
     let mut m = grid(1, 1);
     let e = edge_between(&m, p(0.0, 0.0), p(1.0, 1.0));
-    assert_eq!(m.can_split_edge(e, p(0.0, 0.0)), Err(SplitRefusal::WouldInvert));
-    assert_eq!(m.can_split_edge(e, p(1.0, 1.0)), Err(SplitRefusal::WouldInvert));
+    assert_eq!(
+        m.can_split_edge(e, p(0.0, 0.0)),
+        Err(SplitRefusal::WouldInvert)
+    );
+    assert_eq!(
+        m.can_split_edge(e, p(1.0, 1.0)),
+        Err(SplitRefusal::WouldInvert)
+    );
     // Far off the edge, beyond the opposite corner: a triangle would flip.
-    assert_eq!(m.can_split_edge(e, p(2.0, -1.0)), Err(SplitRefusal::WouldInvert));
+    assert_eq!(
+        m.can_split_edge(e, p(2.0, -1.0)),
+        Err(SplitRefusal::WouldInvert)
+    );
     assert_eq!(
         m.can_split_edge(e, DVec3::new(f64::NAN, 0.0, 0.0)),
         Err(SplitRefusal::NotFinite)
@@ -169,7 +181,10 @@ fn insert_in_face_splits_it_in_three() {
     let f = m.faces().next().unwrap();
     let v = m.insert_in_face(f, p(0.25, 0.25));
     valid(&m);
-    assert_eq!((m.face_count(), m.vertex_count(), m.edge_count()), (3, 4, 6));
+    assert_eq!(
+        (m.face_count(), m.vertex_count(), m.edge_count()),
+        (3, 4, 6)
+    );
     assert_eq!(m.degree(v), 3);
     assert!((total_area(&m) - 0.5).abs() < 1e-15);
 }
@@ -188,8 +203,14 @@ fn insert_in_face_interpolates_corner_uvs() {
 fn insert_in_face_refuses_points_on_edges_outside_and_non_finite() {
     let m = single_triangle();
     let f = m.faces().next().unwrap();
-    assert_eq!(m.can_insert_in_face(f, p(0.5, 0.0)), Err(InsertRefusal::WouldInvert));
-    assert_eq!(m.can_insert_in_face(f, p(1.0, 1.0)), Err(InsertRefusal::WouldInvert));
+    assert_eq!(
+        m.can_insert_in_face(f, p(0.5, 0.0)),
+        Err(InsertRefusal::WouldInvert)
+    );
+    assert_eq!(
+        m.can_insert_in_face(f, p(1.0, 1.0)),
+        Err(InsertRefusal::WouldInvert)
+    );
     assert_eq!(
         m.can_insert_in_face(f, DVec3::splat(f64::INFINITY)),
         Err(InsertRefusal::NotFinite)
@@ -200,7 +221,10 @@ fn insert_in_face_refuses_points_on_edges_outside_and_non_finite() {
     m.collapse(h);
     assert!(!m.is_face_alive(dead) || m.face_count() == 1);
     if !m.is_face_alive(dead) {
-        assert_eq!(m.can_insert_in_face(dead, p(0.2, 0.1)), Err(InsertRefusal::Dead));
+        assert_eq!(
+            m.can_insert_in_face(dead, p(0.2, 0.1)),
+            Err(InsertRefusal::Dead)
+        );
     }
 }
 
@@ -355,7 +379,10 @@ fn dissect_a_path_across_the_mesh_cuts_it_in_two() {
     assert_eq!(m.vertex_count(), 25 + 5);
     assert_eq!(m.boundary_loops().len(), 2);
     // Two pieces of 16 triangles: every face reachable from the left one is left of x = 2.
-    let left = m.faces().filter(|&f| m.face_positions(f).iter().all(|q| q.x <= 2.0)).count();
+    let left = m
+        .faces()
+        .filter(|&f| m.face_positions(f).iter().all(|q| q.x <= 2.0))
+        .count();
     assert_eq!(left, 16);
 }
 
@@ -391,7 +418,10 @@ fn remove_vertex_by_ear_flips_figure_5_10() {
     assert_eq!((m.face_count(), m.vertex_count()), (30, 24));
     assert!((total_area(&m) - area).abs() < 1e-12);
     for e in m.edges() {
-        assert!(is_delaunay(&m, e) || m.can_flip(e).is_err(), "{e:?} left illegal");
+        assert!(
+            is_delaunay(&m, e) || m.can_flip(e).is_err(),
+            "{e:?} left illegal"
+        );
     }
 }
 
@@ -399,7 +429,10 @@ fn remove_vertex_by_ear_flips_figure_5_10() {
 fn remove_vertex_refuses_boundary_and_dead_vertices() {
     let mut m = grid(2, 2);
     let b = vertex_at(&m, p(1.0, 0.0));
-    assert_eq!(m.remove_vertex(b, |_, _| false), Err(RemoveRefusal::Boundary));
+    assert_eq!(
+        m.remove_vertex(b, |_, _| false),
+        Err(RemoveRefusal::Boundary)
+    );
     let v = vertex_at(&m, p(1.0, 1.0));
     m.remove_vertex(v, |_, _| false).unwrap();
     valid(&m);
@@ -414,7 +447,10 @@ fn remove_vertex_undoes_itself_when_no_ear_can_flip() {
         m.lock_edge(h.edge());
     }
     let before = triangle_set(&m);
-    assert_eq!(m.remove_vertex(v, |_, _| false), Err(RemoveRefusal::NoFlippableEar));
+    assert_eq!(
+        m.remove_vertex(v, |_, _| false),
+        Err(RemoveRefusal::NoFlippableEar)
+    );
     valid(&m);
     assert_eq!(triangle_set(&m), before);
 }
@@ -424,7 +460,10 @@ fn remove_vertex_refuses_when_the_last_triangle_exists() {
     let mut m = tetrahedron();
     let v = m.vertices().next().unwrap();
     let before = triangle_set(&m);
-    assert_eq!(m.remove_vertex(v, |_, _| false), Err(RemoveRefusal::FinalTriangle));
+    assert_eq!(
+        m.remove_vertex(v, |_, _| false),
+        Err(RemoveRefusal::FinalTriangle)
+    );
     valid(&m);
     assert_eq!(triangle_set(&m), before);
 }

@@ -18,11 +18,20 @@ struct Op {
 }
 
 fn op() -> impl Strategy<Value = Op> {
-    (0u8..10, any::<u32>(), 0.05f64..0.95, 0.05f64..0.9).prop_map(|(kind, pick, s, t)| Op { kind, pick, s, t })
+    (0u8..10, any::<u32>(), 0.05f64..0.95, 0.05f64..0.9).prop_map(|(kind, pick, s, t)| Op {
+        kind,
+        pick,
+        s,
+        t,
+    })
 }
 
 fn counts(m: &SurfaceMesh) -> (i64, i64, i64) {
-    (m.vertex_count() as i64, m.edge_count() as i64, m.face_count() as i64)
+    (
+        m.vertex_count() as i64,
+        m.edge_count() as i64,
+        m.face_count() as i64,
+    )
 }
 
 fn nth<T>(items: Vec<T>, pick: u32) -> Option<T> {
@@ -39,7 +48,9 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
     let (v0, e0, f0) = counts(m);
     let ran = match op.kind {
         0 | 1 => {
-            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            let Some(e) = nth(m.edges().collect(), op.pick) else {
+                return Ok(false);
+            };
             if m.can_flip(e).is_err() {
                 return Ok(false);
             }
@@ -48,7 +59,9 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
             true
         }
         2 => {
-            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            let Some(e) = nth(m.edges().collect(), op.pick) else {
+                return Ok(false);
+            };
             let [a, b] = m.edge_vertices(e);
             let q = m.position(a).lerp(m.position(b), op.s);
             if m.can_split_edge(e, q).is_err() {
@@ -56,12 +69,18 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
             }
             let boundary = m.is_boundary_edge(e);
             m.split_edge(e, q);
-            let expect = if boundary { (v0 + 1, e0 + 2, f0 + 1) } else { (v0 + 1, e0 + 3, f0 + 2) };
+            let expect = if boundary {
+                (v0 + 1, e0 + 2, f0 + 1)
+            } else {
+                (v0 + 1, e0 + 3, f0 + 2)
+            };
             prop_assert_eq!(counts(m), expect);
             true
         }
         3 => {
-            let Some(f) = nth(m.faces().collect(), op.pick) else { return Ok(false) };
+            let Some(f) = nth(m.faces().collect(), op.pick) else {
+                return Ok(false);
+            };
             let [a, b, c] = m.face_positions(f);
             let w = [op.s * (1.0 - op.t), (1.0 - op.s) * (1.0 - op.t), op.t];
             let q: DVec3 = a * w[0] + b * w[1] + c * w[2];
@@ -73,17 +92,24 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
             true
         }
         4 | 5 => {
-            let Some(h) = nth(m.halfedges().collect(), op.pick) else { return Ok(false) };
+            let Some(h) = nth(m.halfedges().collect(), op.pick) else {
+                return Ok(false);
+            };
             if m.can_collapse(h).is_err() {
                 return Ok(false);
             }
-            let faces = [h, h.twin()].iter().filter(|&&x| m.face(x).is_some()).count() as i64;
+            let faces = [h, h.twin()]
+                .iter()
+                .filter(|&&x| m.face(x).is_some())
+                .count() as i64;
             m.collapse(h);
             prop_assert_eq!(counts(m), (v0 - 1, e0 - 1 - faces, f0 - faces));
             true
         }
         6 => {
-            let Some(v) = nth(m.vertices().collect(), op.pick) else { return Ok(false) };
+            let Some(v) = nth(m.vertices().collect(), op.pick) else {
+                return Ok(false);
+            };
             match m.remove_vertex(v, |_, _| false) {
                 Ok(_) => {
                     prop_assert_eq!(counts(m), (v0 - 1, e0 - 3, f0 - 2));
@@ -97,11 +123,17 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
         }
         7 => {
             // A path of one or two edges through a common node.
-            let Some(e) = nth(m.edges().collect::<Vec<EdgeId>>(), op.pick) else { return Ok(false) };
+            let Some(e) = nth(m.edges().collect::<Vec<EdgeId>>(), op.pick) else {
+                return Ok(false);
+            };
             let mut path = vec![e];
             if op.s > 0.5 {
                 let b = m.edge_vertices(e)[1];
-                let others: Vec<EdgeId> = m.outgoing(b).map(|h| h.edge()).filter(|&x| x != e).collect();
+                let others: Vec<EdgeId> = m
+                    .outgoing(b)
+                    .map(|h| h.edge())
+                    .filter(|&x| x != e)
+                    .collect();
                 if let Some(x) = nth(others, op.pick / 7) {
                     path.push(x);
                 }
@@ -117,7 +149,9 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
             true
         }
         8 => {
-            let Some(e) = nth(m.edges().collect(), op.pick) else { return Ok(false) };
+            let Some(e) = nth(m.edges().collect(), op.pick) else {
+                return Ok(false);
+            };
             if m.is_locked(e) {
                 m.unlock_edge(e);
             } else {
@@ -126,7 +160,7 @@ fn apply(m: &mut SurfaceMesh, op: Op) -> Result<bool, TestCaseError> {
             true
         }
         _ => {
-            if op.pick % 8 == 0 {
+            if op.pick.is_multiple_of(8) {
                 m.compact();
                 prop_assert_eq!(counts(m), (v0, e0, f0));
                 true

@@ -14,12 +14,11 @@ mod predicates;
 mod segment;
 
 pub use predicates::{
-    incircle, is_delaunay_edge_2d, is_delaunay_edge_unfolded, orient2d, unfold_quad,
-    Orientation,
+    Orientation, incircle, is_delaunay_edge_2d, is_delaunay_edge_unfolded, orient2d, unfold_quad,
 };
 pub use segment::{
-    closest_points_segments, point_segment_distance, segment_triangle_intersection,
-    ClosestPoints, SegmentTriangleHit,
+    ClosestPoints, SegmentTriangleHit, closest_points_segments, point_segment_distance,
+    segment_triangle_intersection,
 };
 
 use glam::{DVec2, DVec3};
@@ -87,7 +86,9 @@ pub fn is_degenerate_triangle(a: DVec3, b: DVec3, c: DVec3) -> bool {
         .max((c - b).length_squared())
         .max((a - c).length_squared());
     let doubled_area = triangle_normal(a, b, c).length();
-    !(doubled_area > 2.0 * FLAT_TRIANGLE_RELATIVE_AREA * longest)
+    // Written so that a NaN area counts as degenerate.
+    doubled_area.partial_cmp(&(2.0 * FLAT_TRIANGLE_RELATIVE_AREA * longest))
+        != Some(std::cmp::Ordering::Greater)
 }
 
 /// Whether the triangle `abc` has the same orientation as a reference normal.

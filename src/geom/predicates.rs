@@ -82,7 +82,12 @@ pub fn unfold_quad(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> [DVec2; 4] {
         let y = (v - axis * x).length();
         DVec2::new(x, if above { y } else { -y })
     };
-    [DVec2::ZERO, DVec2::new(len, 0.0), place(c, true), place(d, false)]
+    [
+        DVec2::ZERO,
+        DVec2::new(len, 0.0),
+        place(c, true),
+        place(d, false),
+    ]
 }
 
 /// The 3D empty-circle test of §5.3.1 for the edge `ab` with opposite nodes
@@ -134,7 +139,7 @@ mod tests {
         let (c, d) = (DVec2::new(2.0, 0.3), DVec2::new(2.0, -0.3));
         assert!(!is_delaunay_edge_2d(a, b, c, d));
         // Its short diagonal is legal.
-        assert!(is_delaunay_edge_2d(d, c, b, a));
+        assert!(is_delaunay_edge_2d(d, c, a, b));
     }
 
     #[test]
@@ -151,6 +156,11 @@ mod tests {
         assert_eq!(b2, DVec2::new(4.0, 0.0));
         assert!(!is_delaunay_edge_unfolded(a, b, c, d));
         // The same pair laid flat gives the same verdict.
-        assert!(!is_delaunay_edge_unfolded(a, b, c, DVec3::new(2.0, -0.3, 0.0)));
+        assert!(!is_delaunay_edge_unfolded(
+            a,
+            b,
+            c,
+            DVec3::new(2.0, -0.3, 0.0)
+        ));
     }
 }

@@ -186,32 +186,38 @@ mod tests {
         .expect("hits");
         assert!((hit.t - 0.5).abs() < 1e-12);
         assert!((hit.barycentric[1] - 0.25).abs() < 1e-12);
-        assert!(segment_triangle_intersection(
-            DVec3::new(0.8, 0.8, 1.0),
-            DVec3::new(0.8, 0.8, -1.0),
-            a,
-            b,
-            c
-        )
-        .is_none());
+        assert!(
+            segment_triangle_intersection(
+                DVec3::new(0.8, 0.8, 1.0),
+                DVec3::new(0.8, 0.8, -1.0),
+                a,
+                b,
+                c
+            )
+            .is_none()
+        );
         // Too short to reach.
-        assert!(segment_triangle_intersection(
-            DVec3::new(0.25, 0.25, 1.0),
-            DVec3::new(0.25, 0.25, 0.5),
-            a,
-            b,
-            c
-        )
-        .is_none());
+        assert!(
+            segment_triangle_intersection(
+                DVec3::new(0.25, 0.25, 1.0),
+                DVec3::new(0.25, 0.25, 0.5),
+                a,
+                b,
+                c
+            )
+            .is_none()
+        );
         // Coplanar.
-        assert!(segment_triangle_intersection(
-            DVec3::new(-1.0, 0.2, 0.0),
-            DVec3::new(2.0, 0.2, 0.0),
-            a,
-            b,
-            c
-        )
-        .is_none());
+        assert!(
+            segment_triangle_intersection(
+                DVec3::new(-1.0, 0.2, 0.0),
+                DVec3::new(2.0, 0.2, 0.0),
+                a,
+                b,
+                c
+            )
+            .is_none()
+        );
     }
 
     #[test]

@@ -79,10 +79,14 @@ impl SurfaceMesh {
     /// [`MeshError`]. Vertices no triangle uses are dropped.
     pub fn from_soup(soup: &TriangleSoup, options: BuildOptions) -> Result<Self, MeshError> {
         if soup.triangles.is_empty() {
-            return Err(MeshError::Empty { what: "no triangles" });
+            return Err(MeshError::Empty {
+                what: "no triangles",
+            });
         }
         if soup.positions.is_empty() {
-            return Err(MeshError::Empty { what: "no vertices" });
+            return Err(MeshError::Empty {
+                what: "no vertices",
+            });
         }
         let n = soup.positions.len();
         for (t, tri) in soup.triangles.iter().enumerate() {
@@ -116,7 +120,10 @@ impl SurfaceMesh {
             }
             for (t, c) in uvs.iter().enumerate() {
                 if let Some(corner) = c.iter().position(|uv| !uv.is_finite()) {
-                    return Err(MeshError::NonFiniteUv { triangle: t, corner });
+                    return Err(MeshError::NonFiniteUv {
+                        triangle: t,
+                        corner,
+                    });
                 }
             }
         }
@@ -133,7 +140,9 @@ impl SurfaceMesh {
                 }
                 let next = rep.len() as u32;
                 let w = if options.weld_by_position {
-                    *by_key.entry(position_key(soup.positions[i])).or_insert(next)
+                    *by_key
+                        .entry(position_key(soup.positions[i]))
+                        .or_insert(next)
                 } else {
                     next
                 };
@@ -143,14 +152,22 @@ impl SurfaceMesh {
                 welded[i] = w;
             }
         }
-        let tris: Vec<[u32; 3]> = soup.triangles.iter().map(|t| t.map(|i| welded[i as usize])).collect();
+        let tris: Vec<[u32; 3]> = soup
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| welded[i as usize]))
+            .collect();
         let pos = |w: u32| soup.positions[rep[w as usize]];
 
         // Zero-area, duplicate and planar-folded triangles.
         let mut seen_tri: HashMap<[u32; 3], usize> = HashMap::new();
         for (t, tri) in tris.iter().enumerate() {
             let [a, b, c] = tri.map(pos);
-            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || geom::is_degenerate_triangle(a, b, c) {
+            if tri[0] == tri[1]
+                || tri[1] == tri[2]
+                || tri[0] == tri[2]
+                || geom::is_degenerate_triangle(a, b, c)
+            {
                 return Err(MeshError::ZeroAreaTriangle {
                     triangle: t,
                     vertices: soup.triangles[t],
@@ -172,7 +189,8 @@ impl SurfaceMesh {
                 undirected.entry((a.min(b), a.max(b))).or_default().push(t);
             }
         }
-        let mut bad: Vec<(&(u32, u32), &Vec<usize>)> = undirected.iter().filter(|(_, ts)| ts.len() > 2).collect();
+        let mut bad: Vec<(&(u32, u32), &Vec<usize>)> =
+            undirected.iter().filter(|(_, ts)| ts.len() > 2).collect();
         if !bad.is_empty() {
             bad.sort();
             let (&(a, b), ts) = bad[0];
@@ -215,7 +233,10 @@ impl SurfaceMesh {
             has_uvs: soup.corner_uvs.is_some(),
             ..Default::default()
         };
-        let verts: Vec<VertexId> = rep.iter().map(|&i| mesh.alloc_vertex(soup.positions[i])).collect();
+        let verts: Vec<VertexId> = rep
+            .iter()
+            .map(|&i| mesh.alloc_vertex(soup.positions[i]))
+            .collect();
         let mut edge_of: HashMap<(u32, u32), EdgeId> = HashMap::with_capacity(undirected.len());
         for (t, tri) in tris.iter().enumerate() {
             let mut hs = [HalfEdgeId(0); 3];
@@ -225,7 +246,11 @@ impl SurfaceMesh {
                     Entry::Occupied(o) => {
                         let e = *o.get();
                         let h0 = e.halfedge();
-                        if mesh.origin(h0) == verts[a as usize] { h0 } else { h0.twin() }
+                        if mesh.origin(h0) == verts[a as usize] {
+                            h0
+                        } else {
+                            h0.twin()
+                        }
                     }
                     Entry::Vacant(slot) => {
                         let e = mesh.alloc_edge();
@@ -247,7 +272,10 @@ impl SurfaceMesh {
         // Boundary loops: a boundary half-edge a→b continues with the boundary
         // half-edge leaving b; two of those at one vertex is a non-manifold vertex.
         let mut boundary_out: HashMap<VertexId, HalfEdgeId> = HashMap::new();
-        let boundary: Vec<HalfEdgeId> = mesh.halfedges().filter(|&h| mesh.face(h).is_none()).collect();
+        let boundary: Vec<HalfEdgeId> = mesh
+            .halfedges()
+            .filter(|&h| mesh.face(h).is_none())
+            .collect();
         for &h in &boundary {
             let v = mesh.origin(h);
             if boundary_out.insert(v, h).is_some() {

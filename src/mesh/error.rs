@@ -102,14 +102,18 @@ pub enum MeshError {
         second: usize,
     },
     /// In a planar mesh (all z = 0), a triangle is folded over the others.
-    #[error("triangle {triangle} is folded over (its winding in the plane disagrees with triangle 0's); fix its corner order")]
+    #[error(
+        "triangle {triangle} is folded over (its winding in the plane disagrees with triangle 0's); fix its corner order"
+    )]
     InvertedTriangle {
         /// Input triangle index.
         triangle: usize,
     },
     /// The data is not made of triangles (points, lines, strips or fans that
     /// are not supported).
-    #[error("the mesh has {primitive} primitives; only triangle lists can be cut (triangulate it first)")]
+    #[error(
+        "the mesh has {primitive} primitives; only triangle lists can be cut (triangulate it first)"
+    )]
     NonTrianglePrimitive {
         /// What was found.
         primitive: String,
@@ -149,6 +153,9 @@ pub enum MeshError {
         /// What the parser said.
         message: String,
     },
+    /// A generator spec (`grid:5x5`, …) is malformed.
+    #[error(transparent)]
+    Spec(#[from] super::generate::SpecError),
     /// The mesh was built but fails an invariant (a bug in this crate if it
     /// ever appears; please report it with the mesh).
     #[error("bevy_incision bug: the built mesh is invalid: {0}")]

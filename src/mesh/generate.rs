@@ -21,7 +21,9 @@ use thiserror::Error;
 
 /// A bad generator spec.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
-#[error("bad mesh spec `{spec}`: {reason}; expected grid:NxM, bell:N, random:N:SEED, fold:NxM or ring:K")]
+#[error(
+    "bad mesh spec `{spec}`: {reason}; expected grid:NxM, bell:N, random:N:SEED, fold:NxM or ring:K"
+)]
 pub struct SpecError {
     /// The spec as given.
     pub spec: String,
@@ -64,13 +66,17 @@ pub fn from_spec(spec: &str) -> Result<SurfaceMesh, SpecError> {
             Ok(one_ring(k))
         }
         "random" => {
-            let (n, seed) = args.split_once(':').ok_or_else(|| err("expected random:N:SEED"))?;
+            let (n, seed) = args
+                .split_once(':')
+                .ok_or_else(|| err("expected random:N:SEED"))?;
             let n = n
                 .parse::<usize>()
                 .ok()
                 .filter(|&n| n <= 1_000_000)
                 .ok_or_else(|| err("N must be a count up to 1000000"))?;
-            let seed = seed.parse::<u64>().map_err(|_| err("SEED must be an unsigned integer"))?;
+            let seed = seed
+                .parse::<u64>()
+                .map_err(|_| err("SEED must be an unsigned integer"))?;
             Ok(random(n, seed))
         }
         _ => Err(err(&format!("unknown generator `{kind}`"))),
@@ -150,7 +156,9 @@ pub fn one_ring(k: usize) -> SurfaceMesh {
         positions.push(DVec3::new(a.cos(), a.sin(), 0.0));
         uvs.push(DVec2::new(0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()));
     }
-    let triangles = (0..k as u32).map(|i| [0, 1 + i, 1 + (i + 1) % k as u32]).collect();
+    let triangles = (0..k as u32)
+        .map(|i| [0, 1 + i, 1 + (i + 1) % k as u32])
+        .collect();
     build(TriangleSoup::with_vertex_uvs(positions, triangles, &uvs))
 }
 

@@ -8,7 +8,7 @@
 use super::{BuildOptions, MeshError, SurfaceMesh, TriangleSoup, generate};
 use base64::Engine;
 use glam::{DMat4, DVec2, DVec3, Mat4};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Loads a mesh from a file, choosing the reader by extension (`.obj`,
 /// `.gltf`, `.glb`).
@@ -27,7 +27,9 @@ pub fn load_soup(path: impl AsRef<Path>) -> Result<TriangleSoup, MeshError> {
     match ext.as_deref() {
         Some("obj") => obj_soup(path),
         Some("gltf") | Some("glb") => gltf_soup(path),
-        _ => Err(MeshError::UnsupportedFormat { path: path.to_path_buf() }),
+        _ => Err(MeshError::UnsupportedFormat {
+            path: path.to_path_buf(),
+        }),
     }
 }
 
@@ -38,10 +40,7 @@ pub fn load_or_generate(arg: &str) -> Result<SurfaceMesh, MeshError> {
         .iter()
         .any(|p| arg.starts_with(p));
     if looks_like_spec {
-        generate::from_spec(arg).map_err(|e| MeshError::Malformed {
-            path: PathBuf::from(arg),
-            message: e.to_string(),
-        })
+        Ok(generate::from_spec(arg)?)
     } else {
         load(arg)
     }
@@ -70,7 +69,6 @@ pub fn obj_soup_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, Me
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
@@ -94,7 +92,8 @@ pub fn obj_soup_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, Me
         let has_uv = !m.texcoords.is_empty() && m.texcoord_indices.len() == m.indices.len();
         all_have_uvs &= has_uv;
         for (t, tri) in m.indices.chunks_exact(3).enumerate() {
-            soup.triangles.push([base + tri[0], base + tri[1], base + tri[2]]);
+            soup.triangles
+                .push([base + tri[0], base + tri[1], base + tri[2]]);
             if has_uv {
                 let corner = |k: usize| {
                     let i = m.texcoord_indices[3 * t + k] as usize;
@@ -109,7 +108,9 @@ pub fn obj_soup_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, Me
         }
     }
     if soup.triangles.is_empty() && soup.positions.is_empty() {
-        return Err(MeshError::Empty { what: "the OBJ file has no vertices or faces" });
+        return Err(MeshError::Empty {
+            what: "the OBJ file has no vertices or faces",
+        });
     }
     if all_have_uvs && !uvs.is_empty() {
         soup.corner_uvs = Some(uvs);
@@ -138,12 +139,14 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                 .ok_or_else(|| malformed("the GLB binary chunk is missing".into()))?,
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(rest) = uri.strip_prefix("data:") {
-                    let (_, b64) = rest
-                        .split_once(";base64,")
-                        .ok_or_else(|| malformed(format!("buffer {}: unsupported data URI", buffer.index())))?;
+                    let (_, b64) = rest.split_once(";base64,").ok_or_else(|| {
+                        malformed(format!("buffer {}: unsupported data URI", buffer.index()))
+                    })?;
                     base64::engine::general_purpose::STANDARD
                         .decode(b64)
-                        .map_err(|e| malformed(format!("buffer {}: bad base64: {e}", buffer.index())))?
+                        .map_err(|e| {
+                            malformed(format!("buffer {}: bad base64: {e}", buffer.index()))
+                        })?
                 } else {
                     let file = base_dir.join(uri);
                     std::fs::read(&file).map_err(|source| MeshError::Io { path: file, source })?
@@ -167,21 +170,30 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
         for prim in mesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 return Err(MeshError::NonTrianglePrimitive {
-                    primitive: format!("{:?} (mesh {}, primitive {})", prim.mode(), mesh.index(), prim.index()),
+                    primitive: format!(
+                        "{:?} (mesh {}, primitive {})",
+                        prim.mode(),
+                        mesh.index(),
+                        prim.index()
+                    ),
                 });
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
             let positions: Vec<DVec3> = reader
                 .read_positions()
-                .ok_or(MeshError::MissingAttribute { attribute: "POSITION" })?
-                .map(|p| transform.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
+                .ok_or(MeshError::MissingAttribute {
+                    attribute: "POSITION",
+                })?
+                .map(|p| {
+                    transform.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+                })
                 .collect();
             let base = soup.positions.len() as u32;
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(ix) => ix.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
             };
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(malformed(format!(
                     "mesh {} primitive {}: {} indices is not a whole number of triangles",
                     mesh.index(),
@@ -189,9 +201,11 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                     indices.len()
                 )));
             }
-            let tex: Option<Vec<DVec2>> = reader
-                .read_tex_coords(0)
-                .map(|t| t.into_f32().map(|uv| DVec2::new(uv[0] as f64, uv[1] as f64)).collect());
+            let tex: Option<Vec<DVec2>> = reader.read_tex_coords(0).map(|t| {
+                t.into_f32()
+                    .map(|uv| DVec2::new(uv[0] as f64, uv[1] as f64))
+                    .collect()
+            });
             all_have_uvs &= tex.is_some();
             for tri in indices.chunks_exact(3) {
                 for &i in tri {
@@ -204,9 +218,12 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                         });
                     }
                 }
-                soup.triangles.push([base + tri[0], base + tri[1], base + tri[2]]);
+                soup.triangles
+                    .push([base + tri[0], base + tri[1], base + tri[2]]);
                 if let Some(tex) = &tex {
-                    uvs.push([0, 1, 2].map(|k| tex.get(tri[k] as usize).copied().unwrap_or(DVec2::NAN)));
+                    uvs.push(
+                        [0, 1, 2].map(|k| tex.get(tri[k] as usize).copied().unwrap_or(DVec2::NAN)),
+                    );
                 }
             }
             soup.positions.extend(positions);
@@ -216,7 +233,8 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
     let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
     match scene {
         Some(scene) => {
-            let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+            let mut stack: Vec<(gltf::Node, DMat4)> =
+                scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
             while let Some((node, parent)) = stack.pop() {
                 let local = Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
                 let world = parent * local;
@@ -233,7 +251,9 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
         }
     }
     if soup.triangles.is_empty() {
-        return Err(MeshError::Empty { what: "the glTF file has no triangle meshes" });
+        return Err(MeshError::Empty {
+            what: "the glTF file has no triangle meshes",
+        });
     }
     if all_have_uvs {
         soup.corner_uvs = Some(uvs);

@@ -133,7 +133,11 @@ pub fn directed_hausdorff(a: &[DVec3], b: &[DVec3], samples_per_segment: usize) 
 /// a sample spacing.
 pub fn hausdorff_polylines(a: &[DVec3], b: &[DVec3]) -> f64 {
     if a.is_empty() || b.is_empty() {
-        return if a.is_empty() && b.is_empty() { 0.0 } else { f64::INFINITY };
+        return if a.is_empty() && b.is_empty() {
+            0.0
+        } else {
+            f64::INFINITY
+        };
     }
     directed_hausdorff(a, b, 32).max(directed_hausdorff(b, a, 32))
 }

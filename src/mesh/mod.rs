@@ -67,7 +67,7 @@ pub use build::{BuildOptions, TriangleSoup};
 pub use error::MeshError;
 pub use handles::{EdgeId, FaceId, HalfEdgeId, VertexId};
 pub use ops::{
-    CollapseRefusal, Dissection, DissectRefusal, FlipRefusal, InsertRefusal, SplitRefusal,
+    CollapseRefusal, DissectRefusal, Dissection, FlipRefusal, InsertRefusal, SplitRefusal,
 };
 pub use remove::{Removal, RemoveRefusal};
 pub use validate::ValidationError;
@@ -532,7 +532,9 @@ impl SurfaceMesh {
                     origin: vmap[x.origin.index()].expect("bevy_incision bug: dead origin"),
                     next: map_h(x.next),
                     prev: map_h(x.prev),
-                    face: x.face.map(|f| fmap[f.index()].expect("bevy_incision bug: dead face")),
+                    face: x
+                        .face
+                        .map(|f| fmap[f.index()].expect("bevy_incision bug: dead face")),
                     uv: x.uv,
                 });
             }

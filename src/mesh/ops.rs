@@ -144,7 +144,8 @@ impl SurfaceMesh {
         if c == d || self.find_halfedge(c, d).is_some() {
             return Err(FlipRefusal::NewEdgeExists);
         }
-        let reference = self.face_normal(self.face(h).unwrap()) + self.face_normal(self.face(t).unwrap());
+        let reference =
+            self.face_normal(self.face(h).unwrap()) + self.face_normal(self.face(t).unwrap());
         let (pa, pb, pc, pd) = (
             self.position(a),
             self.position(b),
@@ -224,7 +225,9 @@ impl SurfaceMesh {
             let a = self.position(self.origin(h));
             let b = self.position(self.target(h));
             let c = self.position(self.origin(self.prev(h)));
-            if !geom::keeps_orientation(a, p, c, reference) || !geom::keeps_orientation(p, b, c, reference) {
+            if !geom::keeps_orientation(a, p, c, reference)
+                || !geom::keeps_orientation(p, b, c, reference)
+            {
                 return Err(SplitRefusal::WouldInvert);
             }
         }
@@ -374,7 +377,14 @@ impl SurfaceMesh {
         for (h, o) in [(ma, m), (am, a), (mb, m), (bm, b), (mc, m), (cm, c)] {
             self.set_origin(h, o);
         }
-        for (h, uv) in [(ma, uv_m), (mb, uv_m), (mc, uv_m), (am, ua), (bm, ub), (cm, uc)] {
+        for (h, uv) in [
+            (ma, uv_m),
+            (mb, uv_m),
+            (mc, uv_m),
+            (am, ua),
+            (bm, ub),
+            (cm, uc),
+        ] {
             self.set_corner_uv(h, uv);
         }
         let g1 = self.alloc_face(h1);
@@ -546,7 +556,12 @@ impl SurfaceMesh {
     /// (same next/prev neighbours, face and corner value); `keep` keeps its
     /// edge and twin.
     fn replace_halfedge(&mut self, gone: HalfEdgeId, keep: HalfEdgeId) {
-        let (n, p, f, uv) = (self.next(gone), self.prev(gone), self.face(gone), self.corner_uv(gone));
+        let (n, p, f, uv) = (
+            self.next(gone),
+            self.prev(gone),
+            self.face(gone),
+            self.corner_uv(gone),
+        );
         self.set_face(keep, f);
         self.set_corner_uv(keep, uv);
         if n == gone {
@@ -556,10 +571,10 @@ impl SurfaceMesh {
             self.link(p, keep);
             self.link(keep, n);
         }
-        if let Some(f) = f {
-            if self.faces[f.index()].halfedge == gone {
-                self.faces[f.index()].halfedge = keep;
-            }
+        if let Some(f) = f
+            && self.faces[f.index()].halfedge == gone
+        {
+            self.faces[f.index()].halfedge = keep;
         }
         let o = self.origin(gone);
         if self.vertex_halfedge(o) == gone {
@@ -708,13 +723,19 @@ impl SurfaceMesh {
 
     /// Locks edge `e`: flips refuse it and Delaunay repair leaves it alone.
     pub fn lock_edge(&mut self, e: EdgeId) {
-        assert!(self.is_edge_alive(e), "bevy_incision bug: locking dead {e:?}");
+        assert!(
+            self.is_edge_alive(e),
+            "bevy_incision bug: locking dead {e:?}"
+        );
         self.edges[e.index()].locked = true;
     }
 
     /// Unlocks edge `e`.
     pub fn unlock_edge(&mut self, e: EdgeId) {
-        assert!(self.is_edge_alive(e), "bevy_incision bug: unlocking dead {e:?}");
+        assert!(
+            self.is_edge_alive(e),
+            "bevy_incision bug: unlocking dead {e:?}"
+        );
         self.edges[e.index()].locked = false;
     }
 }

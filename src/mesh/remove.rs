@@ -150,7 +150,10 @@ impl SurfaceMesh {
         if self.face(back).is_some() && self.origin(self.prev(back)) == self.target(outer[1]) {
             return false;
         }
-        let p = outer.iter().map(|&h| self.position(self.origin(h))).collect::<Vec<_>>();
+        let p = outer
+            .iter()
+            .map(|&h| self.position(self.origin(h)))
+            .collect::<Vec<_>>();
         let reference = spokes
             .iter()
             .map(|&s| self.face_normal(self.face(s).expect("interior spoke")))
@@ -177,7 +180,11 @@ impl SurfaceMesh {
                 && geom::keeps_orientation(p[a], p[b], p[c], reference)
                 && geom::keeps_orientation(p[a], p[c], p[d], reference)
         };
-        let first_legal = if geom::is_delaunay_edge_unfolded(p[0], p[2], p[3], p[1]) { 0 } else { 1 };
+        let first_legal = if geom::is_delaunay_edge_unfolded(p[0], p[2], p[3], p[1]) {
+            0
+        } else {
+            1
+        };
         [first_legal, 1 - first_legal].into_iter().find(|&k| ok(k))
     }
 
@@ -216,7 +223,11 @@ impl SurfaceMesh {
     /// Deletes degree-3 vertex `v`; its three triangles become one. Returns the
     /// three edges of that triangle.
     fn delete_degree3(&mut self, v: VertexId, spokes: &[HalfEdgeId]) -> [EdgeId; 3] {
-        let outer = [self.next(spokes[0]), self.next(spokes[1]), self.next(spokes[2])];
+        let outer = [
+            self.next(spokes[0]),
+            self.next(spokes[1]),
+            self.next(spokes[2]),
+        ];
         let keep = self.face(spokes[0]).expect("interior spoke");
         let drop = [self.face(spokes[1]).unwrap(), self.face(spokes[2]).unwrap()];
         self.make_triangle(keep, outer);

@@ -14,7 +14,7 @@ pub enum Projection {
     Top,
     /// Seen from the side: (x, z).
     Side,
-    /// Seen from the front: (y, z).
+    /// Seen from the front: (y, z), looking along −x.
     Front,
     /// An oblique view from direction (azimuth, elevation) in radians.
     Oblique {
@@ -28,16 +28,25 @@ pub enum Projection {
 impl Projection {
     /// The 2D picture coordinates (y up) of `p`.
     pub fn project(self, p: DVec3) -> DVec2 {
+        self.project_with_depth(p).0
+    }
+
+    /// The picture coordinates of `p` and its distance from the viewer along
+    /// the view direction (larger is farther), for drawing back to front.
+    pub fn project_with_depth(self, p: DVec3) -> (DVec2, f64) {
         match self {
-            Projection::Top => DVec2::new(p.x, p.y),
-            Projection::Side => DVec2::new(p.x, p.z),
-            Projection::Front => DVec2::new(p.y, p.z),
+            Projection::Top => (DVec2::new(p.x, p.y), -p.z),
+            Projection::Side => (DVec2::new(p.x, p.z), p.y),
+            Projection::Front => (DVec2::new(p.y, p.z), -p.x),
             Projection::Oblique { azimuth, elevation } => {
                 let (s, c) = azimuth.sin_cos();
                 let x = c * p.x - s * p.y;
-                let depth = s * p.x + c * p.y;
+                let toward = s * p.x + c * p.y;
                 let (se, ce) = elevation.sin_cos();
-                DVec2::new(x, ce * p.z - se * depth)
+                (
+                    DVec2::new(x, ce * p.z - se * toward),
+                    -(ce * toward + se * p.z),
+                )
             }
         }
     }
@@ -93,17 +102,18 @@ pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
     let proj = options.projection;
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
-    for v in mesh.vertices() {
-        let p = proj.project(mesh.position(v));
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    for o in &options.overlays {
-        for &p in &o.points {
-            let q = proj.project(p);
-            lo = lo.min(q);
-            hi = hi.max(q);
-        }
+    let overlay_points = options
+        .overlays
+        .iter()
+        .flat_map(|o| o.points.iter().copied());
+    for q in mesh
+        .vertices()
+        .map(|v| mesh.position(v))
+        .chain(overlay_points)
+    {
+        let q = proj.project(q);
+        lo = lo.min(q);
+        hi = hi.max(q);
     }
     if !lo.is_finite() {
         lo = DVec2::ZERO;
@@ -129,11 +139,31 @@ pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
         height + caption_h
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(s, r##"<g stroke="#555" stroke-width="0.8" stroke-linejoin="round">"##);
-    for f in mesh.faces() {
+    // Back to front (painter's order), each triangle followed by its boundary
+    // edges, so the far side of a curved surface is hidden by the near side.
+    let mut order: Vec<(f64, super::FaceId)> = mesh
+        .faces()
+        .map(|f| {
+            let d: f64 = mesh
+                .face_positions(f)
+                .iter()
+                .map(|&q| proj.project_with_depth(q).1)
+                .sum();
+            (d, f)
+        })
+        .collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let _ = writeln!(
+        s,
+        r##"<g stroke="#555" stroke-width="0.8" stroke-linejoin="round">"##
+    );
+    for (_, f) in order {
         let pts: Vec<DVec2> = mesh.face_positions(f).into_iter().map(map).collect();
         let fill = if options.shade_by_min_angle {
-            let min = mesh.face_angles(f).into_iter().fold(f64::INFINITY, f64::min);
+            let min = mesh
+                .face_angles(f)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
             shade(min.to_degrees())
         } else {
             "#eef3fb".to_string()
@@ -143,13 +173,16 @@ pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
             r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="{}"/>"#,
             pts[0].x, pts[0].y, pts[1].x, pts[1].y, pts[2].x, pts[2].y, fill
         );
-    }
-    let _ = writeln!(s, "</g>");
-    let _ = writeln!(s, r##"<g stroke="#111" stroke-width="2.4" stroke-linecap="round">"##);
-    for e in mesh.edges() {
-        if mesh.is_boundary_edge(e) {
-            let [a, b] = mesh.edge_vertices(e).map(|v| map(mesh.position(v)));
-            let _ = writeln!(s, r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}"/>"#, a.x, a.y, b.x, b.y);
+        for h in mesh.face_halfedges(f) {
+            if mesh.is_boundary_edge(h.edge()) {
+                let a = map(mesh.position(mesh.origin(h)));
+                let b = map(mesh.position(mesh.target(h)));
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="#111" stroke-width="2.4" stroke-linecap="round"/>"##,
+                    a.x, a.y, b.x, b.y
+                );
+            }
         }
     }
     let _ = writeln!(s, "</g>");
@@ -162,7 +195,11 @@ pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
                 format!("{:.2},{:.2}", q.x, q.y)
             })
             .collect();
-        let dash = if o.dashed { r#" stroke-dasharray="4 3""# } else { "" };
+        let dash = if o.dashed {
+            r#" stroke-dasharray="4 3""#
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
             r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1.6"{}/>"#,
@@ -186,5 +223,7 @@ pub fn to_svg(mesh: &SurfaceMesh, options: &SvgOptions) -> String {
 
 /// Escapes text for SVG.
 pub fn xml_escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

@@ -45,7 +45,9 @@ pub enum ValidationError {
     #[error("{0:?} is anchored wrongly")]
     Anchor(VertexId),
     /// A vertex's half-edges do not form a single fan (a non-manifold vertex).
-    #[error("{vertex:?} is non-manifold: its ring reaches {ring} of its {total} outgoing half-edges, with {gaps} boundary gaps")]
+    #[error(
+        "{vertex:?} is non-manifold: its ring reaches {ring} of its {total} outgoing half-edges, with {gaps} boundary gaps"
+    )]
     NonManifoldVertex {
         /// The vertex.
         vertex: VertexId,
@@ -106,17 +108,32 @@ impl SurfaceMesh {
         }
         let counted = self.vertices.iter().filter(|v| v.alive).count();
         if counted != self.live_vertices {
-            return Err(ValidationError::Counts { what: "vertices", counted, stored: self.live_vertices });
+            return Err(ValidationError::Counts {
+                what: "vertices",
+                counted,
+                stored: self.live_vertices,
+            });
         }
         let counted = self.edges.iter().filter(|e| e.alive).count();
         if counted != self.live_edges {
-            return Err(ValidationError::Counts { what: "edges", counted, stored: self.live_edges });
+            return Err(ValidationError::Counts {
+                what: "edges",
+                counted,
+                stored: self.live_edges,
+            });
         }
         let counted = self.faces.iter().filter(|f| f.alive).count();
         if counted != self.live_faces {
-            return Err(ValidationError::Counts { what: "faces", counted, stored: self.live_faces });
+            return Err(ValidationError::Counts {
+                what: "faces",
+                counted,
+                stored: self.live_faces,
+            });
         }
-        let check_free = |what: &'static str, slots: &mut dyn Iterator<Item = usize>, alive: &dyn Fn(usize) -> bool, n: usize| {
+        let check_free = |what: &'static str,
+                          slots: &mut dyn Iterator<Item = usize>,
+                          alive: &dyn Fn(usize) -> bool,
+                          n: usize| {
             let mut seen = vec![false; n];
             for s in slots {
                 if s >= n || alive(s) || seen[s] {
@@ -126,9 +143,24 @@ impl SurfaceMesh {
             }
             Ok(())
         };
-        check_free("vertices", &mut self.free_vertices.iter().map(|v| v.index()), &|i| self.vertices[i].alive, self.vertices.len())?;
-        check_free("edges", &mut self.free_edges.iter().map(|e| e.index()), &|i| self.edges[i].alive, self.edges.len())?;
-        check_free("faces", &mut self.free_faces.iter().map(|f| f.index()), &|i| self.faces[i].alive, self.faces.len())?;
+        check_free(
+            "vertices",
+            &mut self.free_vertices.iter().map(|v| v.index()),
+            &|i| self.vertices[i].alive,
+            self.vertices.len(),
+        )?;
+        check_free(
+            "edges",
+            &mut self.free_edges.iter().map(|e| e.index()),
+            &|i| self.edges[i].alive,
+            self.edges.len(),
+        )?;
+        check_free(
+            "faces",
+            &mut self.free_faces.iter().map(|f| f.index()),
+            &|i| self.faces[i].alive,
+            self.faces.len(),
+        )?;
         Ok(())
     }
 
@@ -150,7 +182,10 @@ impl SurfaceMesh {
                 return Err(ValidationError::Cycle(h, "next and prev are not inverse"));
             }
             if self.origin(x.next) != self.target(h) {
-                return Err(ValidationError::Cycle(h, "next does not start where h ends"));
+                return Err(ValidationError::Cycle(
+                    h,
+                    "next does not start where h ends",
+                ));
             }
             if self.face(x.next) != x.face {
                 return Err(ValidationError::Cycle(h, "next lies in another face"));
@@ -169,7 +204,9 @@ impl SurfaceMesh {
                     return Err(ValidationError::BoundaryLoop(h));
                 }
             } else if !x.uv.is_finite() {
-                return Err(ValidationError::NotFinite(format!("texture coordinate at corner {h:?}")));
+                return Err(ValidationError::NotFinite(format!(
+                    "texture coordinate at corner {h:?}"
+                )));
             }
         }
         Ok(())
@@ -185,7 +222,10 @@ impl SurfaceMesh {
             let ok = h3 == h0
                 && self.next(h0) != h0
                 && self.next(self.next(h0)) != h0
-                && self.face_halfedges(f).iter().all(|&h| self.face(h) == Some(f));
+                && self
+                    .face_halfedges(f)
+                    .iter()
+                    .all(|&h| self.face(h) == Some(f));
             if !ok {
                 return Err(ValidationError::NotTriangle(f));
             }
@@ -220,7 +260,12 @@ impl SurfaceMesh {
             }
             let total = outgoing[v.index()];
             if ring != total || gaps > 1 {
-                return Err(ValidationError::NonManifoldVertex { vertex: v, ring, total, gaps });
+                return Err(ValidationError::NonManifoldVertex {
+                    vertex: v,
+                    ring,
+                    total,
+                    gaps,
+                });
             }
             if gaps == 1 && self.face(a).is_some() {
                 return Err(ValidationError::Anchor(v));
@@ -230,7 +275,8 @@ impl SurfaceMesh {
     }
 
     fn validate_edges(&self) -> Result<(), ValidationError> {
-        let mut seen: HashMap<(VertexId, VertexId), EdgeId> = HashMap::with_capacity(self.live_edges);
+        let mut seen: HashMap<(VertexId, VertexId), EdgeId> =
+            HashMap::with_capacity(self.live_edges);
         for e in self.edges() {
             let [a, b] = self.edge_vertices(e);
             if a == b {
@@ -274,5 +320,55 @@ impl SurfaceMesh {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::grid;
+    use glam::DVec3;
+
+    #[test]
+    fn a_broken_next_link_is_caught() {
+        let mut m = grid(2, 2);
+        let h = m.halfedges().next().unwrap();
+        let n = m.next(h);
+        m.halfedges[h.index()].next = m.next(n);
+        assert!(matches!(m.validate(), Err(ValidationError::Cycle(..))));
+    }
+
+    #[test]
+    fn a_flattened_triangle_is_caught() {
+        let mut m = grid(1, 1);
+        let v = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::new(1.0, 1.0, 0.0))
+            .unwrap();
+        m.set_position(v, DVec3::new(2.0, 0.0, 0.0));
+        assert!(matches!(m.validate(), Err(ValidationError::Degenerate(_))));
+    }
+
+    #[test]
+    fn an_inverted_planar_triangle_is_caught() {
+        let mut m = grid(2, 2);
+        let v = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::new(1.0, 1.0, 0.0))
+            .unwrap();
+        m.set_position(v, DVec3::new(2.6, 1.2, 0.0));
+        assert!(matches!(m.validate(), Err(ValidationError::Inverted(_))));
+    }
+
+    #[test]
+    fn a_wrong_anchor_and_a_miscounted_vertex_are_caught() {
+        let mut m = grid(2, 2);
+        let v = m.vertices().next().unwrap();
+        let inner = m.outgoing(v).find(|&h| m.face(h).is_some()).unwrap();
+        m.vertices[v.index()].halfedge = inner;
+        assert!(matches!(m.validate(), Err(ValidationError::Anchor(_))));
+        let mut m = grid(2, 2);
+        m.live_faces += 1;
+        assert!(matches!(m.validate(), Err(ValidationError::Counts { .. })));
     }
 }

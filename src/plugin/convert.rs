@@ -24,7 +24,11 @@ pub fn soup_from_bevy_mesh(mesh: &Mesh) -> Result<TriangleSoup, MeshError> {
     }
     let positions = match mesh.try_attribute_option(Mesh::ATTRIBUTE_POSITION) {
         Err(_) => return Err(MeshError::NotInMainWorld),
-        Ok(None) => return Err(MeshError::MissingAttribute { attribute: "POSITION" }),
+        Ok(None) => {
+            return Err(MeshError::MissingAttribute {
+                attribute: "POSITION",
+            });
+        }
         Ok(Some(VertexAttributeValues::Float32x3(p))) => p
             .iter()
             .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
@@ -49,14 +53,16 @@ pub fn soup_from_bevy_mesh(mesh: &Mesh) -> Result<TriangleSoup, MeshError> {
         Ok(Some(Indices::U32(ix))) => ix.clone(),
         Ok(None) => (0..positions.len() as u32).collect(),
     };
-    if flat.len() % 3 != 0 {
+    if !flat.len().is_multiple_of(3) {
         return Err(MeshError::NonTrianglePrimitive {
             primitive: format!("{} indices (not a multiple of 3)", flat.len()),
         });
     }
     let triangles: Vec<[u32; 3]> = flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     Ok(match uvs {
-        Some(uvs) if uvs.len() == positions.len() => TriangleSoup::with_vertex_uvs(positions, triangles, &uvs),
+        Some(uvs) if uvs.len() == positions.len() => {
+            TriangleSoup::with_vertex_uvs(positions, triangles, &uvs)
+        }
         _ => TriangleSoup {
             positions,
             triangles,
@@ -70,7 +76,10 @@ pub fn soup_from_bevy_mesh(mesh: &Mesh) -> Result<TriangleSoup, MeshError> {
 /// incision's two sides, which are separate kernel vertices, shade apart.
 /// Normals are area-weighted vertex normals.
 pub fn bevy_mesh_from_surface(surface: &SurfaceMesh) -> Mesh {
-    let mut mesh = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::default());
+    let mut mesh = Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    );
     write_surface_into(surface, &mut mesh);
     mesh
 }
@@ -85,7 +94,8 @@ pub fn write_surface_into(surface: &SurfaceMesh, mesh: &mut Mesh) {
             *normals.entry(v).or_default() += n;
         }
     }
-    let mut slot: HashMap<(VertexId, [u64; 2]), u32> = HashMap::with_capacity(surface.vertex_count());
+    let mut slot: HashMap<(VertexId, [u64; 2]), u32> =
+        HashMap::with_capacity(surface.vertex_count());
     let mut positions: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
     let mut out_normals: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
     let mut uvs: Vec<[f32; 2]> = Vec::with_capacity(surface.vertex_count());
@@ -97,7 +107,11 @@ pub fn write_surface_into(surface: &SurfaceMesh, mesh: &mut Mesh) {
             let key = (v, [uv.x.to_bits(), uv.y.to_bits()]);
             let i = *slot.entry(key).or_insert_with(|| {
                 let p = surface.position(v);
-                let n = normals.get(&v).copied().unwrap_or(DVec3::Z).normalize_or(DVec3::Z);
+                let n = normals
+                    .get(&v)
+                    .copied()
+                    .unwrap_or(DVec3::Z)
+                    .normalize_or(DVec3::Z);
                 positions.push(p.as_vec3().to_array());
                 out_normals.push(n.as_vec3().to_array());
                 uvs.push(uv.as_vec2().to_array());

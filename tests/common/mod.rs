@@ -48,8 +48,16 @@ pub fn seamed_square() -> SurfaceMesh {
         positions: vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)],
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         corner_uvs: Some(vec![
-            [DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.0), DVec2::new(0.5, 0.5)],
-            [DVec2::new(0.5, 0.5), DVec2::new(1.0, 1.0), DVec2::new(0.5, 1.0)],
+            [
+                DVec2::new(0.0, 0.0),
+                DVec2::new(0.5, 0.0),
+                DVec2::new(0.5, 0.5),
+            ],
+            [
+                DVec2::new(0.5, 0.5),
+                DVec2::new(1.0, 1.0),
+                DVec2::new(0.5, 1.0),
+            ],
         ]),
     };
     SurfaceMesh::from_soup(&soup, Default::default()).unwrap()
@@ -59,7 +67,14 @@ pub fn seamed_square() -> SurfaceMesh {
 /// collapsing the centre onto the rim node at (1, 0) would invert a triangle.
 pub fn concave_fan() -> SurfaceMesh {
     SurfaceMesh::from_triangles(
-        &[p(0.0, 0.0), p(1.0, 0.0), p(0.5, 0.2), p(0.5, 0.6), p(-1.0, 0.0), p(0.0, -1.0)],
+        &[
+            p(0.0, 0.0),
+            p(1.0, 0.0),
+            p(0.5, 0.2),
+            p(0.5, 0.6),
+            p(-1.0, 0.0),
+            p(0.0, -1.0),
+        ],
         &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5], [0, 5, 1]],
     )
     .unwrap()
@@ -95,7 +110,9 @@ pub fn triangle_set(mesh: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {
     let mut out: Vec<[[u64; 3]; 3]> = mesh
         .faces()
         .map(|f| {
-            let mut c = mesh.face_positions(f).map(|q| q.to_array().map(f64::to_bits));
+            let mut c = mesh
+                .face_positions(f)
+                .map(|q| q.to_array().map(f64::to_bits));
             // Rotate so the smallest corner comes first (keeps orientation).
             let k = (0..3).min_by_key(|&i| c[i]).unwrap();
             c.rotate_left(k);
