@@ -184,7 +184,14 @@ fn run(mut m: SurfaceMesh, ops: Vec<Op>) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 100,
+        // Fixed, so that CI sees the same 10,000 operations every run; a
+        // failure found here or while fuzzing becomes a named regression test.
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x1_5C15_1011),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn random_operations_keep_the_grid_valid(ops in prop::collection::vec(op(), 100)) {
@@ -221,4 +228,41 @@ fn random_operations_mostly_run() {
         }
     }
     assert!(ran > 800, "only {ran} of 2000 operations ran");
+}
+
+/// Regression (found by this property test in CI): on a nearly flat planar
+/// triangle the rounded cross product can have the wrong sign, and a collapse
+/// check that used it as the reference orientation let a triangle invert. The
+/// checks now take the orientation from the exact predicate.
+#[test]
+fn regression_inversion_checks_use_the_exact_orientation_of_nearly_flat_triangles() {
+    use bevy_incision::geom::orient2d;
+    use bevy_incision::mesh::generate::SplitMix64;
+    use glam::DVec2;
+    let mut rng = SplitMix64(1);
+    let mut found = None;
+    for _ in 0..200_000 {
+        let a = DVec2::new(rng.next_f64(), rng.next_f64());
+        let b = DVec2::new(rng.next_f64(), rng.next_f64());
+        let c = a.lerp(b, 2.0 + rng.next_f64()) + DVec2::new(1e-17, -1e-17) * rng.next_f64();
+        let exact = orient2d(a, b, c);
+        let naive = (b - a).perp_dot(c - a);
+        if exact != 0.0 && naive != 0.0 && exact.signum() != naive.signum() {
+            found = Some((a, b, c, exact));
+            break;
+        }
+    }
+    let (a, b, c, exact) =
+        found.expect("a nearly flat triangle whose rounded cross product has the wrong sign");
+    let m = SurfaceMesh::from_triangles(
+        &[a.extend(0.0), b.extend(0.0), c.extend(0.0)],
+        &[if exact > 0.0 { [0, 1, 2] } else { [0, 2, 1] }],
+    )
+    .expect("not degenerate in exact arithmetic");
+    let f = m.faces().next().unwrap();
+    assert_eq!(m.reference_normal(f).z, 1.0);
+    assert!(
+        m.face_normal(f).z < 0.0,
+        "the rounded normal points the wrong way"
+    );
 }

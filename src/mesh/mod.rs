@@ -228,7 +228,7 @@ impl SurfaceMesh {
         self.outgoing(v).all(|h| {
             let Some(f) = self.face(h) else { return true };
             let [a, b, c] = self.face_vertices(f);
-            let reference = self.face_normal(f);
+            let reference = self.reference_normal(f);
             let moved = |x: VertexId| if x == v { p } else { self.position(x) };
             crate::geom::keeps_orientation(moved(a), moved(b), moved(c), reference)
         })
@@ -411,6 +411,23 @@ impl SurfaceMesh {
     pub fn face_normal(&self, f: FaceId) -> DVec3 {
         let [a, b, c] = self.face_positions(f);
         crate::geom::triangle_normal(a, b, c)
+    }
+
+    /// The orientation of `f` for the checks that refuse to invert a triangle:
+    /// in the plane (z = 0) exactly `±z` by [`orient2d`](crate::geom::orient2d)
+    /// (a rounded cross product can have the wrong sign on a nearly flat
+    /// triangle), otherwise the unit normal.
+    pub fn reference_normal(&self, f: FaceId) -> DVec3 {
+        let [a, b, c] = self.face_positions(f);
+        if a.z == 0.0 && b.z == 0.0 && c.z == 0.0 {
+            DVec3::new(
+                0.0,
+                0.0,
+                crate::geom::orient2d(a.truncate(), b.truncate(), c.truncate()).signum(),
+            )
+        } else {
+            crate::geom::triangle_normal(a, b, c).normalize_or_zero()
+        }
     }
 
     /// The area of `f`.

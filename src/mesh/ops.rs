@@ -144,8 +144,8 @@ impl SurfaceMesh {
         if c == d || self.find_halfedge(c, d).is_some() {
             return Err(FlipRefusal::NewEdgeExists);
         }
-        let reference =
-            self.face_normal(self.face(h).unwrap()) + self.face_normal(self.face(t).unwrap());
+        let reference = self.reference_normal(self.face(h).unwrap())
+            + self.reference_normal(self.face(t).unwrap());
         let (pa, pb, pc, pd) = (
             self.position(a),
             self.position(b),
@@ -221,7 +221,7 @@ impl SurfaceMesh {
         }
         for h in e.halfedges() {
             let Some(f) = self.face(h) else { continue };
-            let reference = self.face_normal(f);
+            let reference = self.reference_normal(f);
             let a = self.position(self.origin(h));
             let b = self.position(self.target(h));
             let c = self.position(self.origin(self.prev(h)));
@@ -339,7 +339,7 @@ impl SurfaceMesh {
             return Err(InsertRefusal::NotFinite);
         }
         let [a, b, c] = self.face_positions(f);
-        let reference = self.face_normal(f);
+        let reference = self.reference_normal(f);
         if !geom::keeps_orientation(a, b, p, reference)
             || !geom::keeps_orientation(b, c, p, reference)
             || !geom::keeps_orientation(c, a, p, reference)
@@ -455,7 +455,7 @@ impl SurfaceMesh {
             }
             let [a, b, c] = self.face_vertices(f);
             let moved = |w: VertexId| if w == u { pv } else { self.position(w) };
-            if !geom::keeps_orientation(moved(a), moved(b), moved(c), self.face_normal(f)) {
+            if !geom::keeps_orientation(moved(a), moved(b), moved(c), self.reference_normal(f)) {
                 return Err(CollapseRefusal::WouldInvert);
             }
         }

@@ -156,7 +156,7 @@ impl SurfaceMesh {
             .collect::<Vec<_>>();
         let reference = spokes
             .iter()
-            .map(|&s| self.face_normal(self.face(s).expect("interior spoke")))
+            .map(|&s| self.reference_normal(self.face(s).expect("interior spoke")))
             .sum();
         geom::keeps_orientation(p[0], p[1], p[2], reference)
     }
@@ -172,7 +172,7 @@ impl SurfaceMesh {
         let p: Vec<_> = w.iter().map(|&x| self.position(x)).collect();
         let reference = spokes
             .iter()
-            .map(|&s| self.face_normal(self.face(s).expect("interior spoke")))
+            .map(|&s| self.reference_normal(self.face(s).expect("interior spoke")))
             .sum();
         let ok = |k: usize| {
             let [a, b, c, d] = [k, k + 1, k + 2, k + 3].map(|i| i % 4);
