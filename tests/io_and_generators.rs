@@ -171,9 +171,12 @@ fn grid_triangles_are_right_isosceles() {
 fn random_mesh_is_a_delaunay_triangulation_and_deterministic() {
     let m = random(500, 7);
     valid(&m);
-    assert_eq!(m.vertex_count(), 504);
-    // A triangulation of V points with 4 on the convex hull has 2V - 2 - 4 faces.
-    assert_eq!(m.face_count(), 2 * 504 - 2 - 4);
+    // 500 inside, 4 corners, ⌊√500⌋ = 22 on each side.
+    assert_eq!(m.vertex_count(), 500 + 4 + 4 * 22);
+    // A triangulation of V points with B of them on its boundary has 2V - 2 - B faces.
+    let b = m.boundary_loops()[0].len();
+    assert_eq!(b, 4 + 4 * 22);
+    assert_eq!(m.face_count(), 2 * m.vertex_count() - 2 - b);
     for e in m.edges() {
         assert!(is_delaunay(&m, e), "{e:?} is not Delaunay");
     }
@@ -213,7 +216,10 @@ fn specs_parse_and_bad_specs_say_why() {
     assert_eq!(load_or_generate("bell:14").unwrap().face_count(), 392);
     assert_eq!(load_or_generate("ring:6").unwrap().face_count(), 6);
     assert_eq!(load_or_generate("fold:8x2").unwrap().face_count(), 32);
-    assert_eq!(load_or_generate("random:20:1").unwrap().vertex_count(), 24);
+    assert_eq!(
+        load_or_generate("random:20:1").unwrap().vertex_count(),
+        20 + 4 + 4 * 4
+    );
     for bad in [
         "grid:5",
         "grid:0x3",

@@ -5,7 +5,7 @@
 //! |---|---|
 //! | `grid:NxM` | N×M unit squares covering [0,N]×[0,M] at z = 0, each split by the diagonal from (i, j) to (i+1, j+1): 2NM right isosceles triangles (`grid:5x5` has 50, Figure 5.16; `grid:19x19` has 722, Figure 5.8) |
 //! | `bell:N` | the `grid:NxN` scaled to [-1,1]², lifted to z = exp(-4(x² + y²)) (`bell:14` has 392 triangles, Figure 5.19) |
-//! | `random:N:SEED` | the Delaunay triangulation of N seeded random points in the unit square plus its four corners: a non-uniform planar mesh |
+//! | `random:N:SEED` | the Delaunay triangulation of N seeded random points in the unit square, its four corners and ⌊√N⌋ random points on each side: a non-uniform planar mesh |
 //! | `fold:NxM` | a folded sheet: an N×M grid bent into a U so that a straight blade along z crosses it twice |
 //! | `ring:K` | a one-ring: K triangles around a centre node at the origin |
 //!
@@ -184,16 +184,33 @@ impl SplitMix64 {
 }
 
 /// `random:N:SEED`: the Delaunay triangulation of N seeded random points in the
-/// open unit square plus its four corners, built by incremental insertion with
-/// exact predicates and Lawson flips. Points that fall on an existing node are
-/// skipped.
+/// unit square, plus its four corners and ⌊√N⌋ seeded random points on each
+/// side (so that the boundary is about as fine as the inside), built by
+/// incremental insertion with exact predicates and Lawson flips. Points that
+/// fall on an existing node are skipped.
 pub fn random(n: usize, seed: u64) -> SurfaceMesh {
     let mut mesh = grid(1, 1);
     let mut rng = SplitMix64(seed);
     let mut hint = mesh.faces().next().unwrap();
+    // ⌊√N⌋ random points on each side, so the boundary is as fine as the inside.
+    let per_side = (n as f64).sqrt() as usize;
+    let mut points = Vec::with_capacity(n + 4 * per_side);
+    for side in 0..4 {
+        for _ in 0..per_side {
+            let t = rng.next_f64();
+            points.push(match side {
+                0 => DVec2::new(t, 0.0),
+                1 => DVec2::new(1.0, t),
+                2 => DVec2::new(t, 1.0),
+                _ => DVec2::new(0.0, t),
+            });
+        }
+    }
     for _ in 0..n {
-        let p = DVec2::new(rng.next_f64(), rng.next_f64());
-        if p.x <= 0.0 || p.y <= 0.0 {
+        points.push(DVec2::new(rng.next_f64(), rng.next_f64()));
+    }
+    for p in points {
+        if p.x < 0.0 || p.y < 0.0 {
             continue;
         }
         if let Some(v) = insert_delaunay(&mut mesh, &mut hint, p) {
