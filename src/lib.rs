@@ -37,6 +37,7 @@
 //!   (slow; for debugging).
 #![warn(missing_docs)]
 
+pub mod cut;
 pub mod geom;
 pub mod mesh;
 pub mod plugin;

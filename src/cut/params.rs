@@ -1,0 +1,72 @@
+//! The cutting parameters of §5.4, with the paper's defaults.
+
+use serde::{Deserialize, Serialize};
+
+/// How the distance thresholds are measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum ThresholdScale {
+    /// As in the paper (§5.4): each `eps_*` is a fraction of the mean edge
+    /// length h̄ of the starting mesh. Suited to uniform meshes.
+    #[default]
+    MeanEdgeLength,
+    /// Scale-independent, for non-uniform meshes (the paper's §5.5 suggests
+    /// it): each `eps_*` is a fraction of the mean length of the edges at the
+    /// active node (or of the boundary edge entered or hit), and a node is
+    /// *too close* for node removal when an angle opposite its edge to the
+    /// active node is below [`CutParams::edge_angle_deg`].
+    Local,
+}
+
+/// Parameters of the Delaunay cutter. Distances are fractions of a length
+/// scale chosen by [`CutParams::scale`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CutParams {
+    /// `eps_edge`: internal nodes closer than this to the active node are
+    /// removed (§5.2.2). Paper: h̄/3 (Figures 5.8, 5.16) and h̄/8 (Figure 5.16).
+    pub eps_edge: f64,
+    /// `eps_entry`: the scalpel snaps to a boundary node within this distance
+    /// of its entry point, and the entry fix-up happens once the active node is
+    /// this far from the entry point (Figure 5.6). Paper: h̄/6.
+    pub eps_entry: f64,
+    /// `eps_exit`: the cut is finished when the extrapolated movement meets
+    /// the boundary within this distance of the active node (Figure 5.7).
+    /// Paper: h̄/6.
+    pub eps_exit: f64,
+    /// The length scale of the three thresholds.
+    pub scale: ThresholdScale,
+    /// With [`ThresholdScale::Local`], the angle (degrees) below which an edge
+    /// from the active node counts as too short: about 19° matches
+    /// `eps_edge` = h̄/3 on an equilateral mesh.
+    pub edge_angle_deg: f64,
+    /// How far (as a fraction of h̄) the two nodes of an incision split are
+    /// moved apart, each to its own side of the path ("dilated slightly, to
+    /// prevent numerical problems when a path self-intersects", §5.2.2).
+    pub split_dilation: f64,
+    /// Step-size control: at most this many sub-moves per scalpel move; a
+    /// move that would invert a triangle is halved until it does not.
+    pub max_submoves: usize,
+}
+
+impl Default for CutParams {
+    fn default() -> Self {
+        Self {
+            eps_edge: 1.0 / 3.0,
+            eps_entry: 1.0 / 6.0,
+            eps_exit: 1.0 / 6.0,
+            scale: ThresholdScale::MeanEdgeLength,
+            edge_angle_deg: 19.0,
+            split_dilation: 1e-3,
+            max_submoves: 64,
+        }
+    }
+}
+
+impl CutParams {
+    /// The paper's defaults with `eps_edge` set to `fraction` of h̄.
+    pub fn with_eps_edge(fraction: f64) -> Self {
+        Self {
+            eps_edge: fraction,
+            ..Self::default()
+        }
+    }
+}

@@ -1,0 +1,682 @@
+//! The Delaunay cutter in the plane with a point scalpel (§5.2).
+//!
+//! The scalpel drags the **active node** through the mesh. After each move
+//! the **active triangles** (those at the active node) are remeshed:
+//!
+//! 1. edges are flipped to the Delaunay criterion (§5.2.1, Figure 5.3);
+//! 2. internal nodes within `eps_edge` of the active node are removed (by ear
+//!    flipping, Figure 5.10);
+//! 3. the **incision split** (Figure 5.5): when the cut edges, seen as one
+//!    edge `ac`, fail the empty-circle test in the quadrilateral `a o1 c o2`,
+//!    nodes c1′, c2′ are inserted in the cut edges where `o1o2` crosses the
+//!    stored scalpel path, dilated slightly apart.
+//!
+//! **Entry** (Figure 5.6) snaps to a boundary node within `eps_entry` of the
+//! entry point or inserts one there; the active node then dents the boundary
+//! until it is `eps_entry` away, when the **entry fix-up** adds nodes at the
+//! entry point and the dent becomes an incision. A scalpel lifted (or moved
+//! back out) before that leaves the dent. **Exit** (Figure 5.7): the movement
+//! is extrapolated; when it meets the boundary within `eps_exit` of the active
+//! node, a node is inserted there, the edge to it is dissected and the short
+//! edges left are contracted; the new boundary edges are **forbidden edges**,
+//! ignored for entry until the scalpel is `2 eps_exit` away. **Step-size
+//! control**: a move that would invert a triangle is halved until it does not,
+//! remeshing after each sub-move. An incision that reaches an earlier one exits
+//! into it (the planar case of annihilation, §5.3.2); the scalpel then enters
+//! again through the other side.
+//!
+//! Every step touches only the triangles around the active node, except entry
+//! detection while the scalpel is outside the mesh, which tests the boundary.
+
+use super::report::{CutEvent, Refusal, StepReport};
+use super::{CutParams, Cutter, ThresholdScale, find_entry, segment_crossing};
+use crate::geom::{self, orient2d};
+use crate::mesh::delaunay::legalize;
+use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
+use glam::DVec2;
+
+/// Where the cutter is in its cycle.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Phase {
+    /// The scalpel is not cutting (outside the mesh, or lifted).
+    Outside,
+    /// Entered; the active node dents the boundary and the entry fix-up has
+    /// not happened yet (Figure 5.6).
+    Dent {
+        /// The active node.
+        active: VertexId,
+        /// The entry point (where the fix-up will put its nodes).
+        entry: DVec2,
+        /// The boundary edge entered, as two points with the outside on the
+        /// left of the first to the second: moving back across it retracts.
+        through: [DVec2; 2],
+    },
+    /// An incision with the active node at its tip.
+    Incising {
+        /// The active node.
+        active: VertexId,
+        /// The scalpel path stored since the last node of the incision (the
+        /// far end of the cut edges), for the incision split.
+        path: Vec<DVec2>,
+    },
+}
+
+/// One contact of the scalpel with the mesh.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IncisionRecord {
+    /// The realized incision: the entry point, each split point, and the exit
+    /// point (or the active node's last position).
+    pub realized: Vec<DVec2>,
+    /// The scalpel path inside the mesh, from the entry point.
+    pub scalpel: Vec<DVec2>,
+    /// Whether the incision has ended.
+    pub finished: bool,
+}
+
+/// The Delaunay cutter for planar meshes (all z = 0) and a point scalpel.
+#[derive(Clone, Debug)]
+pub struct DelaunayCutter {
+    mesh: SurfaceMesh,
+    params: CutParams,
+    h_mean: f64,
+    phase: Phase,
+    scalpel: Option<DVec2>,
+    forbidden: Vec<EdgeId>,
+    forbidden_at: Option<DVec2>,
+    incisions: Vec<IncisionRecord>,
+}
+
+impl DelaunayCutter {
+    /// A cutter owning `mesh` (planar: z = 0), with thresholds from `params`
+    /// measured against the mesh's mean edge length h̄.
+    pub fn new(mesh: SurfaceMesh, params: CutParams) -> Self {
+        let h_mean = metrics::mean_edge_length(&mesh);
+        Self {
+            mesh,
+            params,
+            h_mean,
+            phase: Phase::Outside,
+            scalpel: None,
+            forbidden: Vec::new(),
+            forbidden_at: None,
+            incisions: Vec::new(),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &CutParams {
+        &self.params
+    }
+
+    /// The mean edge length h̄ of the starting mesh.
+    pub fn mean_edge_length(&self) -> f64 {
+        self.h_mean
+    }
+
+    /// Where the cutter is in its cycle.
+    pub fn phase(&self) -> &Phase {
+        &self.phase
+    }
+
+    /// The active node, if an incision (or dent) is in progress.
+    pub fn active_node(&self) -> Option<VertexId> {
+        match &self.phase {
+            Phase::Outside => None,
+            Phase::Dent { active, .. } | Phase::Incising { active, .. } => Some(*active),
+        }
+    }
+
+    /// The two cut edges at the active node (the boundary edges on either side
+    /// of the incision at its tip).
+    pub fn cut_edges(&self) -> Option<[EdgeId; 2]> {
+        let a = self.active_node()?;
+        let bo = self.mesh.vertex_halfedge(a);
+        Some([self.mesh.prev(bo).edge(), bo.edge()])
+    }
+
+    /// The forbidden edges: boundary edges made by the last exit, ignored for
+    /// entry until the scalpel is far enough from the exit point.
+    pub fn forbidden_edges(&self) -> &[EdgeId] {
+        &self.forbidden
+    }
+
+    /// Takes the mesh out of the cutter.
+    pub fn into_mesh(self) -> SurfaceMesh {
+        self.mesh
+    }
+
+    // ----- thresholds ---------------------------------------------------------
+
+    fn local_length(&self, v: VertexId) -> f64 {
+        let (mut sum, mut n) = (0.0, 0);
+        for h in self.mesh.outgoing(v) {
+            sum += self.mesh.edge_length(h.edge());
+            n += 1;
+        }
+        if n == 0 { self.h_mean } else { sum / n as f64 }
+    }
+
+    fn scale_at(&self, v: VertexId) -> f64 {
+        match self.params.scale {
+            ThresholdScale::MeanEdgeLength => self.h_mean,
+            ThresholdScale::Local => self.local_length(v),
+        }
+    }
+
+    /// Whether node `n`, a neighbour of the active node `a`, is too close.
+    fn too_close(&self, a: VertexId, n: VertexId) -> bool {
+        let d = (self.mesh.position(a) - self.mesh.position(n)).length();
+        match self.params.scale {
+            ThresholdScale::MeanEdgeLength => d < self.params.eps_edge * self.h_mean,
+            ThresholdScale::Local => {
+                let Some(h) = self.mesh.find_halfedge(a, n) else {
+                    return false;
+                };
+                let limit = self.params.edge_angle_deg.to_radians();
+                let mut widest: f64 = 0.0;
+                for x in [h, h.twin()] {
+                    if self.mesh.face(x).is_some() {
+                        let o = self.mesh.position(self.mesh.origin(self.mesh.prev(x)));
+                        let (p, q) = (self.mesh.position(a), self.mesh.position(n));
+                        widest = widest.max(geom::angle_at(o, p, q));
+                    }
+                }
+                widest < limit
+            }
+        }
+    }
+
+    fn is_forbidden(&self, e: EdgeId) -> bool {
+        self.forbidden.contains(&e)
+    }
+
+    // ----- the step ---------------------------------------------------------
+
+    fn pos2(&self, v: VertexId) -> DVec2 {
+        self.mesh.position(v).truncate()
+    }
+
+    fn record(&mut self) -> &mut IncisionRecord {
+        self.incisions
+            .last_mut()
+            .expect("an incision is in progress")
+    }
+
+    fn enter(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec2) -> bool {
+        let (u, w) = (self.mesh.origin(h), self.mesh.target(h));
+        let len = self.mesh.edge_length(h.edge());
+        let scale = match self.params.scale {
+            ThresholdScale::MeanEdgeLength => self.h_mean,
+            ThresholdScale::Local => len,
+        };
+        let eps = self.params.eps_entry * scale;
+        let (du, dw) = ((self.pos2(u) - x).length(), (self.pos2(w) - x).length());
+        let through = [self.pos2(u), self.pos2(w)];
+        let (node, snapped) = if du.min(dw) < eps {
+            (if du <= dw { u } else { w }, true)
+        } else if self.mesh.can_split_edge(h.edge(), x.extend(0.0)).is_ok() {
+            (self.mesh.split_edge(h.edge(), x.extend(0.0)), false)
+        } else {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return false;
+        };
+        let entry = self.pos2(node);
+        report.push(CutEvent::Entered {
+            node,
+            at: x,
+            snapped,
+        });
+        self.phase = Phase::Dent {
+            active: node,
+            entry,
+            through,
+        };
+        self.incisions.push(IncisionRecord {
+            realized: vec![entry],
+            scalpel: vec![x],
+            finished: false,
+        });
+        true
+    }
+
+    /// Moves the active node toward `p` with step-size control, remeshing
+    /// after each sub-move.
+    fn drive(&mut self, report: &mut StepReport, p: DVec2, dir: DVec2) {
+        let mut submoves = 0;
+        while let Some(a) = self.active_node() {
+            let cur = self.pos2(a);
+            if cur == p {
+                break;
+            }
+            if !self.mesh.can_move_vertex(a, p.extend(0.0)) {
+                self.clear_the_way(report, a, p);
+            }
+            let mut t = 1.0;
+            let mut moved = false;
+            for _ in 0..13 {
+                let target = cur.lerp(p, t);
+                if self.mesh.can_move_vertex(a, target.extend(0.0)) {
+                    self.mesh.set_position(a, target.extend(0.0));
+                    moved = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            if !moved {
+                // A dent that cannot go deeper (a boundary node cannot always
+                // move without inverting a triangle, §5.5) is fixed up early.
+                if let Phase::Dent { entry, .. } = self.phase
+                    && cur != entry
+                {
+                    self.entry_fix_up(report, a, entry);
+                    if matches!(self.phase, Phase::Incising { .. }) {
+                        continue;
+                    }
+                }
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                break;
+            }
+            submoves += 1;
+            let reached = self.pos2(a);
+            if let Phase::Incising { path, .. } = &mut self.phase {
+                path.push(reached);
+            }
+            self.remesh(report, dir);
+            if submoves >= self.params.max_submoves && self.active_node().is_some() {
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                break;
+            }
+        }
+        if submoves > 1 {
+            report.push(CutEvent::SubMoves(submoves));
+        }
+    }
+
+    /// When the move toward `p` is blocked, flips the link edge of the
+    /// triangle that would invert first (the one whose opposite edge's line the
+    /// active node would cross first), so that the active node connects to the
+    /// node beyond it: a thin triangle in front of the node would otherwise
+    /// stop it.
+    fn clear_the_way(&mut self, report: &mut StepReport, a: VertexId, p: DVec2) {
+        let pa = self.pos2(a);
+        let mut first: Option<(f64, EdgeId)> = None;
+        for h in self.mesh.outgoing(a) {
+            if self.mesh.face(h).is_none() {
+                continue;
+            }
+            let l = self.mesh.next(h);
+            let (x, y) = (
+                self.pos2(self.mesh.origin(l)),
+                self.pos2(self.mesh.target(l)),
+            );
+            let (o0, o1) = (orient2d(x, y, pa), orient2d(x, y, p));
+            if o1 > 0.0 || o0 <= 0.0 {
+                continue;
+            }
+            let t = o0 / (o0 - o1);
+            if first.is_none_or(|(ft, _)| t < ft) {
+                first = Some((t, l.edge()));
+            }
+        }
+        let Some((_, e)) = first else { return };
+        // The link edge itself, or else one of the two spokes to its ends (when
+        // an end is a reflex corner of the quadrilateral, taking it out of the
+        // fan removes the blocking triangle).
+        let h = e.halfedge();
+        let spokes = [self.mesh.origin(h), self.mesh.target(h)]
+            .map(|x| self.mesh.find_halfedge(a, x).map(|s| s.edge()));
+        for cand in std::iter::once(Some(e)).chain(spokes).flatten() {
+            if !self.is_forbidden(cand) && self.mesh.can_flip(cand).is_ok() {
+                self.mesh.flip(cand);
+                report.push(CutEvent::Flips(1));
+                return;
+            }
+        }
+    }
+
+    fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
+        let seeds: Vec<EdgeId> = self
+            .mesh
+            .outgoing(a)
+            .flat_map(|h| {
+                let mut v = vec![h.edge()];
+                if self.mesh.face(h).is_some() {
+                    v.push(self.mesh.next(h).edge());
+                }
+                v
+            })
+            .collect();
+        let forbidden = self.forbidden.clone();
+        let r = legalize(&mut self.mesh, seeds, |_, e| forbidden.contains(&e));
+        if r.flips > 0 {
+            report.push(CutEvent::Flips(r.flips));
+        }
+    }
+
+    fn remesh(&mut self, report: &mut StepReport, dir: DVec2) {
+        let Some(a) = self.active_node() else { return };
+        self.legalize_around(report, a);
+        self.remove_close_nodes(report, a);
+        if let Phase::Dent { entry, .. } = self.phase {
+            let eps = self.params.eps_entry * self.scale_at(a);
+            if (self.pos2(a) - entry).length() >= eps {
+                self.entry_fix_up(report, a, entry);
+            }
+        }
+        if matches!(self.phase, Phase::Incising { .. }) {
+            for _ in 0..4 {
+                if !self.incision_split(report, a) {
+                    break;
+                }
+                self.legalize_around(report, a);
+            }
+        }
+        self.predict_exit(report, a, dir);
+    }
+
+    fn remove_close_nodes(&mut self, report: &mut StepReport, a: VertexId) {
+        let mut tried: Vec<VertexId> = Vec::new();
+        for _ in 0..8 {
+            let candidate = self.mesh.neighbours(a).find(|&n| {
+                !tried.contains(&n) && !self.mesh.is_boundary_vertex(n) && self.too_close(a, n)
+            });
+            let Some(n) = candidate else { break };
+            tried.push(n);
+            let at = self.pos2(n);
+            let forbidden = self.forbidden.clone();
+            if self
+                .mesh
+                .remove_vertex(n, |_, e| forbidden.contains(&e))
+                .is_ok()
+            {
+                report.push(CutEvent::NodeRemoved { at });
+                self.legalize_around(report, a);
+            }
+        }
+    }
+
+    /// Figure 5.6: nodes are added at the entry point and the dent becomes an
+    /// incision.
+    fn entry_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: DVec2) {
+        let bo = self.mesh.vertex_halfedge(a);
+        let bi = self.mesh.prev(bo);
+        let x = entry.extend(0.0);
+        if self.mesh.can_split_edge(bi.edge(), x).is_err()
+            || self.mesh.can_split_edge(bo.edge(), x).is_err()
+        {
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            return;
+        }
+        let x1 = self.mesh.split_edge(bi.edge(), x);
+        let x2 = self.mesh.split_edge(bo.edge(), x);
+        report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
+        let here = self.pos2(a);
+        let mut path = self.record().scalpel.clone();
+        path[0] = entry;
+        if path.last() != Some(&here) {
+            path.push(here);
+        }
+        self.phase = Phase::Incising { active: a, path };
+        self.legalize_around(report, a);
+    }
+
+    /// Figure 5.5: the incision split. Returns whether a split was made.
+    fn incision_split(&mut self, report: &mut StepReport, a: VertexId) -> bool {
+        let m = &self.mesh;
+        let bo = m.vertex_halfedge(a); // a→c2, boundary
+        let bi = m.prev(bo); // c1→a, boundary
+        let (tw1, tw2) = (bi.twin(), bo.twin()); // a→c1 in f1, c2→a in f2
+        let (Some(f1), Some(f2)) = (m.face(tw1), m.face(tw2)) else {
+            return false;
+        };
+        if f1 == f2 {
+            return false;
+        }
+        let (c1, c2) = (m.origin(bi), m.target(bo));
+        let o1 = m.origin(m.prev(tw1));
+        let o2 = m.origin(m.prev(tw2));
+        if o1 == o2 || o1 == c2 || o2 == c1 {
+            return false;
+        }
+        let pa = self.pos2(a);
+        let c = (self.pos2(c1) + self.pos2(c2)) * 0.5;
+        let (p1, p2) = (self.pos2(o1), self.pos2(o2));
+        if geom::is_delaunay_edge_2d(pa, c, p1, p2) {
+            return false;
+        }
+        let Phase::Incising { path, .. } = &self.phase else {
+            return false;
+        };
+        let mut hit: Option<(usize, DVec2)> = None;
+        for (i, w) in path.windows(2).enumerate() {
+            if let Some((_, x)) = segment_crossing(w[0], w[1], p1, p2) {
+                hit = Some((i, x));
+                break;
+            }
+        }
+        let Some((seg, x)) = hit.or_else(|| segment_crossing(c, pa, p1, p2).map(|(_, x)| (0, x)))
+        else {
+            return false;
+        };
+        let normal = (c - pa).perp().normalize_or_zero();
+        let delta = self.params.split_dilation * self.h_mean;
+        let (x1, x2) = (
+            (x + normal * delta).extend(0.0),
+            (x - normal * delta).extend(0.0),
+        );
+        if self.mesh.can_split_edge(bi.edge(), x1).is_err()
+            || self.mesh.can_split_edge(bo.edge(), x2).is_err()
+        {
+            return false;
+        }
+        let n1 = self.mesh.split_edge(bi.edge(), x1);
+        let n2 = self.mesh.split_edge(bo.edge(), x2);
+        report.push(CutEvent::IncisionSplit {
+            nodes: [n1, n2],
+            at: x,
+        });
+        if let Phase::Incising { path, .. } = &mut self.phase {
+            let mut rest = vec![x];
+            rest.extend_from_slice(&path[seg + 1..]);
+            *path = rest;
+        }
+        self.record().realized.push(x);
+        true
+    }
+
+    /// Figure 5.7: exit prediction, dissection and contraction.
+    fn predict_exit(&mut self, report: &mut StepReport, a: VertexId, dir: DVec2) {
+        let d = dir.normalize_or_zero();
+        if d == DVec2::ZERO {
+            return;
+        }
+        let pa = self.pos2(a);
+        let reach = self.params.eps_exit * self.scale_at(a);
+        let ray_end = pa + d * reach;
+        let mut best: Option<(f64, HalfEdgeId, DVec2)> = None;
+        for h in self.mesh.outgoing(a) {
+            if self.mesh.face(h).is_none() {
+                continue;
+            }
+            let l = self.mesh.next(h);
+            if !self.mesh.is_boundary_edge(l.edge()) || self.is_forbidden(l.edge()) {
+                continue;
+            }
+            let (u, w) = (
+                self.pos2(self.mesh.origin(l)),
+                self.pos2(self.mesh.target(l)),
+            );
+            if let Some((t, y)) = segment_crossing(pa, ray_end, u, w)
+                && best.is_none_or(|(bt, _, _)| t < bt)
+            {
+                best = Some((t, l, y));
+            }
+        }
+        let Some((_, l, y)) = best else { return };
+        // A node at the exit point: an end of the edge if the point is close to
+        // it, otherwise a new one.
+        let (u, w) = (self.mesh.origin(l), self.mesh.target(l));
+        let snap = 0.5 * reach;
+        let z = if (self.pos2(u) - y).length() < snap {
+            u
+        } else if (self.pos2(w) - y).length() < snap {
+            w
+        } else if self.mesh.can_split_edge(l.edge(), y.extend(0.0)).is_ok() {
+            self.mesh.split_edge(l.edge(), y.extend(0.0))
+        } else {
+            report.push(CutEvent::Refused(Refusal::ExitDeferred));
+            return;
+        };
+        let Some(az) = self.mesh.find_halfedge(a, z) else {
+            report.push(CutEvent::Refused(Refusal::ExitDeferred));
+            return;
+        };
+        if self.mesh.can_dissect(az.edge()).is_err() {
+            report.push(CutEvent::Refused(Refusal::ExitDeferred));
+            return;
+        }
+        report.push(CutEvent::ExitPredicted {
+            node: z,
+            at: self.pos2(z),
+        });
+        let cut = self.mesh.dissect(az.edge());
+        let opened: Vec<EdgeId> = cut.edges.iter().flatten().copied().collect();
+        report.push(CutEvent::Dissected {
+            edges: opened.clone(),
+        });
+        // Contract the short edges from the active node's copies to the exit
+        // node's copies; the exit node keeps its place on the boundary.
+        let pz = self.mesh.position(z);
+        let mut contracted = 0;
+        let mut exit_nodes: Vec<VertexId> = Vec::new();
+        for e in opened {
+            if !self.mesh.is_edge_alive(e) {
+                continue;
+            }
+            let h = e.halfedge();
+            let toward_exit = if self.mesh.position(self.mesh.target(h)) == pz {
+                h
+            } else {
+                h.twin()
+            };
+            exit_nodes.push(self.mesh.target(toward_exit));
+            if self.mesh.can_collapse(toward_exit).is_ok() {
+                self.mesh.collapse(toward_exit);
+                contracted += 1;
+            }
+        }
+        if contracted > 0 {
+            report.push(CutEvent::Contracted(contracted));
+        }
+        self.forbidden = exit_nodes
+            .iter()
+            .filter(|&&v| self.mesh.is_vertex_alive(v))
+            .flat_map(|&v| self.mesh.outgoing(v).map(|h| h.edge()).collect::<Vec<_>>())
+            .filter(|&e| self.mesh.is_boundary_edge(e))
+            .collect();
+        self.forbidden_at = Some(self.pos2(z));
+        let at = self.pos2(z);
+        let rec = self.record();
+        rec.realized.push(at);
+        rec.scalpel.push(y);
+        rec.finished = true;
+        self.phase = Phase::Outside;
+        report.push(CutEvent::Finished);
+    }
+
+    fn end_contact(&mut self, report: &mut StepReport) {
+        match std::mem::replace(&mut self.phase, Phase::Outside) {
+            Phase::Outside => {}
+            Phase::Dent { active, .. } => {
+                report.push(CutEvent::DentLeft { node: active });
+                let rec = self.record();
+                rec.finished = true;
+                report.push(CutEvent::Finished);
+            }
+            Phase::Incising { active, .. } => {
+                let at = self.pos2(active);
+                let rec = self.record();
+                rec.realized.push(at);
+                rec.finished = true;
+                report.push(CutEvent::Finished);
+            }
+        }
+    }
+
+    #[cfg(feature = "validate")]
+    fn check(&self) {
+        if let Err(e) = self.mesh.validate() {
+            panic!("bevy_incision bug: the cutter left an invalid mesh: {e}");
+        }
+    }
+
+    #[cfg(not(feature = "validate"))]
+    fn check(&self) {}
+}
+
+impl Cutter for DelaunayCutter {
+    fn move_scalpel(&mut self, p: DVec2) -> StepReport {
+        let mut report = StepReport::default();
+        if !p.is_finite() {
+            report.push(CutEvent::Refused(Refusal::NotFinite));
+            report.active = self.active_node();
+            return report;
+        }
+        let Some(q) = self.scalpel.replace(p) else {
+            report.active = self.active_node();
+            return report;
+        };
+        if let Some(at) = self.forbidden_at
+            && (p - at).length() > 2.0 * self.params.eps_exit * self.h_mean
+        {
+            self.forbidden.clear();
+            self.forbidden_at = None;
+        }
+        let dir = p - q;
+        report.dent = matches!(self.phase, Phase::Dent { .. });
+        if let Phase::Dent { through, .. } = &self.phase
+            && orient2d(through[0], through[1], p) > 0.0
+        {
+            // Retracting across the boundary entered: the dent stays.
+            self.end_contact(&mut report);
+        }
+        if self.phase == Phase::Outside {
+            let forbidden = self.forbidden.clone();
+            if let Some((h, x, _)) = find_entry(&self.mesh, q, p, |h| forbidden.contains(&h.edge()))
+                && self.enter(&mut report, h, x)
+            {
+                self.drive(&mut report, p, dir);
+            }
+        } else {
+            self.drive(&mut report, p, dir);
+        }
+        if let (Phase::Dent { .. } | Phase::Incising { .. }, Some(rec)) =
+            (&self.phase, self.incisions.last_mut())
+            && rec.scalpel.last() != Some(&p)
+        {
+            rec.scalpel.push(p);
+        }
+        report.dent |= matches!(self.phase, Phase::Dent { .. });
+        self.check();
+        report.active = self.active_node();
+        report
+    }
+
+    fn lift(&mut self) -> StepReport {
+        let mut report = StepReport::default();
+        self.end_contact(&mut report);
+        self.scalpel = None;
+        self.forbidden.clear();
+        self.forbidden_at = None;
+        self.check();
+        report
+    }
+
+    fn mesh(&self) -> &SurfaceMesh {
+        &self.mesh
+    }
+
+    fn incisions(&self) -> &[IncisionRecord] {
+        &self.incisions
+    }
+}

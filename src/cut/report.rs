@@ -1,0 +1,130 @@
+//! What a scalpel step did: the report every cutter call returns, for tests,
+//! the UI and debugging.
+
+use crate::mesh::{EdgeId, VertexId};
+use glam::DVec2;
+
+/// One thing that happened during a step, in the paper's words.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CutEvent {
+    /// The scalpel entered the mesh through the boundary (Figure 5.6):
+    /// `snapped` when an existing boundary node within `eps_entry` became the
+    /// active node, otherwise a node was inserted at the entry point.
+    Entered {
+        /// The new active node.
+        node: VertexId,
+        /// Where the scalpel crossed the boundary.
+        at: DVec2,
+        /// Whether an existing node was taken.
+        snapped: bool,
+    },
+    /// The entry fix-up (Figure 5.6): nodes were added at the entry point,
+    /// turning the dent into an incision.
+    EntryFixUp {
+        /// The two nodes at the entry point, one on each side of the incision.
+        nodes: [VertexId; 2],
+    },
+    /// The scalpel was withdrawn before the entry fix-up: the dent stays.
+    DentLeft {
+        /// The node that stays displaced.
+        node: VertexId,
+    },
+    /// Delaunay flips around the active node.
+    Flips(usize),
+    /// An internal node within `eps_edge` of the active node was removed
+    /// (§5.2.2; by ear flipping, Figure 5.10).
+    NodeRemoved {
+        /// Where the node was.
+        at: DVec2,
+    },
+    /// An incision split (Figure 5.5): nodes c1′, c2′ inserted in the cut edges
+    /// where o1o2 crosses the stored scalpel path.
+    IncisionSplit {
+        /// The new nodes, on the o1 side and the o2 side.
+        nodes: [VertexId; 2],
+        /// The point on the path.
+        at: DVec2,
+    },
+    /// Exit prediction (Figure 5.7a): the extrapolated movement meets the
+    /// boundary within `eps_exit`; a node was inserted (or taken) there.
+    ExitPredicted {
+        /// The node on the boundary.
+        node: VertexId,
+        /// Where the extrapolation met the boundary.
+        at: DVec2,
+    },
+    /// Edges were dissected (opened) (Figure 5.7c, or a subdivision cut).
+    Dissected {
+        /// The edges opened.
+        edges: Vec<EdgeId>,
+    },
+    /// Short edges left by the exit were contracted (Figure 5.7d).
+    Contracted(usize),
+    /// The incision is finished (the scalpel exited or was lifted).
+    Finished,
+    /// Step-size control split the move into this many sub-moves.
+    SubMoves(usize),
+    /// Nothing more could be done this step.
+    Refused(Refusal),
+    /// Subdivision: a triangle sliced by the path was replaced by three.
+    TriangleSliced,
+}
+
+/// Why (part of) a step was not carried out. The mesh is valid regardless.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refusal {
+    /// The active node could not reach the scalpel within
+    /// [`CutParams::max_submoves`](super::CutParams::max_submoves) sub-moves
+    /// (every further move would invert a triangle); it lags behind and
+    /// follows on the next step.
+    StepLimited,
+    /// The entry point could not get a node (a triangle would be degenerate).
+    EntryRejected,
+    /// The entry fix-up could not be done yet; it is retried next step.
+    FixUpDeferred,
+    /// The exit was predicted but could not be carried out here; retried next step.
+    ExitDeferred,
+    /// A move sample is not finite.
+    NotFinite,
+}
+
+/// The report of one scalpel call.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// What happened, in order.
+    pub events: Vec<CutEvent>,
+    /// The active node after the step, if an incision is in progress.
+    pub active: Option<VertexId>,
+    /// Whether the active node dented the boundary during this step (before
+    /// the entry fix-up; the mesh's area shrinks while it does).
+    pub dent: bool,
+}
+
+impl StepReport {
+    pub(crate) fn push(&mut self, e: CutEvent) {
+        self.events.push(e);
+    }
+
+    /// Whether an event matching `f` happened.
+    pub fn has(&self, f: impl Fn(&CutEvent) -> bool) -> bool {
+        self.events.iter().any(f)
+    }
+
+    /// The total number of Delaunay flips in the step.
+    pub fn flips(&self) -> usize {
+        self.events
+            .iter()
+            .map(|e| if let CutEvent::Flips(n) = e { *n } else { 0 })
+            .sum()
+    }
+
+    /// Whether the scalpel entered the mesh in this step.
+    pub fn entered(&self) -> bool {
+        self.has(|e| matches!(e, CutEvent::Entered { .. }))
+    }
+
+    /// Whether an incision finished in this step.
+    pub fn finished(&self) -> bool {
+        self.has(|e| matches!(e, CutEvent::Finished))
+    }
+}

@@ -1,0 +1,232 @@
+//! The subdivision baseline (Figure 5.16, top): every triangle the scalpel
+//! path slices is replaced by three, and the cut is opened behind the scalpel.
+//!
+//! Driven like the Delaunay cutter. As the scalpel leaves a triangle through
+//! an edge, that edge is split where the path crosses it (both its triangles
+//! split in two; the triangle the path leaves next is split again where the
+//! path leaves it, so each sliced triangle ends as three), and the edge from
+//! the previous crossing to the new one is dissected. The cut thus follows
+//! the path exactly at the crossings, at the cost of many small and flat
+//! triangles: the point of the comparison.
+
+use super::report::{CutEvent, Refusal, StepReport};
+use super::{Cutter, IncisionRecord, find_entry, line_crossing};
+use crate::geom::orient2d;
+use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
+use glam::DVec2;
+
+/// The subdivision cutter for planar meshes and a point scalpel.
+#[derive(Clone, Debug)]
+pub struct SubdivisionCutter {
+    mesh: SurfaceMesh,
+    scalpel: Option<DVec2>,
+    /// The last crossing node of the cut in progress (on the boundary).
+    last: Option<VertexId>,
+    incisions: Vec<IncisionRecord>,
+}
+
+impl SubdivisionCutter {
+    /// A subdivision cutter owning `mesh` (planar: z = 0).
+    pub fn new(mesh: SurfaceMesh) -> Self {
+        Self {
+            mesh,
+            scalpel: None,
+            last: None,
+            incisions: Vec::new(),
+        }
+    }
+
+    /// The last node of the cut in progress, if any.
+    pub fn cut_tip(&self) -> Option<VertexId> {
+        self.last
+    }
+
+    /// Takes the mesh out of the cutter.
+    pub fn into_mesh(self) -> SurfaceMesh {
+        self.mesh
+    }
+
+    fn pos2(&self, v: VertexId) -> DVec2 {
+        self.mesh.position(v).truncate()
+    }
+
+    /// A node at `x` on the edge of `h`: an end if `x` is one (or a split there
+    /// would make a degenerate triangle), otherwise a new node.
+    fn node_on_edge(&mut self, h: HalfEdgeId, x: DVec2) -> VertexId {
+        let (u, w) = (self.mesh.origin(h), self.mesh.target(h));
+        if x == self.pos2(u) {
+            return u;
+        }
+        if x == self.pos2(w) {
+            return w;
+        }
+        if self.mesh.can_split_edge(h.edge(), x.extend(0.0)).is_ok() {
+            return self.mesh.split_edge(h.edge(), x.extend(0.0));
+        }
+        if (self.pos2(u) - x).length() <= (self.pos2(w) - x).length() {
+            u
+        } else {
+            w
+        }
+    }
+
+    /// The triangle at node `x` that the direction toward `p` points into:
+    /// the outgoing half-edge `x→u` of triangle `(x, u, w)`.
+    fn wedge_toward(&self, x: VertexId, p: DVec2) -> Option<HalfEdgeId> {
+        let px = self.pos2(x);
+        self.mesh.outgoing(x).find(|&h| {
+            if self.mesh.face(h).is_none() {
+                return false;
+            }
+            let u = self.pos2(self.mesh.target(h));
+            let w = self.pos2(self.mesh.target(self.mesh.next(h)));
+            orient2d(px, u, p) >= 0.0 && orient2d(px, p, w) >= 0.0
+        })
+    }
+
+    fn try_enter(
+        &mut self,
+        report: &mut StepReport,
+        q: DVec2,
+        p: DVec2,
+        skip: &[VertexId],
+    ) -> bool {
+        let skip_edges: Vec<_> = skip
+            .iter()
+            .filter(|&&v| self.mesh.is_vertex_alive(v))
+            .flat_map(|&v| self.mesh.outgoing(v).map(|h| h.edge()).collect::<Vec<_>>())
+            .collect();
+        let Some((h, x, _)) = find_entry(&self.mesh, q, p, |h| skip_edges.contains(&h.edge()))
+        else {
+            return false;
+        };
+        let node = self.node_on_edge(h, x);
+        let at = self.pos2(node);
+        report.push(CutEvent::Entered {
+            node,
+            at: x,
+            snapped: at != x,
+        });
+        self.last = Some(node);
+        self.incisions.push(IncisionRecord {
+            realized: vec![at],
+            scalpel: vec![x],
+            finished: false,
+        });
+        true
+    }
+
+    /// Walks the cut from the last crossing node toward `p`.
+    fn walk(&mut self, report: &mut StepReport, p: DVec2) {
+        for _ in 0..4 * self.mesh.face_count() + 16 {
+            let Some(x) = self.last else { return };
+            let px = self.pos2(x);
+            if px == p {
+                return;
+            }
+            let Some(h) = self.wedge_toward(x, p) else {
+                // The path leaves the mesh here (back into the cut or out).
+                self.finish(report, px);
+                return;
+            };
+            let l = self.mesh.next(h); // u→w, the edge across the triangle from x
+            let (u, w) = (
+                self.pos2(self.mesh.origin(l)),
+                self.pos2(self.mesh.target(l)),
+            );
+            if orient2d(u, w, p) > 0.0 {
+                return; // the scalpel is inside this triangle: wait for it to leave
+            }
+            let Some((_, y)) = line_crossing(px, p, u, w) else {
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                return;
+            };
+            let n = self.node_on_edge(l, y);
+            // The cut reaches the boundary (the mesh's or an earlier cut's).
+            let reached_boundary = self.mesh.is_boundary_vertex(n);
+            if n == x {
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                return;
+            }
+            let Some(xn) = self.mesh.find_halfedge(x, n) else {
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                return;
+            };
+            report.push(CutEvent::TriangleSliced);
+            let crossing = self.pos2(n);
+            let rec = self.incisions.last_mut().expect("cut in progress");
+            rec.realized.push(crossing);
+            rec.scalpel.push(y);
+            if self.mesh.can_dissect(xn.edge()).is_ok() {
+                let d = self.mesh.dissect(xn.edge());
+                report.push(CutEvent::Dissected {
+                    edges: d.edges.iter().flatten().copied().collect(),
+                });
+            }
+            if reached_boundary {
+                self.finish(report, crossing);
+                // The scalpel may go on into the mesh on the far side of an
+                // earlier cut: enter again from the crossing point.
+                if self.try_enter(report, crossing, p, &[n]) {
+                    continue;
+                }
+                return;
+            }
+            self.last = Some(n);
+        }
+    }
+
+    fn finish(&mut self, report: &mut StepReport, at: DVec2) {
+        if self.last.take().is_some() {
+            if let Some(rec) = self.incisions.last_mut() {
+                if rec.realized.last() != Some(&at) {
+                    rec.realized.push(at);
+                }
+                rec.finished = true;
+            }
+            report.push(CutEvent::Finished);
+        }
+    }
+}
+
+impl Cutter for SubdivisionCutter {
+    fn move_scalpel(&mut self, p: DVec2) -> StepReport {
+        let mut report = StepReport::default();
+        if !p.is_finite() {
+            report.push(CutEvent::Refused(Refusal::NotFinite));
+            return report;
+        }
+        let Some(q) = self.scalpel.replace(p) else {
+            return report;
+        };
+        if self.last.is_none() && !self.try_enter(&mut report, q, p, &[]) {
+            return report;
+        }
+        self.walk(&mut report, p);
+        if self.last.is_some()
+            && let Some(rec) = self.incisions.last_mut()
+        {
+            rec.scalpel.push(p);
+        }
+        report.active = self.last;
+        report
+    }
+
+    fn lift(&mut self) -> StepReport {
+        let mut report = StepReport::default();
+        if let Some(x) = self.last {
+            let at = self.pos2(x);
+            self.finish(&mut report, at);
+        }
+        self.scalpel = None;
+        report
+    }
+
+    fn mesh(&self) -> &SurfaceMesh {
+        &self.mesh
+    }
+
+    fn incisions(&self) -> &[IncisionRecord] {
+        &self.incisions
+    }
+}

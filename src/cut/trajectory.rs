@@ -1,0 +1,189 @@
+//! Trajectory files: recorded scalpel motion, the format the replay example,
+//! the viewer and tests share.
+//!
+//! ```json
+//! {"kind": "point", "strokes": [[[x, y], ...], ...]}
+//! {"kind": "segment", "strokes": [[[hx, hy, hz, tx, ty, tz], ...], ...]}
+//! ```
+//! A stroke is one continuous contact; the scalpel is lifted between strokes.
+//! `point` samples are a point scalpel in the plane; `segment` samples are the
+//! head and tail of a blade. Samples may start and end outside the mesh.
+
+use glam::{DVec2, DVec3};
+use serde_json::Value;
+use std::path::Path;
+use thiserror::Error;
+
+/// The kind of scalpel a trajectory drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScalpelKind {
+    /// A point in the plane (§5.2).
+    Point,
+    /// A line segment from head to tail (§5.3).
+    Segment,
+}
+
+/// One scalpel position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sample {
+    /// A point scalpel.
+    Point(DVec2),
+    /// A line scalpel, head and tail.
+    Segment {
+        /// The head (the end held by the hand).
+        head: DVec3,
+        /// The tail (the tip that cuts).
+        tail: DVec3,
+    },
+}
+
+/// A recorded scalpel motion: strokes of samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// The scalpel kind.
+    pub kind: ScalpelKind,
+    /// The strokes; the scalpel is lifted between them.
+    pub strokes: Vec<Vec<Sample>>,
+}
+
+/// What is wrong with a trajectory file.
+#[derive(Debug, Error)]
+pub enum TrajectoryError {
+    /// The file cannot be read.
+    #[error("cannot read the trajectory file: {0}")]
+    Io(#[from] std::io::Error),
+    /// The text is not JSON.
+    #[error("not valid JSON at line {line}, column {column}: {message}")]
+    Json {
+        /// Line of the error (1-based).
+        line: usize,
+        /// Column of the error (1-based).
+        column: usize,
+        /// What the parser said.
+        message: String,
+    },
+    /// The JSON is not a trajectory.
+    #[error("{0}; expected {{\"kind\": \"point\"|\"segment\", \"strokes\": [[sample, ...], ...]}}")]
+    Shape(String),
+    /// A sample is malformed.
+    #[error("stroke {stroke}, sample {sample}: {message}")]
+    Sample {
+        /// Stroke index (0-based).
+        stroke: usize,
+        /// Sample index within the stroke (0-based).
+        sample: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Trajectory {
+    /// A point-scalpel trajectory.
+    pub fn points(strokes: Vec<Vec<DVec2>>) -> Self {
+        Self {
+            kind: ScalpelKind::Point,
+            strokes: strokes
+                .into_iter()
+                .map(|s| s.into_iter().map(Sample::Point).collect())
+                .collect(),
+        }
+    }
+
+    /// Reads a trajectory file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, TrajectoryError> {
+        Self::parse(&std::fs::read_to_string(path)?)
+    }
+
+    /// Parses trajectory JSON.
+    pub fn parse(text: &str) -> Result<Self, TrajectoryError> {
+        let v: Value = serde_json::from_str(text).map_err(|e| TrajectoryError::Json {
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })?;
+        let shape = |m: &str| TrajectoryError::Shape(m.to_string());
+        let obj = v
+            .as_object()
+            .ok_or_else(|| shape("the top level is not an object"))?;
+        let kind = match obj.get("kind").and_then(Value::as_str) {
+            Some("point") => ScalpelKind::Point,
+            Some("segment") => ScalpelKind::Segment,
+            Some(other) => return Err(shape(&format!("unknown kind \"{other}\""))),
+            None => return Err(shape("missing \"kind\"")),
+        };
+        let strokes = obj
+            .get("strokes")
+            .and_then(Value::as_array)
+            .ok_or_else(|| shape("missing \"strokes\" array"))?;
+        let want = match kind {
+            ScalpelKind::Point => 2,
+            ScalpelKind::Segment => 6,
+        };
+        let mut out = Vec::with_capacity(strokes.len());
+        for (si, stroke) in strokes.iter().enumerate() {
+            let samples = stroke.as_array().ok_or_else(|| TrajectoryError::Sample {
+                stroke: si,
+                sample: 0,
+                message: "the stroke is not an array of samples".into(),
+            })?;
+            let mut s = Vec::with_capacity(samples.len());
+            for (k, sample) in samples.iter().enumerate() {
+                let err = |message: String| TrajectoryError::Sample {
+                    stroke: si,
+                    sample: k,
+                    message,
+                };
+                let nums = sample
+                    .as_array()
+                    .ok_or_else(|| err(format!("expected an array of {want} numbers")))?;
+                if nums.len() != want {
+                    return Err(err(format!(
+                        "expected {want} numbers, found {}",
+                        nums.len()
+                    )));
+                }
+                let mut c = [0.0; 6];
+                for (i, n) in nums.iter().enumerate() {
+                    c[i] = n
+                        .as_f64()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| err(format!("entry {i} is not a finite number")))?;
+                }
+                s.push(match kind {
+                    ScalpelKind::Point => Sample::Point(DVec2::new(c[0], c[1])),
+                    ScalpelKind::Segment => Sample::Segment {
+                        head: DVec3::new(c[0], c[1], c[2]),
+                        tail: DVec3::new(c[3], c[4], c[5]),
+                    },
+                });
+            }
+            out.push(s);
+        }
+        Ok(Self { kind, strokes: out })
+    }
+
+    /// The trajectory as JSON text (the format [`Trajectory::parse`] reads).
+    pub fn to_json(&self) -> String {
+        let strokes: Vec<Value> = self
+            .strokes
+            .iter()
+            .map(|s| {
+                Value::Array(
+                    s.iter()
+                        .map(|x| match x {
+                            Sample::Point(p) => serde_json::json!([p.x, p.y]),
+                            Sample::Segment { head, tail } => {
+                                serde_json::json!([head.x, head.y, head.z, tail.x, tail.y, tail.z])
+                            }
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        let kind = match self.kind {
+            ScalpelKind::Point => "point",
+            ScalpelKind::Segment => "segment",
+        };
+        serde_json::json!({"kind": kind, "strokes": strokes}).to_string()
+    }
+}

@@ -1,0 +1,464 @@
+//! One scenario per mechanism of §5.2 on the paper's planar grids, with
+//! `validate()` after every step and the area checked: in the plane a step
+//! changes the total area only by the entry dent, the exit contraction and the
+//! slight dilation of split nodes.
+
+mod common;
+use bevy_incision::cut::{
+    CutEvent, CutParams, Cutter, DelaunayCutter, Phase, StepReport, SubdivisionCutter,
+    ThresholdScale,
+};
+use bevy_incision::mesh::generate::{grid, random};
+use bevy_incision::mesh::{SurfaceMesh, metrics};
+use common::total_area;
+use glam::DVec2;
+
+fn v(x: f64, y: f64) -> DVec2 {
+    DVec2::new(x, y)
+}
+
+/// Samples the polyline `pts` every `step`.
+fn sampled(pts: &[DVec2], step: f64) -> Vec<DVec2> {
+    let mut out = vec![pts[0]];
+    for w in pts.windows(2) {
+        let n = ((w[1] - w[0]).length() / step).ceil().max(1.0) as usize;
+        for i in 1..=n {
+            out.push(w[0].lerp(w[1], i as f64 / n as f64));
+        }
+    }
+    out
+}
+
+/// What a run saw.
+#[derive(Default)]
+struct Run {
+    events: Vec<CutEvent>,
+    reports: Vec<StepReport>,
+}
+
+impl Run {
+    fn count(&self, f: impl Fn(&CutEvent) -> bool) -> usize {
+        self.events.iter().filter(|e| f(e)).count()
+    }
+}
+
+/// Plays `strokes` (lifting after each), validating after every step and
+/// checking the area: unchanged except by `dent`/exit/dilation allowances.
+fn play(cutter: &mut impl Cutter, strokes: &[Vec<DVec2>], area_slack: f64) -> Run {
+    let mut run = Run::default();
+    let mut area = total_area(cutter.mesh());
+    for stroke in strokes {
+        for &p in stroke {
+            let r = cutter.move_scalpel(p);
+            check(cutter.mesh(), &r, &mut area, area_slack);
+            run.events.extend(r.events.iter().cloned());
+            run.reports.push(r);
+        }
+        let r = cutter.lift();
+        check(cutter.mesh(), &r, &mut area, area_slack);
+        run.events.extend(r.events.iter().cloned());
+        run.reports.push(r);
+    }
+    run
+}
+
+fn check(mesh: &SurfaceMesh, r: &StepReport, area: &mut f64, slack: f64) {
+    if let Err(e) = mesh.validate() {
+        panic!("invalid after {:?}: {e}", r.events);
+    }
+    let now = total_area(mesh);
+    let excused = r.has(|e| {
+        matches!(
+            e,
+            CutEvent::Entered { .. }
+                | CutEvent::Contracted(_)
+                | CutEvent::EntryFixUp { .. }
+                | CutEvent::ExitPredicted { .. }
+        )
+    });
+    if !excused && !r.dent {
+        assert!(
+            (now - *area).abs() <= slack,
+            "area {} -> {now} after {:?}",
+            *area,
+            r.events
+        );
+    }
+    *area = now;
+}
+
+/// The grid:5x5 stroke of Figure 5.16's set-up: straight-ish, left to right.
+fn across_5x5() -> Vec<DVec2> {
+    sampled(&[v(-0.5, 2.3), v(5.5, 2.7)], 0.1)
+}
+
+fn delaunay_5x5() -> DelaunayCutter {
+    DelaunayCutter::new(grid(5, 5), CutParams::default())
+}
+
+/// Slack for the dilation of split nodes: 2 δ per unit of cut length.
+const DILATION_SLACK: f64 = 0.01;
+
+#[test]
+fn a_stroke_across_enters_fixes_up_splits_exits_and_contracts() {
+    let mut c = delaunay_5x5();
+    let run = play(&mut c, &[across_5x5()], DILATION_SLACK);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 1);
+    assert!(run.count(|e| matches!(e, CutEvent::IncisionSplit { .. })) >= 3);
+    assert_eq!(
+        run.count(|e| matches!(e, CutEvent::ExitPredicted { .. })),
+        1
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Contracted(2))), 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 1);
+    // The mesh is cut in two.
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+    let grown = c.mesh().face_count() as i64 - 50;
+    assert!((4..=16).contains(&grown), "grew by {grown}");
+    assert!(metrics::quality(c.mesh()).min_angle_deg > 10.0);
+    let rec = &c.incisions()[0];
+    assert!(rec.finished);
+    assert!(
+        (rec.realized[0].x - 0.0).abs() < 1e-12
+            && (rec.realized.last().unwrap().x - 5.0).abs() < 1e-12
+    );
+    // Events come in the paper's order: entry, fix-up, splits, exit.
+    let order: Vec<usize> = [
+        run.events
+            .iter()
+            .position(|e| matches!(e, CutEvent::Entered { .. })),
+        run.events
+            .iter()
+            .position(|e| matches!(e, CutEvent::EntryFixUp { .. })),
+        run.events
+            .iter()
+            .position(|e| matches!(e, CutEvent::IncisionSplit { .. })),
+        run.events
+            .iter()
+            .position(|e| matches!(e, CutEvent::ExitPredicted { .. })),
+    ]
+    .iter()
+    .map(|x| x.unwrap())
+    .collect();
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+}
+
+#[test]
+fn entry_snaps_to_a_boundary_node_within_eps_entry() {
+    // h̄ ≈ 1.12 on grid:5x5, so eps_entry ≈ 0.19: entering 0.05 from (0, 2) snaps.
+    let mut c = delaunay_5x5();
+    let run = play(
+        &mut c,
+        &[vec![v(-0.5, 2.05), v(-0.1, 2.05), v(0.05, 2.05)]],
+        DILATION_SLACK,
+    );
+    let snapped: Vec<bool> = run
+        .events
+        .iter()
+        .filter_map(|e| {
+            if let CutEvent::Entered { snapped, .. } = e {
+                Some(*snapped)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert_eq!(snapped, vec![true]);
+    assert_eq!(c.mesh().vertex_count(), 36, "no node inserted");
+}
+
+#[test]
+fn entry_inserts_a_node_away_from_boundary_nodes() {
+    let mut c = delaunay_5x5();
+    let run = play(&mut c, &[vec![v(-0.5, 2.5), v(0.05, 2.5)]], DILATION_SLACK);
+    assert!(run.events.contains(&CutEvent::Entered {
+        node: run.reports[1].active.unwrap(),
+        at: v(0.0, 2.5),
+        snapped: false
+    }));
+    assert_eq!(c.mesh().vertex_count(), 37);
+}
+
+#[test]
+fn a_scalpel_withdrawn_before_the_fix_up_leaves_the_dent() {
+    let mut c = delaunay_5x5();
+    let area = total_area(c.mesh());
+    let run = play(&mut c, &[vec![v(-0.5, 2.5), v(0.1, 2.5)]], DILATION_SLACK);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 0);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::DentLeft { .. })), 1);
+    // The dent: the node stays 0.1 inside, and the area is smaller.
+    let dented = c
+        .mesh()
+        .vertices()
+        .find(|&x| c.mesh().position(x).truncate() == v(0.1, 2.5));
+    assert!(dented.is_some());
+    assert!(total_area(c.mesh()) < area - 1e-3);
+    assert_eq!(c.mesh().boundary_loops().len(), 1);
+    // Moving back out across the entry also leaves the dent.
+    let mut c = delaunay_5x5();
+    let run = play(
+        &mut c,
+        &[vec![v(-0.5, 1.5), v(0.1, 1.5), v(-0.3, 1.5)]],
+        DILATION_SLACK,
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::DentLeft { .. })), 1);
+    assert_eq!(*c.phase(), Phase::Outside);
+}
+
+#[test]
+fn the_entry_fix_up_turns_the_dent_into_an_incision() {
+    let mut c = delaunay_5x5();
+    let area = total_area(c.mesh());
+    let run = play(
+        &mut c,
+        &[vec![v(-0.5, 2.5), v(0.1, 2.5), v(0.4, 2.5)]],
+        DILATION_SLACK,
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 1);
+    // The boundary is restored (the area with it), and a slit runs in.
+    assert!((total_area(c.mesh()) - area).abs() < 1e-12);
+    let nodes_at_entry = c
+        .mesh()
+        .vertices()
+        .filter(|&x| c.mesh().position(x).truncate() == v(0.0, 2.5))
+        .count();
+    assert_eq!(nodes_at_entry, 2);
+}
+
+#[test]
+fn the_incision_split_inserts_nodes_on_the_path_behind_the_scalpel() {
+    let mut c = delaunay_5x5();
+    let path = sampled(&[v(-0.5, 2.5), v(3.0, 2.5)], 0.05);
+    let run = play(&mut c, &[path], DILATION_SLACK);
+    let splits: Vec<DVec2> = run
+        .events
+        .iter()
+        .filter_map(|e| {
+            if let CutEvent::IncisionSplit { at, .. } = e {
+                Some(*at)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert!(splits.len() >= 2, "{splits:?}");
+    for s in &splits {
+        assert!((s.y - 2.5).abs() < 1e-9, "split off the path: {s}");
+        assert!(s.x > 0.0 && s.x < 3.0);
+    }
+    assert!(splits.windows(2).all(|w| w[0].x < w[1].x));
+}
+
+#[test]
+fn internal_nodes_near_the_active_node_are_removed() {
+    // A path 0.1 from the row of nodes at y = 2 passes within eps_edge ≈ 0.37 of each.
+    let mut c = delaunay_5x5();
+    let run = play(
+        &mut c,
+        &[sampled(&[v(-0.5, 2.1), v(5.5, 2.1)], 0.05)],
+        DILATION_SLACK,
+    );
+    let removed: Vec<DVec2> = run
+        .events
+        .iter()
+        .filter_map(|e| {
+            if let CutEvent::NodeRemoved { at } = e {
+                Some(*at)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert!(removed.len() >= 3, "{removed:?}");
+    for r in &removed {
+        assert!((r.y - 2.0).abs() < 1e-12 && r.x > 0.0 && r.x < 5.0);
+    }
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+}
+
+#[test]
+fn exit_is_predicted_before_the_boundary_and_the_short_edges_contracted() {
+    let mut c = delaunay_5x5();
+    // Stop 0.1 short of the far boundary: the exit is predicted there.
+    let run = play(
+        &mut c,
+        &[sampled(&[v(-0.5, 2.5), v(4.9, 2.5)], 0.1)],
+        DILATION_SLACK,
+    );
+    let exits: Vec<DVec2> = run
+        .events
+        .iter()
+        .filter_map(|e| {
+            if let CutEvent::ExitPredicted { at, .. } = e {
+                Some(*at)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert_eq!(exits.len(), 1);
+    assert!((exits[0].x - 5.0).abs() < 1e-12);
+    assert!(run.count(|e| matches!(e, CutEvent::Contracted(_))) == 1);
+    // No node is left between the last split and the boundary closer than eps_exit.
+    let eps = c.params().eps_exit * c.mean_edge_length();
+    for e in c.mesh().edges() {
+        if c.mesh().is_boundary_edge(e) {
+            assert!(
+                c.mesh().edge_length(e) > eps * 0.5,
+                "short boundary edge {}",
+                c.mesh().edge_length(e)
+            );
+        }
+    }
+}
+
+#[test]
+fn forbidden_edges_are_ignored_until_the_scalpel_is_far_from_the_exit() {
+    let mut c = delaunay_5x5();
+    let mut stroke = sampled(&[v(-0.5, 2.5), v(4.9, 2.5)], 0.1);
+    for s in &stroke {
+        c.move_scalpel(*s);
+        c.mesh().validate().unwrap();
+    }
+    assert_eq!(*c.phase(), Phase::Outside);
+    assert!(!c.forbidden_edges().is_empty());
+    // The scalpel wobbles back across the new boundary edges: no new entry.
+    stroke = vec![v(4.95, 2.52), v(4.92, 2.48), v(5.02, 2.5)];
+    for s in &stroke {
+        let r = c.move_scalpel(*s);
+        assert!(!r.entered(), "entered through a forbidden edge");
+        c.mesh().validate().unwrap();
+    }
+    // Far away, the edges are eligible again.
+    c.move_scalpel(v(6.0, 2.5));
+    assert!(c.forbidden_edges().is_empty());
+}
+
+#[test]
+fn a_path_crossing_an_earlier_incision_exits_into_it_and_enters_again() {
+    let mut c = delaunay_5x5();
+    let first = sampled(&[v(-0.5, 2.5), v(5.5, 2.5)], 0.1);
+    let second = sampled(&[v(2.3, -0.5), v(2.3, 5.5)], 0.1);
+    let run = play(&mut c, &[first, second], DILATION_SLACK);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 3);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 3);
+    // The mesh is in four pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 4);
+}
+
+#[test]
+fn a_second_stroke_after_the_first() {
+    let mut c = delaunay_5x5();
+    let run = play(
+        &mut c,
+        &[
+            sampled(&[v(-0.5, 1.5), v(5.5, 1.5)], 0.1),
+            sampled(&[v(-0.5, 3.5), v(5.5, 3.6)], 0.1),
+        ],
+        DILATION_SLACK,
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 2);
+    assert_eq!(c.mesh().boundary_loops().len(), 3);
+    assert_eq!(c.incisions().len(), 2);
+}
+
+#[test]
+fn a_single_huge_move_is_split_into_sub_moves() {
+    let mut c = delaunay_5x5();
+    let run = play(&mut c, &[vec![v(-1.0, 2.5), v(3.0, 2.5)]], DILATION_SLACK);
+    assert!(run.count(|e| matches!(e, CutEvent::SubMoves(_))) >= 1);
+    let a = c.incisions()[0].realized.last().copied().unwrap();
+    assert!(
+        (a - v(3.0, 2.5)).length() < 1e-9,
+        "the active node reached the scalpel: {a}"
+    );
+    assert!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })) == 1);
+}
+
+#[test]
+fn paths_along_grid_lines_and_through_vertices_keep_the_mesh_valid() {
+    for path in [
+        sampled(&[v(-0.5, 2.0), v(5.5, 2.0)], 0.1), // along a grid line
+        sampled(&[v(-0.5, -0.5), v(5.5, 5.5)], 0.1), // along the diagonals, through every node
+        sampled(&[v(2.0, -0.5), v(2.0, 5.5)], 0.25), // vertical grid line, coarse steps
+    ] {
+        let mut c = delaunay_5x5();
+        let run = play(&mut c, std::slice::from_ref(&path), DILATION_SLACK);
+        assert!(run.count(|e| matches!(e, CutEvent::Finished)) >= 1);
+        let mut s = SubdivisionCutter::new(grid(5, 5));
+        play(&mut s, &[path], 1e-9);
+        assert!(
+            s.mesh().boundary_loops().len() >= 2,
+            "subdivision cut through"
+        );
+    }
+}
+
+#[test]
+fn subdivision_replaces_every_sliced_triangle_by_three_and_keeps_the_area() {
+    let mut s = SubdivisionCutter::new(grid(5, 5));
+    let run = play(&mut s, &[across_5x5()], 1e-9);
+    let sliced = run.count(|e| matches!(e, CutEvent::TriangleSliced));
+    assert!(sliced >= 8);
+    assert_eq!(s.mesh().face_count(), 50 + 2 * sliced);
+    assert_eq!(s.mesh().boundary_loops().len(), 2);
+    assert!((total_area(s.mesh()) - 25.0).abs() < 1e-9);
+}
+
+#[test]
+fn delaunay_adds_fewer_and_better_triangles_than_subdivision() {
+    // A wavy stroke across grid:5x5 (y = 2.5 + sin(2πx / 2.5)), sampled every 0.02.
+    let path: Vec<DVec2> = (0..=300)
+        .map(|i| {
+            let x = -0.5 + 6.0 * i as f64 / 300.0;
+            v(x, 2.5 + (std::f64::consts::TAU * x / 2.5).sin())
+        })
+        .collect();
+    let mut d = delaunay_5x5();
+    play(&mut d, std::slice::from_ref(&path), DILATION_SLACK);
+    let mut s = SubdivisionCutter::new(grid(5, 5));
+    play(&mut s, &[path], 1e-9);
+    let (qd, qs) = (metrics::quality(d.mesh()), metrics::quality(s.mesh()));
+    let grown = |q: &metrics::MeshQuality| q.triangles as i64 - 50;
+    assert!(grown(&qs) > 0);
+    assert!(
+        4 * grown(&qd) <= grown(&qs),
+        "{} vs {}",
+        qd.triangles,
+        qs.triangles
+    );
+    assert!(qd.min_angle_deg > qs.min_angle_deg);
+}
+
+#[test]
+fn the_scale_independent_mode_cuts_a_non_uniform_mesh() {
+    let mut c = DelaunayCutter::new(
+        random(300, 5),
+        CutParams {
+            scale: ThresholdScale::Local,
+            ..CutParams::default()
+        },
+    );
+    let run = play(
+        &mut c,
+        &[sampled(&[v(-0.1, 0.47), v(1.1, 0.53)], 0.01)],
+        DILATION_SLACK,
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 1);
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+}
+
+#[test]
+fn lifting_mid_mesh_ends_the_incision_at_the_active_node() {
+    let mut c = delaunay_5x5();
+    let run = play(
+        &mut c,
+        &[sampled(&[v(-0.5, 2.5), v(2.5, 2.5)], 0.1)],
+        DILATION_SLACK,
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 1);
+    assert_eq!(c.mesh().boundary_loops().len(), 1);
+    let end = *c.incisions()[0].realized.last().unwrap();
+    assert!((end - v(2.5, 2.5)).length() < 1e-9);
+}
