@@ -5,12 +5,14 @@
 
 mod params;
 mod planar;
+mod replay;
 mod report;
 mod subdivision;
 pub mod trajectory;
 
 pub use params::{CutParams, ThresholdScale};
 pub use planar::{DelaunayCutter, IncisionRecord, Phase};
+pub use replay::{ReplayStats, replay};
 pub use report::{CutEvent, Refusal, StepReport};
 pub use subdivision::SubdivisionCutter;
 

@@ -91,6 +91,8 @@ impl DelaunayCutter {
     /// measured against the mesh's mean edge length h̄.
     pub fn new(mesh: SurfaceMesh, params: CutParams) -> Self {
         let h_mean = metrics::mean_edge_length(&mesh);
+        let mut mesh = mesh;
+        mesh.reserve(2048, 6144, 4096);
         Self {
             mesh,
             params,
@@ -138,6 +140,14 @@ impl DelaunayCutter {
     /// entry until the scalpel is far enough from the exit point.
     pub fn forbidden_edges(&self) -> &[EdgeId] {
         &self.forbidden
+    }
+
+    /// Reserves room in the mesh for about `triangles` more triangles, so that
+    /// the next steps never reallocate (see [`SurfaceMesh::reserve`]). Done for
+    /// 4096 when the cutter is made.
+    pub fn reserve(&mut self, triangles: usize) {
+        self.mesh
+            .reserve(triangles / 2, 3 * triangles / 2, triangles);
     }
 
     /// Takes the mesh out of the cutter.

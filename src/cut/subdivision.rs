@@ -27,7 +27,8 @@ pub struct SubdivisionCutter {
 
 impl SubdivisionCutter {
     /// A subdivision cutter owning `mesh` (planar: z = 0).
-    pub fn new(mesh: SurfaceMesh) -> Self {
+    pub fn new(mut mesh: SurfaceMesh) -> Self {
+        mesh.reserve(2048, 6144, 4096);
         Self {
             mesh,
             scalpel: None,
@@ -39,6 +40,14 @@ impl SubdivisionCutter {
     /// The last node of the cut in progress, if any.
     pub fn cut_tip(&self) -> Option<VertexId> {
         self.last
+    }
+
+    /// Reserves room in the mesh for about `triangles` more triangles, so that
+    /// the next steps never reallocate (see [`SurfaceMesh::reserve`]). Done for
+    /// 4096 when the cutter is made.
+    pub fn reserve(&mut self, triangles: usize) {
+        self.mesh
+            .reserve(triangles / 2, 3 * triangles / 2, triangles);
     }
 
     /// Takes the mesh out of the cutter.

@@ -492,6 +492,17 @@ impl SurfaceMesh {
         loops
     }
 
+    /// Reserves room for at least `vertices`, `edges` and `faces` more
+    /// elements, so that the operations of the next steps never reallocate
+    /// (a reallocation copies the whole mesh: a hitch in a haptic loop).
+    /// Cutters call this when they are made; a clone has no spare room.
+    pub fn reserve(&mut self, vertices: usize, edges: usize, faces: usize) {
+        self.vertices.reserve(vertices);
+        self.edges.reserve(edges);
+        self.halfedges.reserve(2 * edges);
+        self.faces.reserve(faces);
+    }
+
     // ----- compaction ------------------------------------------------------------
 
     /// Squeezes out dead slots, renumbering the live elements in their current

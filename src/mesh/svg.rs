@@ -227,3 +227,99 @@ pub fn xml_escape(text: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
 }
+
+/// One series of a histogram chart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series<'a> {
+    /// The legend label.
+    pub label: &'a str,
+    /// The counts per bin.
+    pub counts: &'a [usize],
+    /// An SVG colour.
+    pub color: &'a str,
+}
+
+/// A bar chart of histograms over [0°, 180°] with bins of `bin_width_deg`
+/// (Figure 5.17): the series side by side in each bin.
+pub fn histogram_svg(title: &str, bin_width_deg: f64, series: &[Series]) -> String {
+    let bins = series
+        .iter()
+        .map(|s| s.counts.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let top = series
+        .iter()
+        .flat_map(|s| s.counts.iter().copied())
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let (w, h, left, bottom, right, head) = (560.0, 300.0, 44.0, 40.0, 12.0, 44.0);
+    let plot_w = w - left - right;
+    let plot_h = h - bottom - head;
+    let bin_w = plot_w / bins as f64;
+    let bar_w = (bin_w - 4.0) / series.len().max(1) as f64;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r##"<text x="{left}" y="18" font-size="14" fill="#222">{}</text>"##,
+        xml_escape(title)
+    );
+    for (k, se) in series.iter().enumerate() {
+        let x = left + 8.0 + k as f64 * 190.0;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x:.1}" y="26" width="12" height="10" fill="{}"/>"#,
+            se.color
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="35" font-size="11" fill="#222">{}</text>"##,
+            x + 16.0,
+            xml_escape(se.label)
+        );
+        for (i, &c) in se.counts.iter().enumerate() {
+            if c == 0 {
+                continue;
+            }
+            let bh = plot_h * c as f64 / top;
+            let x = left + i as f64 * bin_w + 2.0 + k as f64 * bar_w;
+            let _ = writeln!(
+                s,
+                r#"<rect x="{x:.1}" y="{:.1}" width="{:.1}" height="{bh:.1}" fill="{}"><title>{c}</title></rect>"#,
+                head + plot_h - bh,
+                bar_w.max(1.0),
+                se.color
+            );
+        }
+    }
+    let base = head + plot_h;
+    let _ = writeln!(
+        s,
+        r##"<line x1="{left}" y1="{base:.1}" x2="{:.1}" y2="{base:.1}" stroke="#333"/>"##,
+        w - right
+    );
+    for i in 0..=bins {
+        let deg = i as f64 * bin_width_deg;
+        if i % 3 == 0 {
+            let x = left + i as f64 * bin_w;
+            let _ = writeln!(
+                s,
+                r##"<text x="{x:.1}" y="{:.1}" font-size="10" text-anchor="middle" fill="#333">{deg:.0}°</text>"##,
+                base + 14.0
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        r##"<text x="{left}" y="{:.1}" font-size="10" fill="#333">max {top:.0} triangles per bin</text>"##,
+        base + 30.0
+    );
+    s.push_str("</svg>\n");
+    s
+}

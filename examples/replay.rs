@@ -1,0 +1,162 @@
+//! Replays a recorded scalpel trajectory through a cutter and prints what it
+//! did as one JSON line.
+//!
+//! ```text
+//! cargo run --release --example replay -- --mesh grid:5x5 --trajectory docs/trajectories/fig5_16.json --cutter delaunay
+//! cargo run --release --example replay -- --mesh grid:5x5 --trajectory T.json --cutter subdivision --svg cut.svg
+//! ```
+//!
+//! `--mesh` is a generator spec (`grid:5x5`, `bell:14`, `random:500:7`, …) or
+//! an `.obj`/`.gltf`/`.glb` file; `--trajectory` a trajectory file
+//! (`{"kind": "point", "strokes": [[[x, y], ...], ...]}`); `--eps-edge` the
+//! node-removal threshold as a fraction of h̄ (default 1/3); `--svg` writes a
+//! picture of the cut mesh with the scalpel path dotted over it.
+//!
+//! Prints `{"mesh", "cutter", "start_triangles", "end_triangles",
+//! "min_angle_deg", "max_angle_deg", "hausdorff_over_h", "steps", "valid",
+//! "step_us_median", "step_us_max"}`: `hausdorff_over_h` is the Hausdorff
+//! distance between the realized incision and the scalpel path inside the
+//! mesh over h̄, `valid` whether `validate()` held after every step. Exit
+//! status 0 when it ran, 2 on bad arguments or input.
+
+use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
+use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter, replay};
+use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: replay --mesh MESH --trajectory FILE --cutter delaunay|subdivision [--eps-edge F] [--svg OUT]";
+
+struct Args {
+    mesh: String,
+    trajectory: String,
+    cutter: String,
+    eps_edge: f64,
+    svg: Option<String>,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut mesh = None;
+    let mut trajectory = None;
+    let mut cutter = None;
+    let mut eps_edge = CutParams::default().eps_edge;
+    let mut svg = None;
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        let mut value = || it.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--mesh" => mesh = Some(value()?),
+            "--trajectory" => trajectory = Some(value()?),
+            "--cutter" => cutter = Some(value()?),
+            "--eps-edge" => {
+                let v = value()?;
+                eps_edge = v
+                    .parse()
+                    .ok()
+                    .filter(|x: &f64| x.is_finite() && *x >= 0.0)
+                    .ok_or(format!(
+                        "--eps-edge {v}: expected a non-negative number (a fraction of h̄)"
+                    ))?
+            }
+            "--svg" => svg = Some(value()?),
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    let cutter = cutter.ok_or("--cutter is required")?;
+    if cutter != "delaunay" && cutter != "subdivision" {
+        return Err(format!(
+            "--cutter {cutter}: expected delaunay or subdivision"
+        ));
+    }
+    Ok(Args {
+        mesh: mesh.ok_or("--mesh is required")?,
+        trajectory: trajectory.ok_or("--trajectory is required")?,
+        cutter,
+        eps_edge,
+        svg,
+    })
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("replay: {e}\n{USAGE}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let args = parse()?;
+    let mesh = load_or_generate(&args.mesh).map_err(|e| format!("{}: {e}", args.mesh))?;
+    let traj =
+        Trajectory::load(&args.trajectory).map_err(|e| format!("{}: {e}", args.trajectory))?;
+    if traj.kind == ScalpelKind::Segment {
+        return Err(format!(
+            "{}: segment (blade) trajectories need the surface cutter, which is not in this version; use a point trajectory",
+            args.trajectory
+        ));
+    }
+    if !mesh.is_planar() {
+        return Err(format!(
+            "{}: the planar cutter needs a mesh in the plane z = 0 (surfaces come with the surface cutter)",
+            args.mesh
+        ));
+    }
+    let mut cutter: Box<dyn Cutter> = match args.cutter.as_str() {
+        "delaunay" => Box::new(DelaunayCutter::new(
+            mesh,
+            CutParams::with_eps_edge(args.eps_edge),
+        )),
+        _ => Box::new(SubdivisionCutter::new(mesh)),
+    };
+    let stats = replay(cutter.as_mut(), &traj, true, |_, _| {});
+    if let Some(out) = &args.svg {
+        let overlays = traj
+            .strokes
+            .iter()
+            .map(|s| Overlay {
+                points: s
+                    .iter()
+                    .filter_map(|x| {
+                        if let Sample::Point(p) = x {
+                            Some(p.extend(0.0))
+                        } else {
+                            None
+                        }
+                    })
+                    .collect(),
+                color: "#c0392b".into(),
+                dashed: true,
+            })
+            .collect();
+        let svg = to_svg(
+            cutter.mesh(),
+            &SvgOptions {
+                overlays,
+                shade_by_min_angle: true,
+                caption: Some(format!(
+                    "{} {}: {} → {} triangles, smallest angle {:.1}°",
+                    args.mesh,
+                    args.cutter,
+                    stats.start_triangles,
+                    stats.end_triangles,
+                    stats.min_angle_deg
+                )),
+                ..Default::default()
+            },
+        );
+        std::fs::write(out, svg).map_err(|e| format!("cannot write {out}: {e}"))?;
+    }
+    if let Some(reason) = &stats.invalid_reason {
+        eprintln!("replay: the mesh failed validation: {reason}");
+    }
+    println!(
+        "{{\"mesh\": {}, \"cutter\": \"{}\", {}}}",
+        serde_json::to_string(&args.mesh).unwrap_or_default(),
+        args.cutter,
+        stats.json_fields()
+    );
+    Ok(())
+}
