@@ -217,15 +217,18 @@ fn insert_in_face_refuses_points_on_edges_outside_and_non_finite() {
     );
     let mut m = grid(1, 1);
     let dead = m.faces().next().unwrap();
-    let h = m.face_halfedge(dead);
+    let h = m
+        .face_halfedges(dead)
+        .into_iter()
+        .find(|&h| m.is_boundary_edge(h.edge()))
+        .unwrap();
     m.collapse(h);
-    assert!(!m.is_face_alive(dead) || m.face_count() == 1);
-    if !m.is_face_alive(dead) {
-        assert_eq!(
-            m.can_insert_in_face(dead, p(0.2, 0.1)),
-            Err(InsertRefusal::Dead)
-        );
-    }
+    valid(&m);
+    assert!(!m.is_face_alive(dead));
+    assert_eq!(
+        m.can_insert_in_face(dead, p(0.2, 0.1)),
+        Err(InsertRefusal::Dead)
+    );
 }
 
 // ----- collapse -------------------------------------------------------------
@@ -394,13 +397,11 @@ fn dissect_refuses_boundary_and_dead_edges() {
     let e = edge_between(&m, p(1.0, 1.0), p(2.0, 2.0));
     m.dissect(e);
     assert_eq!(m.can_dissect(e), Err(DissectRefusal::Boundary));
-    let h = halfedge_between(&m, p(0.0, 1.0), p(1.0, 1.0));
-    let dead = h.edge();
-    if m.can_collapse(h).is_ok() {
-        m.collapse(h);
-        valid(&m);
-        assert_eq!(m.can_dissect(dead), Err(DissectRefusal::Dead));
-    }
+    let mut m = grid(3, 3);
+    let h = halfedge_between(&m, p(1.0, 1.0), p(2.0, 2.0));
+    m.collapse(h);
+    valid(&m);
+    assert_eq!(m.can_dissect(h.edge()), Err(DissectRefusal::Dead));
 }
 
 // ----- remove a vertex -------------------------------------------------------

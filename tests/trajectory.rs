@@ -7,12 +7,14 @@ use glam::{DVec2, DVec3};
 
 #[test]
 fn point_and_segment_trajectories_parse_and_round_trip() {
-    let t = Trajectory::parse(r#"{"kind": "point", "strokes": [[[0, 1], [2.5, 3]], [[4, 5]]]}"#).unwrap();
+    let t = Trajectory::parse(r#"{"kind": "point", "strokes": [[[0, 1], [2.5, 3]], [[4, 5]]]}"#)
+        .unwrap();
     assert_eq!(t.kind, ScalpelKind::Point);
     assert_eq!(t.strokes.len(), 2);
     assert_eq!(t.strokes[0][1], Sample::Point(DVec2::new(2.5, 3.0)));
     assert_eq!(Trajectory::parse(&t.to_json()).unwrap(), t);
-    let s = Trajectory::parse(r#"{"kind": "segment", "strokes": [[[0, 0, 1, 0, 0, -1]]]}"#).unwrap();
+    let s =
+        Trajectory::parse(r#"{"kind": "segment", "strokes": [[[0, 0, 1, 0, 0, -1]]]}"#).unwrap();
     assert_eq!(
         s.strokes[0][0],
         Sample::Segment {
@@ -28,22 +30,51 @@ fn malformed_trajectories_name_the_line_or_the_sample() {
         Err(TrajectoryError::Json { line, .. }) => assert!(line >= 2),
         other => panic!("{other:?}"),
     }
-    let e = Trajectory::parse(r#"{"kind": "point", "strokes": [[[0, 1], [2, 3, 4]]]}"#).unwrap_err();
-    assert!(matches!(e, TrajectoryError::Sample { stroke: 0, sample: 1, .. }), "{e}");
+    let e =
+        Trajectory::parse(r#"{"kind": "point", "strokes": [[[0, 1], [2, 3, 4]]]}"#).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrajectoryError::Sample {
+                stroke: 0,
+                sample: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
     assert!(e.to_string().contains("stroke 0, sample 1"));
     let e = Trajectory::parse(r#"{"kind": "point", "strokes": [[[0, "x"]]]}"#).unwrap_err();
-    assert!(matches!(e, TrajectoryError::Sample { stroke: 0, sample: 0, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            TrajectoryError::Sample {
+                stroke: 0,
+                sample: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = Trajectory::parse(r#"{"kind": "laser", "strokes": []}"#).unwrap_err();
     assert!(e.to_string().contains("laser"));
-    assert!(matches!(Trajectory::parse(r#"{"kind": "point"}"#), Err(TrajectoryError::Shape(_))));
-    assert!(matches!(Trajectory::load("/nonexistent.json"), Err(TrajectoryError::Io(_))));
+    assert!(matches!(
+        Trajectory::parse(r#"{"kind": "point"}"#),
+        Err(TrajectoryError::Shape(_))
+    ));
+    assert!(matches!(
+        Trajectory::load("/nonexistent.json"),
+        Err(TrajectoryError::Io(_))
+    ));
 }
 
 #[test]
 fn replay_reports_growth_quality_and_closeness_to_the_path() {
-    let t = Trajectory::points(vec![(0..=60)
-        .map(|i| DVec2::new(-0.5 + 0.1 * i as f64, 2.5))
-        .collect()]);
+    let t = Trajectory::points(vec![
+        (0..=60)
+            .map(|i| DVec2::new(-0.5 + 0.1 * i as f64, 2.5))
+            .collect(),
+    ]);
     let mut d = DelaunayCutter::new(grid(5, 5), CutParams::default());
     let mut steps = 0;
     let sd = replay(&mut d, &t, true, |_, _| steps += 1);
@@ -53,7 +84,11 @@ fn replay_reports_growth_quality_and_closeness_to_the_path() {
     assert_eq!(sd.start_triangles, 50);
     assert!(sd.end_triangles > 50);
     // A straight path through the middle of the squares is followed closely.
-    assert!(sd.hausdorff_over_h.unwrap() < 0.1, "{:?}", sd.hausdorff_over_h);
+    assert!(
+        sd.hausdorff_over_h.unwrap() < 0.1,
+        "{:?}",
+        sd.hausdorff_over_h
+    );
     let mut s = SubdivisionCutter::new(grid(5, 5));
     let ss = replay(&mut s, &t, true, |_, _| {});
     assert!(ss.valid);
