@@ -19,6 +19,47 @@
 //! - the **Bevy layer**, [`plugin`]: conversion between Bevy meshes and the
 //!   kernel, and the plugin.
 //!
+//! In a Bevy app: add the plugin, mark a mesh cuttable, spawn a scalpel and
+//! move it. Its blade runs from its origin to `-Y * length`; where it crosses
+//! the surface between two frames, the surface is cut.
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_incision::prelude::*;
+//!
+//! fn setup(mut commands: Commands, mut meshes: ResMut<Assets<Mesh>>) {
+//!     let skin = meshes.add(Plane3d::default().mesh().size(4.0, 4.0).subdivisions(7));
+//!     commands.spawn((Mesh3d(skin), CuttableSurface::default()));
+//!     commands.spawn((Scalpel::default(), Transform::from_xyz(-2.5, 0.2, 0.1)));
+//! }
+//!
+//! fn drag(mut scalpels: Query<&mut Transform, With<Scalpel>>) {
+//!     for mut t in &mut scalpels {
+//!         t.translation.x += 0.1; // across the skin, frame by frame
+//!     }
+//! }
+//!
+//! #[derive(Resource, Default)]
+//! struct Cuts(usize);
+//!
+//! fn count(mut finished: MessageReader<IncisionFinished>, mut cuts: ResMut<Cuts>) {
+//!     cuts.0 += finished.read().count();
+//! }
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, AssetPlugin::default(), bevy::mesh::MeshPlugin))
+//!     .add_plugins(IncisionPlugin::default())
+//!     .init_resource::<Cuts>()
+//!     .add_systems(Startup, setup)
+//!     .add_systems(Update, (drag.before(IncisionSystems::Sweep), count.after(IncisionSystems::Regenerate)));
+//! for _ in 0..60 {
+//!     app.update();
+//! }
+//! assert_eq!(app.world().resource::<Cuts>().0, 1, "one incision, across the skin");
+//! ```
+//!
+//! The kernel and the cutters are usable without Bevy:
+//!
 //! ```
 //! use bevy_incision::mesh::generate::grid;
 //!
@@ -41,3 +82,8 @@ pub mod cut;
 pub mod geom;
 pub mod mesh;
 pub mod plugin;
+
+/// The plugin's names a game writes: `use bevy_incision::prelude::*;`.
+pub mod prelude {
+    pub use crate::plugin::prelude::*;
+}

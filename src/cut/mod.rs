@@ -32,6 +32,11 @@ pub trait Cutter {
     /// The incisions made so far: the realized incision and the scalpel path
     /// inside the mesh, for each contact that entered the mesh.
     fn incisions(&self) -> &[IncisionRecord];
+    /// Whether a scalpel moving from `from` to `to` would enter the mesh
+    /// through its boundary (no state changes). Tests the boundary edges.
+    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+        find_entry(self.mesh(), from, to, |_| false).is_some()
+    }
 }
 
 /// Where a scalpel moving from `q` to `p` enters the mesh: the first boundary

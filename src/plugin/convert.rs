@@ -1,6 +1,7 @@
 //! Conversion between Bevy [`Mesh`] assets and the kernel's [`SurfaceMesh`]:
 //! the only file that knows both.
 
+use super::components::PlaneFrame;
 use crate::mesh::{BuildOptions, MeshError, SurfaceMesh, TriangleSoup, VertexId};
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues};
@@ -87,9 +88,21 @@ pub fn bevy_mesh_from_surface(surface: &SurfaceMesh) -> Mesh {
 /// Overwrites the positions, normals, texture coordinates and indices of
 /// `mesh` with those of `surface` (see [`bevy_mesh_from_surface`]).
 pub fn write_surface_into(surface: &SurfaceMesh, mesh: &mut Mesh) {
+    write_mapped_surface_into(surface, mesh, |p| p);
+}
+
+/// [`write_surface_into`] with every kernel position mapped by `place` first
+/// (a cutter working in a plane's own 2D frame maps its positions back to the
+/// surface's frame this way).
+pub fn write_mapped_surface_into(
+    surface: &SurfaceMesh,
+    mesh: &mut Mesh,
+    place: impl Fn(DVec3) -> DVec3,
+) {
     let mut normals: HashMap<VertexId, DVec3> = HashMap::with_capacity(surface.vertex_count());
     for f in surface.faces() {
-        let n = surface.face_normal(f);
+        let [a, b, c] = surface.face_positions(f).map(&place);
+        let n = (b - a).cross(c - a);
         for v in surface.face_vertices(f) {
             *normals.entry(v).or_default() += n;
         }
@@ -106,7 +119,7 @@ pub fn write_surface_into(surface: &SurfaceMesh, mesh: &mut Mesh) {
             let uv = surface.corner_uv(h);
             let key = (v, [uv.x.to_bits(), uv.y.to_bits()]);
             let i = *slot.entry(key).or_insert_with(|| {
-                let p = surface.position(v);
+                let p = place(surface.position(v));
                 let n = normals
                     .get(&v)
                     .copied()
@@ -124,4 +137,58 @@ pub fn write_surface_into(surface: &SurfaceMesh, mesh: &mut Mesh) {
     mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, out_normals);
     mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, uvs);
     mesh.insert_indices(Indices::U32(indices));
+}
+
+/// How far (relative to the mesh's size) a vertex may lie off the plane of a
+/// flat surface: rounding in an `f32` mesh, not real curvature.
+pub const PLANE_TOLERANCE: f64 = 1e-6;
+
+/// Why [`flatten`] refused.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Flatten {
+    /// The mesh does not lie in one plane.
+    Curved,
+    /// Laid into its plane, the mesh is invalid (it folds over itself there).
+    Invalid(String),
+}
+
+/// Lays a flat mesh into its plane's own frame (z = 0, its triangles
+/// counter-clockwise), where the planar cutter works, and returns the frame
+/// that maps it back.
+pub fn flatten(mut mesh: SurfaceMesh) -> Result<(SurfaceMesh, PlaneFrame), Flatten> {
+    let f = mesh
+        .faces()
+        .max_by(|&a, &b| mesh.face_area(a).total_cmp(&mesh.face_area(b)))
+        .ok_or(Flatten::Curved)?;
+    let [a, b, _] = mesh.face_positions(f);
+    let n = mesh.face_normal(f).normalize_or_zero();
+    let u = (b - a).normalize_or_zero();
+    if n == DVec3::ZERO || u == DVec3::ZERO {
+        return Err(Flatten::Curved);
+    }
+    let frame = PlaneFrame {
+        origin: a,
+        u,
+        v: n.cross(u),
+        n,
+    };
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    for v in mesh.vertices() {
+        lo = lo.min(mesh.position(v));
+        hi = hi.max(mesh.position(v));
+    }
+    let size = (hi - lo).length().max(f64::MIN_POSITIVE);
+    let flat = mesh
+        .vertices()
+        .all(|v| frame.to_plane(mesh.position(v)).z.abs() <= PLANE_TOLERANCE * size);
+    if !flat {
+        return Err(Flatten::Curved);
+    }
+    for v in mesh.vertices().collect::<Vec<_>>() {
+        let q = frame.to_plane(mesh.position(v));
+        mesh.set_position(v, DVec3::new(q.x, q.y, 0.0));
+    }
+    mesh.validate()
+        .map_err(|e| Flatten::Invalid(format!("laid into its plane, the mesh is invalid: {e}")))?;
+    Ok((mesh, frame))
 }

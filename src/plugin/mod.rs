@@ -1,5 +1,115 @@
-//! The Bevy layer: conversion between Bevy meshes and the kernel (the one
-//! file that knows both), and, in the issues to come, the plugin's components,
-//! messages and systems. Nothing geometric is decided here.
+//! The Bevy layer: a thin plugin that converts between ECS data and the
+//! kernel and calls the cutters. Nothing geometric is decided here.
+//!
+//! Add [`IncisionPlugin`], put [`CuttableSurface`] on an entity with a
+//! [`Mesh3d`](bevy::mesh::Mesh3d), spawn an entity with a [`Scalpel`] and a
+//! `Transform`, and move it: where its blade crosses the surface between two
+//! runs, the surface is cut. The plugin's systems run in three chained sets,
+//! [`IncisionSystems::Sweep`], [`IncisionSystems::Remesh`] and
+//! [`IncisionSystems::Regenerate`], in `Update` by default or in the
+//! schedule given to [`IncisionPlugin::in_schedule`]; order systems that
+//! move scalpels `.before(IncisionSystems::Sweep)` to cut in the same frame.
+//!
+//! This version cuts flat surfaces (a mesh whose vertices lie in one plane,
+//! in any orientation): the paper's 2D case, a blade crossing the plane being
+//! a point scalpel. A curved surface gets one [`CutRejected`] until the
+//! surface cutter lands.
 
+mod components;
 pub mod convert;
+mod messages;
+mod systems;
+
+pub use components::{
+    CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceCutState, Uncuttable,
+};
+pub use messages::{CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed};
+
+use bevy::app::{App, Plugin, Update};
+use bevy::ecs::intern::Interned;
+use bevy::ecs::schedule::{IntoScheduleConfigs, ScheduleLabel, SystemSet};
+
+/// The plugin's system sets, run in this order (chained) in the plugin's
+/// schedule.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum IncisionSystems {
+    /// Builds the kernel mesh of newly seen [`CuttableSurface`]s, drops the
+    /// state of removed ones, and turns each [`Scalpel`]'s blade into the
+    /// surface's frame: where it crosses the surface, or that it left it.
+    Sweep,
+    /// Runs the cutters on what `Sweep` found, and reports incisions that
+    /// started or finished ([`IncisionStarted`], [`IncisionFinished`]).
+    Remesh,
+    /// Writes the cut surfaces back into their `Mesh` assets (positions,
+    /// normals, texture coordinates, indices), only for surfaces that changed,
+    /// and reports [`SurfaceRemeshed`].
+    Regenerate,
+}
+
+/// Cuttable surfaces and scalpels for Bevy. `IncisionPlugin::default()` runs
+/// in `Update`.
+#[derive(Debug, Clone)]
+pub struct IncisionPlugin {
+    schedule: Interned<dyn ScheduleLabel>,
+}
+
+impl Default for IncisionPlugin {
+    fn default() -> Self {
+        Self {
+            schedule: Update.intern(),
+        }
+    }
+}
+
+impl IncisionPlugin {
+    /// The plugin running in another schedule (for example `FixedUpdate` at a
+    /// haptic rate).
+    pub fn in_schedule(schedule: impl ScheduleLabel) -> Self {
+        Self {
+            schedule: schedule.intern(),
+        }
+    }
+}
+
+impl Plugin for IncisionPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<CuttableSurface>()
+            .register_type::<Scalpel>()
+            .register_type::<CutterChoice>()
+            .add_message::<IncisionStarted>()
+            .add_message::<IncisionFinished>()
+            .add_message::<SurfaceRemeshed>()
+            .add_message::<CutRejected>()
+            .configure_sets(
+                self.schedule,
+                (
+                    IncisionSystems::Sweep,
+                    IncisionSystems::Remesh,
+                    IncisionSystems::Regenerate,
+                )
+                    .chain(),
+            )
+            .add_systems(
+                self.schedule,
+                (
+                    (
+                        systems::drop_removed_surfaces,
+                        systems::init_surfaces,
+                        systems::sweep,
+                    )
+                        .chain()
+                        .in_set(IncisionSystems::Sweep),
+                    systems::remesh.in_set(IncisionSystems::Remesh),
+                    systems::regenerate.in_set(IncisionSystems::Regenerate),
+                ),
+            );
+    }
+}
+
+/// What a game needs: `use bevy_incision::prelude::*;`.
+pub mod prelude {
+    pub use super::{
+        CutRejected, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
+        IncisionStarted, IncisionSystems, RejectReason, Scalpel, SurfaceRemeshed,
+    };
+}

@@ -1,0 +1,192 @@
+//! The plugin's components.
+
+use crate::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter, ThresholdScale};
+use crate::mesh::SurfaceMesh;
+use bevy::asset::Handle;
+use bevy::ecs::component::Component;
+use bevy::ecs::entity::Entity;
+use bevy::ecs::reflect::ReflectComponent;
+use bevy::mesh::Mesh;
+use bevy::reflect::Reflect;
+use bevy::reflect::std_traits::ReflectDefault;
+use glam::{DVec2, DVec3};
+
+/// Which cutting method a surface uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Default)]
+pub enum CutterChoice {
+    /// The Delaunay method of the paper: few, well-shaped triangles.
+    #[default]
+    Delaunay,
+    /// The subdivision baseline: every sliced triangle becomes three.
+    Subdivision,
+}
+
+/// Marks an entity with a `Mesh3d` as cuttable. `CuttableSurface::default()`
+/// is the paper's set-up: the Delaunay method with `eps_edge` = h̄/3 and
+/// `eps_entry` = `eps_exit` = h̄/6.
+///
+/// On first sight the plugin builds the cutting state from the entity's mesh
+/// (waiting until the asset has loaded) and gives the entity its own copy of
+/// the mesh asset, so other entities sharing the original are not cut.
+/// Changing the fields after that has no effect on the cut in progress;
+/// remove and insert the component to start over with new settings.
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default)]
+pub struct CuttableSurface {
+    /// The cutting method.
+    pub cutter: CutterChoice,
+    /// `eps_edge`, as a fraction of the mean edge length h̄.
+    pub eps_edge: f64,
+    /// `eps_entry`, as a fraction of h̄.
+    pub eps_entry: f64,
+    /// `eps_exit`, as a fraction of h̄.
+    pub eps_exit: f64,
+    /// Measure the thresholds against local edge lengths and use an angle
+    /// criterion for node removal (for non-uniform meshes; §5.5).
+    pub scale_independent: bool,
+}
+
+impl Default for CuttableSurface {
+    fn default() -> Self {
+        let p = CutParams::default();
+        Self {
+            cutter: CutterChoice::Delaunay,
+            eps_edge: p.eps_edge,
+            eps_entry: p.eps_entry,
+            eps_exit: p.eps_exit,
+            scale_independent: false,
+        }
+    }
+}
+
+impl CuttableSurface {
+    /// The cutter parameters these settings give.
+    pub fn params(&self) -> CutParams {
+        CutParams {
+            eps_edge: self.eps_edge,
+            eps_entry: self.eps_entry,
+            eps_exit: self.eps_exit,
+            scale: if self.scale_independent {
+                ThresholdScale::Local
+            } else {
+                ThresholdScale::MeanEdgeLength
+            },
+            ..CutParams::default()
+        }
+    }
+}
+
+/// A scalpel: a blade in its entity's local space from the origin (the head)
+/// to `-Y * length` (the tip). Wherever the blade crosses a cuttable surface
+/// between two runs of the plugin it cuts; lifted out of the surface, the
+/// incision ends.
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default)]
+pub struct Scalpel {
+    /// The blade's length, in the entity's local units.
+    pub length: f32,
+}
+
+impl Default for Scalpel {
+    fn default() -> Self {
+        Self { length: 0.5 }
+    }
+}
+
+/// Set on a [`CuttableSurface`] whose mesh cannot be cut; the mesh is left as
+/// it was and rendering unchanged. Remove it (or the surface component) to
+/// try again.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct Uncuttable(pub String);
+
+/// The cutting state of a surface: its cutter (which owns the kernel mesh),
+/// the plane it lies in, and which scalpel is in contact. Inspect it with a
+/// query; the plugin adds and removes it.
+#[derive(Component)]
+pub struct SurfaceCutState {
+    pub(crate) cutter: Box<dyn Cutter + Send + Sync>,
+    pub(crate) frame: PlaneFrame,
+    pub(crate) mesh: Handle<Mesh>,
+    pub(crate) contact: Option<Entity>,
+    pub(crate) tracks: Vec<(Entity, DVec2)>,
+    pub(crate) pending: Vec<(Entity, Option<DVec2>)>,
+    pub(crate) busy_reported: Vec<Entity>,
+    pub(crate) dirty: bool,
+}
+
+impl SurfaceCutState {
+    pub(crate) fn new(
+        surface: &CuttableSurface,
+        mesh: SurfaceMesh,
+        frame: PlaneFrame,
+        handle: Handle<Mesh>,
+    ) -> Self {
+        let cutter: Box<dyn Cutter + Send + Sync> = match surface.cutter {
+            CutterChoice::Delaunay => Box::new(DelaunayCutter::new(mesh, surface.params())),
+            CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
+        };
+        Self {
+            cutter,
+            frame,
+            mesh: handle,
+            contact: None,
+            tracks: Vec::new(),
+            pending: Vec::new(),
+            busy_reported: Vec::new(),
+            dirty: false,
+        }
+    }
+
+    /// The cut mesh, in the surface's plane frame (see [`SurfaceCutState::to_local`]).
+    pub fn mesh(&self) -> &SurfaceMesh {
+        self.cutter.mesh()
+    }
+
+    /// The cutter.
+    pub fn cutter(&self) -> &dyn Cutter {
+        &*self.cutter
+    }
+
+    /// The scalpel cutting this surface now, if any.
+    pub fn contact(&self) -> Option<Entity> {
+        self.contact
+    }
+
+    /// A point of the cut mesh in the surface entity's local coordinates.
+    pub fn to_local(&self, p: DVec3) -> DVec3 {
+        self.frame.to_local(p)
+    }
+
+    /// The plane frame the cutter works in.
+    pub fn frame(&self) -> PlaneFrame {
+        self.frame
+    }
+}
+
+/// A flat surface's own frame: its plane's origin and axes, so that the
+/// planar cutter works at z = 0 whatever way the plane faces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneFrame {
+    /// A point of the plane (a vertex of the mesh).
+    pub origin: DVec3,
+    /// The first in-plane axis.
+    pub u: DVec3,
+    /// The second in-plane axis, `n × u`.
+    pub v: DVec3,
+    /// The plane's normal, on the side the triangles face.
+    pub n: DVec3,
+}
+
+impl PlaneFrame {
+    /// Plane coordinates (x, y in the plane, z off it) of a local point.
+    pub fn to_plane(&self, p: DVec3) -> DVec3 {
+        let d = p - self.origin;
+        DVec3::new(d.dot(self.u), d.dot(self.v), d.dot(self.n))
+    }
+
+    /// The local point of plane coordinates `q`.
+    pub fn to_local(&self, q: DVec3) -> DVec3 {
+        self.origin + self.u * q.x + self.v * q.y + self.n * q.z
+    }
+}

@@ -1,0 +1,240 @@
+//! The plugin's systems: thin conversions between the ECS and the cutters.
+
+use super::components::{CuttableSurface, Scalpel, SurfaceCutState, Uncuttable};
+use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_mapped_surface_into};
+use super::messages::{
+    CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
+};
+use crate::mesh::metrics;
+use bevy::asset::Assets;
+use bevy::ecs::entity::Entity;
+use bevy::ecs::lifecycle::RemovedComponents;
+use bevy::ecs::message::MessageWriter;
+use bevy::ecs::query::{With, Without};
+use bevy::ecs::system::{Commands, Query, ResMut};
+use bevy::log::warn;
+use bevy::math::Vec3;
+use bevy::mesh::{Mesh, Mesh3d};
+use bevy::transform::helper::TransformHelper;
+
+/// Drops the cutting state of entities whose [`CuttableSurface`] was removed;
+/// their mesh stays as cut.
+pub(crate) fn drop_removed_surfaces(
+    mut commands: Commands,
+    mut removed: RemovedComponents<CuttableSurface>,
+    still: Query<(), With<CuttableSurface>>,
+) {
+    for e in removed.read() {
+        if still.contains(e) {
+            continue;
+        }
+        if let Ok(mut ec) = commands.get_entity(e) {
+            ec.remove::<(SurfaceCutState, Uncuttable)>();
+        }
+    }
+}
+
+/// Cuttable surfaces not yet seen (no state, not refused).
+type NewSurfaces = (Without<SurfaceCutState>, Without<Uncuttable>);
+
+/// Builds the cutting state of newly seen surfaces once their mesh has
+/// loaded, and gives each its own copy of the mesh asset.
+pub(crate) fn init_surfaces(
+    mut commands: Commands,
+    surfaces: Query<(Entity, &CuttableSurface, &Mesh3d), NewSurfaces>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut rejected: MessageWriter<CutRejected>,
+) {
+    for (e, surface, mesh3d) in &surfaces {
+        let Some(mesh) = meshes.get(&mesh3d.0).cloned() else {
+            continue;
+        };
+        let reject = |reason: RejectReason,
+                      commands: &mut Commands,
+                      rejected: &mut MessageWriter<CutRejected>| {
+            let text = match &reason {
+                RejectReason::BadMesh(why) => why.clone(),
+                RejectReason::CurvedSurface => {
+                    "the surface is curved; this version cuts flat surfaces".into()
+                }
+                RejectReason::Busy { .. } => unreachable!("not a surface rejection"),
+            };
+            warn!("bevy_incision: entity {e} cannot be cut: {text}");
+            rejected.write(CutRejected {
+                surface: e,
+                scalpel: None,
+                reason,
+            });
+            commands.entity(e).insert(Uncuttable(text));
+        };
+        let kernel = match surface_from_bevy_mesh(&mesh) {
+            Ok(k) => k,
+            Err(err) => {
+                reject(
+                    RejectReason::BadMesh(err.to_string()),
+                    &mut commands,
+                    &mut rejected,
+                );
+                continue;
+            }
+        };
+        let (kernel, frame) = match flatten(kernel) {
+            Ok(x) => x,
+            Err(Flatten::Curved) => {
+                reject(RejectReason::CurvedSurface, &mut commands, &mut rejected);
+                continue;
+            }
+            Err(Flatten::Invalid(why)) => {
+                reject(RejectReason::BadMesh(why), &mut commands, &mut rejected);
+                continue;
+            }
+        };
+        let own = meshes.add(mesh);
+        commands.entity(e).insert((
+            Mesh3d(own.clone()),
+            SurfaceCutState::new(surface, kernel, frame, own),
+        ));
+    }
+}
+
+/// Turns each scalpel's blade into each surface's plane frame: where it
+/// crosses the plane, or that it does not; and ends the contact of despawned
+/// scalpels.
+pub(crate) fn sweep(
+    scalpels: Query<(Entity, &Scalpel)>,
+    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
+    transforms: TransformHelper,
+) {
+    for (surface, mut state) in &mut surfaces {
+        let Ok(surface_global) = transforms.compute_global_transform(surface) else {
+            continue;
+        };
+        let to_local = surface_global.affine().inverse();
+        let frame = state.frame;
+        let mut pending = Vec::new();
+        for (scalpel, blade) in &scalpels {
+            let Ok(g) = transforms.compute_global_transform(scalpel) else {
+                continue;
+            };
+            let head = to_local.transform_point3(g.transform_point(Vec3::ZERO));
+            let tail = to_local.transform_point3(g.transform_point(Vec3::NEG_Y * blade.length));
+            let (h, t) = (
+                frame.to_plane(head.as_dvec3()),
+                frame.to_plane(tail.as_dvec3()),
+            );
+            let crosses = (h.z <= 0.0 && t.z >= 0.0 || h.z >= 0.0 && t.z <= 0.0)
+                && !(h.z == 0.0 && t.z == 0.0);
+            let hit = crosses.then(|| {
+                let s = if h.z == t.z { 0.0 } else { h.z / (h.z - t.z) };
+                (h + (t - h) * s).truncate()
+            });
+            pending.push((scalpel, hit));
+        }
+        if let Some(c) = state.contact
+            && !scalpels.contains(c)
+        {
+            pending.push((c, None));
+        }
+        state.pending = pending;
+    }
+}
+
+/// Runs the cutters on what the sweep found. A surface is cut by one scalpel
+/// at a time: the first whose crossing point enters the mesh through its
+/// boundary takes the contact, and keeps it until its blade leaves the plane
+/// (so that after an exit the cutter still sees it, for the forbidden edges
+/// and for entering again through the far side of an earlier incision).
+pub(crate) fn remesh(
+    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
+    mut started: MessageWriter<IncisionStarted>,
+    mut finished: MessageWriter<IncisionFinished>,
+    mut rejected: MessageWriter<CutRejected>,
+) {
+    for (surface, mut state) in &mut surfaces {
+        let state = &mut *state;
+        let pending = std::mem::take(&mut state.pending);
+        for (scalpel, hit) in pending {
+            let last = state.tracks.iter().position(|(e, _)| *e == scalpel);
+            let report = match hit {
+                None => {
+                    if let Some(i) = last {
+                        state.tracks.swap_remove(i);
+                    }
+                    state.busy_reported.retain(|&e| e != scalpel);
+                    if state.contact != Some(scalpel) {
+                        continue;
+                    }
+                    state.contact = None;
+                    state.cutter.lift()
+                }
+                Some(p) => {
+                    let previous = last.map(|i| state.tracks[i].1);
+                    match last {
+                        Some(i) => state.tracks[i].1 = p,
+                        None => state.tracks.push((scalpel, p)),
+                    }
+                    if state.contact == Some(scalpel) {
+                        state.cutter.move_scalpel(p)
+                    } else {
+                        let Some(q) = previous else { continue };
+                        if !state.cutter.enters(q, p) {
+                            continue;
+                        }
+                        if let Some(c) = state.contact {
+                            if !state.busy_reported.contains(&scalpel) {
+                                state.busy_reported.push(scalpel);
+                                warn!(
+                                    "bevy_incision: scalpel {scalpel} enters surface {surface} while scalpel {c} cuts it; ignored"
+                                );
+                                rejected.write(CutRejected {
+                                    surface,
+                                    scalpel: Some(scalpel),
+                                    reason: RejectReason::Busy { cutting: c },
+                                });
+                            }
+                            continue;
+                        }
+                        state.contact = Some(scalpel);
+                        state.cutter.lift();
+                        state.cutter.move_scalpel(q);
+                        state.cutter.move_scalpel(p)
+                    }
+                }
+            };
+            if report.entered() {
+                started.write(IncisionStarted { surface, scalpel });
+            }
+            if report.finished() {
+                finished.write(IncisionFinished { surface, scalpel });
+            }
+            if !report.events.is_empty() || report.active.is_some() {
+                state.dirty = true;
+            }
+        }
+    }
+}
+
+/// Writes changed surfaces back into their mesh assets.
+pub(crate) fn regenerate(
+    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut remeshed: MessageWriter<SurfaceRemeshed>,
+) {
+    for (surface, mut state) in &mut surfaces {
+        if !state.dirty {
+            continue;
+        }
+        let Some(mut mesh) = meshes.get_mut(&state.mesh) else {
+            continue;
+        };
+        let frame = state.frame;
+        write_mapped_surface_into(state.mesh(), &mut mesh, |p| frame.to_local(p));
+        let q = metrics::quality(state.mesh());
+        remeshed.write(SurfaceRemeshed {
+            surface,
+            triangles: q.triangles,
+            min_angle_deg: q.min_angle_deg,
+        });
+        state.dirty = false;
+    }
+}

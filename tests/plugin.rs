@@ -1,0 +1,374 @@
+//! ECS tests of the plugin on a headless app: `MinimalPlugins`, `AssetPlugin`,
+//! `MeshPlugin` and `IncisionPlugin`.
+
+use bevy::asset::AssetPlugin;
+use bevy::ecs::message::Messages;
+use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings};
+use bevy::mesh::{Indices, MeshPlugin};
+use bevy::prelude::*;
+use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter};
+use bevy_incision::mesh::generate::grid;
+use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
+use bevy_incision::plugin::convert::{bevy_mesh_from_surface, flatten, surface_from_bevy_mesh};
+use bevy_incision::plugin::{SurfaceCutState, Uncuttable};
+use bevy_incision::prelude::*;
+use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+
+fn app() -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        MeshPlugin,
+        IncisionPlugin::default(),
+    ));
+    app
+}
+
+/// The paper's `grid:5x5` laid in the xz-plane facing +y (as Bevy's planes
+/// are): (x, y, 0) ↦ (x, 0, −y).
+fn flat_grid_mesh(n: usize) -> Mesh {
+    let mut g = grid(n, n);
+    for v in g.vertices().collect::<Vec<_>>() {
+        let p = g.position(v);
+        g.set_position(v, DVec3::new(p.x, 0.0, -p.y));
+    }
+    bevy_mesh_from_surface(&g)
+}
+
+/// Grid coordinates (x, y) ↦ the world point above the flat grid.
+fn above(x: f64, y: f64, offset: Vec3) -> Vec3 {
+    Vec3::new(x as f32, 0.2, -(y as f32)) + offset
+}
+
+fn spawn_surface(app: &mut App, mesh: Mesh, at: Vec3) -> Entity {
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
+    app.world_mut()
+        .spawn((
+            Mesh3d(handle),
+            Transform::from_translation(at),
+            CuttableSurface::default(),
+        ))
+        .id()
+}
+
+fn spawn_scalpel(app: &mut App, at: Vec3) -> Entity {
+    app.world_mut()
+        .spawn((Scalpel::default(), Transform::from_translation(at)))
+        .id()
+}
+
+fn move_to(app: &mut App, scalpel: Entity, at: Vec3) {
+    app.world_mut()
+        .get_mut::<Transform>(scalpel)
+        .unwrap()
+        .translation = at;
+    app.update();
+}
+
+fn drain<M: Message + Clone>(app: &mut App) -> Vec<M> {
+    app.world_mut()
+        .resource_mut::<Messages<M>>()
+        .drain()
+        .collect()
+}
+
+/// The points of a stroke across the grid from left to right at height `y`.
+fn stroke(y: f64) -> Vec<(f64, f64)> {
+    (0..=60).map(|i| (-0.5 + 0.1 * i as f64, y)).collect()
+}
+
+fn mesh_of(app: &App, surface: Entity) -> Mesh {
+    let handle = app.world().get::<Mesh3d>(surface).unwrap().0.clone();
+    app.world()
+        .resource::<Assets<Mesh>>()
+        .get(&handle)
+        .unwrap()
+        .clone()
+}
+
+fn triangle_count(mesh: &Mesh) -> usize {
+    mesh.indices().map_or(0, |i| i.len() / 3)
+}
+
+/// Edges of the rendered mesh used by one triangle only (by vertex index: the
+/// two sides of a cut are separate vertices).
+fn boundary_edges(mesh: &Mesh) -> Vec<[Vec3; 2]> {
+    let Some(Indices::U32(ix)) = mesh.indices() else {
+        panic!("u32 indices")
+    };
+    let Some(bevy::mesh::VertexAttributeValues::Float32x3(pos)) =
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        panic!("positions")
+    };
+    let mut count: HashMap<(u32, u32), usize> = HashMap::new();
+    for t in ix.chunks_exact(3) {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    count
+        .into_iter()
+        .filter(|(_, c)| *c == 1)
+        .map(|((a, b), _)| [Vec3::from(pos[a as usize]), Vec3::from(pos[b as usize])])
+        .collect()
+}
+
+#[test]
+fn a_scalpel_dragged_across_a_flat_grid_cuts_it() {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    let before = mesh_of(&app, surface);
+    assert_eq!(triangle_count(&before), 50);
+    for (x, y) in stroke(2.5) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    // Lift it out of the surface.
+    move_to(&mut app, scalpel, Vec3::new(6.0, 2.0, -2.5));
+    let after = mesh_of(&app, surface);
+    assert!(triangle_count(&after) > 50);
+    // Boundary edges run along the path (z = −2.5) across the grid.
+    let along: Vec<_> = boundary_edges(&after)
+        .into_iter()
+        .filter(|[a, b]| (a.z + 2.5).abs() < 0.05 && (b.z + 2.5).abs() < 0.05)
+        .collect();
+    let covered: f32 = along.iter().map(|[a, b]| (a.x - b.x).abs()).sum();
+    assert!(
+        covered > 2.0 * 4.9,
+        "both sides of the cut, 5 units long: {covered}"
+    );
+    let started = drain::<IncisionStarted>(&mut app);
+    let finished = drain::<IncisionFinished>(&mut app);
+    assert_eq!(started, vec![IncisionStarted { surface, scalpel }]);
+    assert_eq!(finished, vec![IncisionFinished { surface, scalpel }]);
+    let remeshed = drain::<SurfaceRemeshed>(&mut app);
+    assert!(!remeshed.is_empty());
+    assert_eq!(remeshed.last().unwrap().triangles, triangle_count(&after));
+    // The kernel state is valid and the rendered mesh matches it.
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().unwrap();
+    assert_eq!(state.mesh().face_count(), triangle_count(&after));
+}
+
+#[test]
+fn the_plugin_cuts_exactly_what_the_cutter_alone_cuts() {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.3, Vec3::ZERO));
+    app.update();
+    let path: Vec<(f64, f64)> = (0..=60)
+        .map(|i| (-0.5 + 0.1 * i as f64, 2.3 + 0.03 * i as f64))
+        .collect();
+    for &(x, y) in &path {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    move_to(&mut app, scalpel, Vec3::new(6.0, 2.0, -2.5));
+    // The same path through the cutter alone, in the surface's plane frame,
+    // from the same blade positions.
+    let (kernel, frame) = flatten(surface_from_bevy_mesh(&flat_grid_mesh(5)).unwrap()).unwrap();
+    let mut alone = DelaunayCutter::new(kernel, CutParams::default());
+    let blade = |x: f64, y: f64| {
+        let p = above(x, y, Vec3::ZERO);
+        let q = frame.to_plane(p.as_dvec3());
+        DVec2::new(q.x, q.y)
+    };
+    alone.move_scalpel(blade(-1.0, 2.3));
+    for &(x, y) in &path {
+        alone.move_scalpel(blade(x, y));
+    }
+    alone.lift();
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert_eq!(triangles(state.mesh()), triangles(alone.mesh()));
+    assert!(alone.mesh().face_count() > 50);
+}
+
+fn triangles(m: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {
+    let mut out: Vec<[[u64; 3]; 3]> = m
+        .faces()
+        .map(|f| {
+            let mut c = m.face_positions(f).map(|q| q.to_array().map(f64::to_bits));
+            let k = (0..3).min_by_key(|&i| c[i]).unwrap();
+            c.rotate_left(k);
+            c
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn two_surfaces_and_two_scalpels_each_cut_only_their_own() {
+    let mut app = app();
+    let (oa, ob) = (Vec3::ZERO, Vec3::new(20.0, 0.0, 0.0));
+    let sa = spawn_surface(&mut app, flat_grid_mesh(5), oa);
+    let sb = spawn_surface(&mut app, flat_grid_mesh(5), ob);
+    let ka = spawn_scalpel(&mut app, above(-1.0, 1.5, oa));
+    let kb = spawn_scalpel(&mut app, above(-1.0, 3.5, ob));
+    app.update();
+    for ((x, y), (x2, y2)) in stroke(1.5).into_iter().zip(stroke(3.5)) {
+        app.world_mut()
+            .get_mut::<Transform>(ka)
+            .unwrap()
+            .translation = above(x, y, oa);
+        app.world_mut()
+            .get_mut::<Transform>(kb)
+            .unwrap()
+            .translation = above(x2, y2, ob);
+        app.update();
+    }
+    let mut started = drain::<IncisionStarted>(&mut app);
+    started.sort_by_key(|s| s.surface);
+    let mut expected = vec![
+        IncisionStarted {
+            surface: sa,
+            scalpel: ka,
+        },
+        IncisionStarted {
+            surface: sb,
+            scalpel: kb,
+        },
+    ];
+    expected.sort_by_key(|s| s.surface);
+    assert_eq!(started, expected);
+    assert!(drain::<CutRejected>(&mut app).is_empty());
+    for (s, z) in [(sa, -1.5), (sb, -3.5)] {
+        let along = boundary_edges(&mesh_of(&app, s))
+            .into_iter()
+            .filter(|[a, b]| (a.z - z).abs() < 0.05 && (b.z - z).abs() < 0.05)
+            .count();
+        assert!(along >= 4, "surface cut along its own scalpel's path");
+    }
+}
+
+#[test]
+fn a_scalpel_despawned_mid_cut_ends_its_incision() {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    for (x, y) in stroke(2.5).into_iter().take(30) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    assert_eq!(
+        app.world()
+            .get::<SurfaceCutState>(surface)
+            .unwrap()
+            .contact(),
+        Some(scalpel)
+    );
+    app.world_mut().despawn(scalpel);
+    app.update();
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert_eq!(state.contact(), None);
+    state.mesh().validate().unwrap();
+    assert_eq!(
+        drain::<IncisionFinished>(&mut app),
+        vec![IncisionFinished { surface, scalpel }]
+    );
+}
+
+#[test]
+fn a_surface_despawned_mid_cut_drops_its_state() {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    for (x, y) in stroke(2.5).into_iter().take(30) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    app.world_mut().despawn(surface);
+    for (x, y) in stroke(2.5).into_iter().skip(30) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    let mut q = app.world_mut().query::<&SurfaceCutState>();
+    assert_eq!(q.iter(app.world()).count(), 0);
+}
+
+#[test]
+fn removing_cuttable_surface_stops_cutting_and_keeps_the_cut() {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    for (x, y) in stroke(2.5).into_iter().take(30) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    let cut = triangle_count(&mesh_of(&app, surface));
+    assert!(cut > 50);
+    app.world_mut()
+        .entity_mut(surface)
+        .remove::<CuttableSurface>();
+    for (x, y) in stroke(1.5) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    assert!(app.world().get::<SurfaceCutState>(surface).is_none());
+    assert_eq!(triangle_count(&mesh_of(&app, surface)), cut);
+}
+
+#[test]
+fn a_non_manifold_mesh_is_rejected_once_and_left_as_it_was() {
+    let mut app = app();
+    // Three triangles on one edge.
+    let soup = TriangleSoup {
+        positions: vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.5, 0.0, 1.0),
+            DVec3::new(0.5, 0.0, -1.0),
+            DVec3::new(0.5, 1.0, 0.0),
+        ],
+        triangles: vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
+        corner_uvs: None,
+    };
+    let mut mesh = Mesh::new(
+        bevy::mesh::PrimitiveTopology::TriangleList,
+        bevy::asset::RenderAssetUsages::default(),
+    );
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        soup.positions
+            .iter()
+            .map(|p| p.as_vec3().to_array())
+            .collect::<Vec<_>>(),
+    );
+    mesh.insert_indices(Indices::U32(
+        soup.triangles.iter().flatten().copied().collect(),
+    ));
+    let original = mesh.clone();
+    let surface = spawn_surface(&mut app, mesh, Vec3::ZERO);
+    for _ in 0..5 {
+        app.update();
+    }
+    let rejected = drain::<CutRejected>(&mut app);
+    assert_eq!(rejected.len(), 1);
+    assert_eq!(rejected[0].surface, surface);
+    assert!(
+        matches!(&rejected[0].reason, RejectReason::BadMesh(why) if why.contains("shared by 3 triangles"))
+    );
+    assert!(app.world().get::<Uncuttable>(surface).is_some());
+    assert_eq!(
+        mesh_of(&app, surface).indices().unwrap().len(),
+        original.indices().unwrap().len()
+    );
+    assert!(app.world().get::<SurfaceCutState>(surface).is_none());
+}
+
+#[test]
+fn the_plugins_systems_have_no_ambiguities() {
+    let mut app = app();
+    app.edit_schedule(Update, |s| {
+        s.set_build_settings(ScheduleBuildSettings {
+            ambiguity_detection: LogLevel::Error,
+            ..Default::default()
+        });
+    });
+    spawn_surface(&mut app, flat_grid_mesh(2), Vec3::ZERO);
+    // Building the schedule with ambiguity detection at Error fails on any.
+    app.update();
+    app.update();
+}
