@@ -12,6 +12,7 @@
 
 mod predicates;
 mod segment;
+pub mod sweep;
 
 pub use predicates::{
     Orientation, incircle, is_delaunay_edge_2d, is_delaunay_edge_unfolded, orient2d, unfold_quad,
@@ -20,6 +21,7 @@ pub use segment::{
     ClosestPoints, SegmentTriangleHit, closest_points_segments, point_segment_distance,
     segment_triangle_intersection,
 };
+pub use sweep::{Degeneracy, SweepHit, SweepOutcome, sweep_edge};
 
 use glam::{DVec2, DVec3};
 
