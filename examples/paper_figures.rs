@@ -76,16 +76,10 @@ fn run(mut cutter: Box<dyn Cutter>, t: &Trajectory) -> Run {
 
 fn picture(run: &Run, t: &Trajectory, caption: String) -> String {
     let overlays = t
-        .strokes
-        .iter()
-        .map(|s| Overlay {
-            points: s
-                .iter()
-                .filter_map(|x| match x {
-                    bevy_incision::cut::trajectory::Sample::Point(p) => Some(p.extend(0.0)),
-                    _ => None,
-                })
-                .collect(),
+        .polylines()
+        .into_iter()
+        .map(|points| Overlay {
+            points,
             color: "#c0392b".into(),
             dashed: true,
         })

@@ -19,7 +19,7 @@
 //! mesh over h̄, `valid` whether `validate()` held after every step. Exit
 //! status 0 when it ran, 2 on bad arguments or input.
 
-use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
+use bevy_incision::cut::trajectory::{ScalpelKind, Trajectory};
 use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter, replay};
 use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
@@ -114,19 +114,10 @@ fn run() -> Result<(), String> {
     let stats = replay(cutter.as_mut(), &traj, true, |_, _| {});
     if let Some(out) = &args.svg {
         let overlays = traj
-            .strokes
-            .iter()
-            .map(|s| Overlay {
-                points: s
-                    .iter()
-                    .filter_map(|x| {
-                        if let Sample::Point(p) = x {
-                            Some(p.extend(0.0))
-                        } else {
-                            None
-                        }
-                    })
-                    .collect(),
+            .polylines()
+            .into_iter()
+            .map(|points| Overlay {
+                points,
                 color: "#c0392b".into(),
                 dashed: true,
             })

@@ -228,7 +228,7 @@ fn non_triangle_primitive_in_gltf() {
     let path = dir.join("lines.gltf");
     std::fs::write(
         &path,
-        common_gltf::gltf_json(1, &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], &[0, 1]),
+        common::gltf_json(1, &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], &[0, 1], [0.0; 3]),
     )
     .unwrap();
     let err = load(&path).unwrap_err();
@@ -236,51 +236,4 @@ fn non_triangle_primitive_in_gltf() {
         matches!(err, MeshError::NonTrianglePrimitive { .. }),
         "{err:?}"
     );
-}
-
-mod common_gltf {
-    use base64::Engine;
-
-    /// A one-mesh glTF with an embedded buffer: `mode` 4 = triangles, 1 = lines.
-    pub fn gltf_json(mode: u32, positions: &[[f32; 3]], indices: &[u16]) -> String {
-        let mut bytes = Vec::new();
-        for p in positions {
-            for c in p {
-                bytes.extend_from_slice(&c.to_le_bytes());
-            }
-        }
-        let pos_len = bytes.len();
-        for i in indices {
-            bytes.extend_from_slice(&i.to_le_bytes());
-        }
-        while bytes.len() % 4 != 0 {
-            bytes.push(0);
-        }
-        let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
-        let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
-        for p in positions {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        format!(
-            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
-"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1,"mode":{mode}}}]}}],
-"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
-"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{pos_len}}},{{"buffer":0,"byteOffset":{pos_len},"byteLength":{ilen}}}],
-"accessors":[{{"bufferView":0,"componentType":5126,"count":{n},"type":"VEC3","min":[{l0},{l1},{l2}],"max":[{h0},{h1},{h2}]}},
-{{"bufferView":1,"componentType":5123,"count":{ni},"type":"SCALAR"}}]}}"#,
-            len = bytes.len(),
-            ilen = indices.len() * 2,
-            n = positions.len(),
-            ni = indices.len(),
-            l0 = lo[0],
-            l1 = lo[1],
-            l2 = lo[2],
-            h0 = hi[0],
-            h1 = hi[1],
-            h2 = hi[2],
-        )
-    }
 }

@@ -82,7 +82,8 @@ fn gltf_file_loads_with_its_node_transform() {
     let dir = std::env::temp_dir().join("bevy_incision_gltf_ok");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("square.gltf");
-    let json = common_gltf(
+    let json = common::gltf_json(
+        4,
         &[
             [0.0, 0.0, 0.0],
             [1.0, 0.0, 0.0],
@@ -90,6 +91,7 @@ fn gltf_file_loads_with_its_node_transform() {
             [0.0, 1.0, 0.0],
         ],
         &[0, 1, 2, 0, 2, 3],
+        [0.0, 0.0, 2.0],
     );
     std::fs::write(&path, json).unwrap();
     let m = load(&path).unwrap();
@@ -97,36 +99,6 @@ fn gltf_file_loads_with_its_node_transform() {
     assert_eq!(m.face_count(), 2);
     // The node translates by (0, 0, 2).
     assert!(m.vertices().all(|v| m.position(v).z == 2.0));
-}
-
-fn common_gltf(positions: &[[f32; 3]], indices: &[u16]) -> String {
-    use base64::Engine;
-    let mut bytes = Vec::new();
-    for q in positions {
-        for c in q {
-            bytes.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    let pos_len = bytes.len();
-    for i in indices {
-        bytes.extend_from_slice(&i.to_le_bytes());
-    }
-    while bytes.len() % 4 != 0 {
-        bytes.push(0);
-    }
-    let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
-    format!(
-        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"translation":[0,0,2]}}],
-"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
-"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
-"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{pos_len}}},{{"buffer":0,"byteOffset":{pos_len},"byteLength":{ilen}}}],
-"accessors":[{{"bufferView":0,"componentType":5126,"count":{n},"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
-{{"bufferView":1,"componentType":5123,"count":{ni},"type":"SCALAR"}}]}}"#,
-        len = bytes.len(),
-        ilen = indices.len() * 2,
-        n = positions.len(),
-        ni = indices.len(),
-    )
 }
 
 #[test]

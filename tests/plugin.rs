@@ -245,8 +245,8 @@ fn two_surfaces_and_two_scalpels_each_cut_only_their_own() {
     }
 }
 
-#[test]
-fn a_scalpel_despawned_mid_cut_ends_its_incision() {
+/// An app with the flat grid and a scalpel that has cut halfway across it.
+fn halfway_across() -> (App, Entity, Entity) {
     let mut app = app();
     let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
     let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
@@ -254,6 +254,12 @@ fn a_scalpel_despawned_mid_cut_ends_its_incision() {
     for (x, y) in stroke(2.5).into_iter().take(30) {
         move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
     }
+    (app, surface, scalpel)
+}
+
+#[test]
+fn a_scalpel_despawned_mid_cut_ends_its_incision() {
+    let (mut app, surface, scalpel) = halfway_across();
     assert_eq!(
         app.world()
             .get::<SurfaceCutState>(surface)
@@ -274,13 +280,7 @@ fn a_scalpel_despawned_mid_cut_ends_its_incision() {
 
 #[test]
 fn a_surface_despawned_mid_cut_drops_its_state() {
-    let mut app = app();
-    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
-    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
-    app.update();
-    for (x, y) in stroke(2.5).into_iter().take(30) {
-        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
-    }
+    let (mut app, surface, scalpel) = halfway_across();
     app.world_mut().despawn(surface);
     for (x, y) in stroke(2.5).into_iter().skip(30) {
         move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
@@ -291,13 +291,7 @@ fn a_surface_despawned_mid_cut_drops_its_state() {
 
 #[test]
 fn removing_cuttable_surface_stops_cutting_and_keeps_the_cut() {
-    let mut app = app();
-    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
-    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
-    app.update();
-    for (x, y) in stroke(2.5).into_iter().take(30) {
-        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
-    }
+    let (mut app, surface, scalpel) = halfway_across();
     let cut = triangle_count(&mesh_of(&app, surface));
     assert!(cut > 50);
     app.world_mut()

@@ -89,6 +89,22 @@ impl Trajectory {
         }
     }
 
+    /// The point samples of each stroke as 3D polylines at z = 0 (segment
+    /// samples give their tails, the cutting ends), for drawing the path.
+    pub fn polylines(&self) -> Vec<Vec<DVec3>> {
+        self.strokes
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .map(|x| match *x {
+                        Sample::Point(p) => p.extend(0.0),
+                        Sample::Segment { tail, .. } => tail,
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// Reads a trajectory file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, TrajectoryError> {
         Self::parse(&std::fs::read_to_string(path)?)

@@ -122,3 +122,54 @@ pub fn triangle_set(mesh: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {
     out.sort();
     out
 }
+
+/// A one-mesh glTF with an embedded base64 buffer: primitive `mode` (4 =
+/// triangles, 1 = lines), the node translated by `translation`.
+pub fn gltf_json(
+    mode: u32,
+    positions: &[[f32; 3]],
+    indices: &[u16],
+    translation: [f32; 3],
+) -> String {
+    use base64::Engine;
+    let mut bytes = Vec::new();
+    for q in positions {
+        for c in q {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    let pos_len = bytes.len();
+    for i in indices {
+        bytes.extend_from_slice(&i.to_le_bytes());
+    }
+    while bytes.len() % 4 != 0 {
+        bytes.push(0);
+    }
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for q in positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(q[k]);
+            hi[k] = hi[k].max(q[k]);
+        }
+    }
+    let [tx, ty, tz] = translation;
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"translation":[{tx},{ty},{tz}]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1,"mode":{mode}}}]}}],
+"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{pos_len}}},{{"buffer":0,"byteOffset":{pos_len},"byteLength":{ilen}}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{n},"type":"VEC3","min":[{l0},{l1},{l2}],"max":[{h0},{h1},{h2}]}},
+{{"bufferView":1,"componentType":5123,"count":{ni},"type":"SCALAR"}}]}}"#,
+        len = bytes.len(),
+        ilen = indices.len() * 2,
+        n = positions.len(),
+        ni = indices.len(),
+        l0 = lo[0],
+        l1 = lo[1],
+        l2 = lo[2],
+        h0 = hi[0],
+        h1 = hi[1],
+        h2 = hi[2],
+    )
+}
