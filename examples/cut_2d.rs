@@ -1,0 +1,298 @@
+//! The paper's planar demo: the grid of Figure 5.16 (`grid:5x5`, or
+//! `--mesh grid:19x19` for Figure 5.8's) seen from above, cut by a point
+//! scalpel under the mouse through the plugin.
+//!
+//! ```text
+//! cargo run --release --example cut_2d --features viewer
+//! cargo run --release --example cut_2d --features viewer -- --mesh grid:19x19
+//! cargo run --release --example cut_2d --features viewer -- --script docs/trajectories/fig5_16.json --screenshot cut.png
+//! ```
+//!
+//! Hold the left mouse button and drag across the grid to cut; release to
+//! lift the scalpel. The triangulation is drawn thin, the boundary (and with
+//! it every incision) thick, the active node red. `--script FILE` plays a
+//! point trajectory (the format of the `replay` example, in the mesh's own
+//! coordinates) instead of the mouse, one sample a frame; `--screenshot PATH`
+//! saves a picture once the script has played (or the scene has settled) and
+//! exits.
+
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_incision::cut::trajectory::{Sample, Trajectory};
+use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::plugin::SurfaceCutState;
+use bevy_incision::plugin::convert::bevy_mesh_from_surface;
+use bevy_incision::prelude::*;
+use std::f32::consts::FRAC_PI_2;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Resource, Clone, Default)]
+struct Options {
+    mesh: String,
+    script: Option<Vec<Vec<Vec2>>>,
+    screenshot: Option<PathBuf>,
+}
+
+/// Where the scripted playback is: stroke, sample, and lifted frames left.
+#[derive(Resource, Default)]
+struct Playback {
+    stroke: usize,
+    sample: usize,
+    done_at: Option<Duration>,
+}
+
+#[derive(Component)]
+struct Blade;
+
+fn parse() -> Result<Options, String> {
+    let mut o = Options {
+        mesh: "grid:5x5".into(),
+        ..Default::default()
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--mesh" => o.mesh = it.next().ok_or("--mesh needs a spec or file")?,
+            "--script" => {
+                let path = it.next().ok_or("--script needs a trajectory file")?;
+                let t = Trajectory::load(&path).map_err(|e| format!("{path}: {e}"))?;
+                let strokes = t
+                    .strokes
+                    .iter()
+                    .map(|s| {
+                        s.iter()
+                            .filter_map(|x| {
+                                if let Sample::Point(p) = x {
+                                    Some(p.as_vec2())
+                                } else {
+                                    None
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect();
+                o.script = Some(strokes);
+            }
+            "--screenshot" => {
+                o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(o)
+}
+
+fn main() -> AppExit {
+    let options = match parse() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!(
+                "cut_2d: {e}\nusage: cut_2d [--mesh SPEC|FILE] [--script FILE] [--screenshot OUT.png]"
+            );
+            std::process::exit(2);
+        }
+    };
+    App::new()
+        .add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "bevy_incision: cut_2d".into(),
+                resolution: (800u32, 800u32).into(),
+                ..default()
+            }),
+            ..default()
+        }))
+        .add_plugins(IncisionPlugin::default())
+        .insert_resource(ClearColor(Color::srgb(0.96, 0.96, 0.94)))
+        .insert_resource(options)
+        .init_resource::<Playback>()
+        .add_systems(Startup, setup)
+        .add_systems(
+            Update,
+            (
+                drive_scalpel.before(IncisionSystems::Sweep),
+                draw_mesh.after(IncisionSystems::Regenerate),
+            ),
+        )
+        .add_systems(Update, (report, screenshot_when_done))
+        .run()
+}
+
+fn setup(
+    mut commands: Commands,
+    options: Res<Options>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let surface = match load_or_generate(&options.mesh) {
+        Ok(s) => s,
+        Err(e) => {
+            error!("cut_2d: cannot use {}: {e}", options.mesh);
+            exit.write(AppExit::error());
+            return;
+        }
+    };
+    let (mut lo, mut hi) = (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN));
+    for v in surface.vertices() {
+        let p = surface.position(v).truncate().as_vec2();
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let centre = (lo + hi) / 2.0;
+    let size = (hi - lo).max_element();
+    commands.spawn((
+        Mesh3d(meshes.add(bevy_mesh_from_surface(&surface))),
+        MeshMaterial3d(materials.add(StandardMaterial {
+            base_color: Color::srgb(0.86, 0.90, 0.97),
+            unlit: true,
+            cull_mode: None,
+            ..default()
+        })),
+        CuttableSurface::default(),
+    ));
+    commands.spawn((
+        Camera3d::default(),
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: bevy::camera::ScalingMode::FixedVertical {
+                viewport_height: size * 1.2,
+            },
+            ..OrthographicProjection::default_3d()
+        }),
+        Transform::from_xyz(centre.x, centre.y, 10.0).looking_at(centre.extend(0.0), Vec3::Y),
+    ));
+    // A blade pointing down -Z (the plane's normal), lifted above the plane.
+    commands.spawn((
+        Scalpel { length: 0.5 },
+        Blade,
+        Transform::from_xyz(lo.x - 1.0, centre.y, 1.0)
+            .with_rotation(Quat::from_rotation_x(FRAC_PI_2)),
+    ));
+}
+
+/// Moves the blade: down into the plane (z from 0.25 to −0.25) where the
+/// mouse or the script says, up out of it otherwise.
+fn drive_scalpel(
+    options: Res<Options>,
+    mut playback: ResMut<Playback>,
+    time: Res<Time<Real>>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    windows: Query<&Window>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    mut blades: Query<&mut Transform, With<Blade>>,
+) {
+    let Ok(mut blade) = blades.single_mut() else {
+        return;
+    };
+    let (at, down) = if let Some(script) = &options.script {
+        let pb = &mut *playback;
+        match script.get(pb.stroke) {
+            None => {
+                pb.done_at.get_or_insert(time.elapsed());
+                (blade.translation.truncate(), false)
+            }
+            Some(stroke) if pb.sample < stroke.len() => {
+                pb.sample += 1;
+                (stroke[pb.sample - 1], true)
+            }
+            Some(_) => {
+                // One lifted frame between strokes.
+                pb.stroke += 1;
+                pb.sample = 0;
+                (blade.translation.truncate(), false)
+            }
+        }
+    } else {
+        let (Ok(window), Ok((camera, cam))) = (windows.single(), cameras.single()) else {
+            return;
+        };
+        let Some(cursor) = window.cursor_position() else {
+            return;
+        };
+        let Ok(ray) = camera.viewport_to_world(cam, cursor) else {
+            return;
+        };
+        let Some(d) = ray.intersect_plane(Vec3::ZERO, InfinitePlane3d::new(Vec3::Z)) else {
+            return;
+        };
+        (
+            ray.get_point(d).truncate(),
+            buttons.pressed(MouseButton::Left),
+        )
+    };
+    blade.translation = at.extend(if down { 0.25 } else { 1.0 });
+}
+
+fn draw_mesh(mut gizmos: Gizmos, surfaces: Query<&SurfaceCutState>) {
+    for state in &surfaces {
+        let m = state.mesh();
+        let place = |v| state.to_local(m.position(v)).as_vec3() + Vec3::Z * 0.01;
+        for e in m.edges() {
+            let [a, b] = m.edge_vertices(e);
+            let (color, lift) = if m.is_boundary_edge(e) {
+                (Color::srgb(0.1, 0.1, 0.12), 0.02)
+            } else {
+                (Color::srgb(0.55, 0.58, 0.65), 0.0)
+            };
+            gizmos.line(place(a) + Vec3::Z * lift, place(b) + Vec3::Z * lift, color);
+        }
+    }
+}
+
+fn report(
+    mut started: MessageReader<IncisionStarted>,
+    mut finished: MessageReader<IncisionFinished>,
+    mut remeshed: MessageReader<SurfaceRemeshed>,
+) {
+    for _ in started.read() {
+        info!("cut_2d: incision started");
+    }
+    for _ in finished.read() {
+        info!("cut_2d: incision finished");
+    }
+    if let Some(r) = remeshed.read().last() {
+        debug!(
+            "cut_2d: {} triangles, smallest angle {:.1}°",
+            r.triangles, r.min_angle_deg
+        );
+    }
+}
+
+/// With `--screenshot`: waits for the script (or 4 s without one) and for the
+/// shaders, saves a picture, and exits once it is written.
+fn screenshot_when_done(
+    mut commands: Commands,
+    options: Res<Options>,
+    playback: Res<Playback>,
+    time: Res<Time<Real>>,
+    mut requested: Local<Option<Duration>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let Some(path) = &options.screenshot else {
+        return;
+    };
+    let now = time.elapsed();
+    let ready = match (&options.script, playback.done_at) {
+        (Some(_), Some(done)) => {
+            now >= done + Duration::from_secs(1) && now >= Duration::from_secs(5)
+        }
+        (Some(_), None) => false,
+        (None, _) => now >= Duration::from_secs(5),
+    };
+    match *requested {
+        None if ready => {
+            commands
+                .spawn(Screenshot::primary_window())
+                .observe(save_to_disk(path.clone()));
+            *requested = Some(now);
+        }
+        Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
+            exit.write(if path.exists() {
+                AppExit::Success
+            } else {
+                AppExit::error()
+            });
+        }
+        _ => {}
+    }
+}
