@@ -1,7 +1,8 @@
 //! Property test: random sequences of operations on the grid, the bell and a
 //! random Delaunay patch, with `validate()` after every one and the element
-//! counts checked against what each operation promises. 100 cases of 100
-//! operations per mesh: 10,000 operations on each.
+//! counts checked against what each operation promises: proptest cases that
+//! shrink to a minimal failing sequence, and a deterministic run that applies
+//! at least 10,000 operations (refused ones not counted) to each mesh.
 
 mod common;
 use bevy_incision::mesh::generate::{bell, grid, random};
@@ -185,7 +186,7 @@ fn run(mut m: SurfaceMesh, ops: Vec<Op>) -> Result<(), TestCaseError> {
 
 proptest! {
     #![proptest_config(ProptestConfig {
-        cases: 100,
+        cases: 50,
         // Fixed, so that CI sees the same 10,000 operations every run; a
         // failure found here or while fuzzing becomes a named regression test.
         rng_seed: proptest::test_runner::RngSeed::Fixed(0x1_5C15_1011),
@@ -209,25 +210,35 @@ proptest! {
     }
 }
 
-/// Most operations must actually run (a test whose checks refused everything
-/// would prove nothing).
+/// At least 10,000 operations actually applied (not refused) to each of the
+/// grid, the bell and a random patch, `validate()` after every one.
 #[test]
-fn random_operations_mostly_run() {
-    let mut m = grid(8, 8);
-    let mut rng = bevy_incision::mesh::generate::SplitMix64(11);
-    let mut ran = 0;
-    for _ in 0..2000 {
-        let op = Op {
-            kind: (rng.next_u64() % 10) as u8,
-            pick: rng.next_u64() as u32,
-            s: 0.05 + 0.9 * rng.next_f64(),
-            t: 0.05 + 0.85 * rng.next_f64(),
-        };
-        if apply(&mut m, op).unwrap() {
-            ran += 1;
+fn ten_thousand_applied_operations_on_each_mesh_keep_it_valid() {
+    for (name, mesh) in [
+        ("grid", grid(8, 8)),
+        ("bell", bell(8)),
+        ("random", random(60, 3)),
+    ] {
+        let mut m = mesh;
+        let mut rng = bevy_incision::mesh::generate::SplitMix64(11);
+        let (mut ran, mut tried) = (0, 0);
+        while ran < 10_000 && tried < 60_000 {
+            tried += 1;
+            let op = Op {
+                kind: (rng.next_u64() % 10) as u8,
+                pick: rng.next_u64() as u32,
+                s: 0.05 + 0.9 * rng.next_f64(),
+                t: 0.05 + 0.85 * rng.next_f64(),
+            };
+            if apply(&mut m, op).unwrap_or_else(|e| panic!("{name}: {e}")) {
+                ran += 1;
+            }
         }
+        assert!(
+            ran >= 10_000,
+            "{name}: only {ran} of {tried} operations ran"
+        );
     }
-    assert!(ran > 800, "only {ran} of 2000 operations ran");
 }
 
 /// Regression (found by this property test in CI): on a nearly flat planar
