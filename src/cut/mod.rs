@@ -16,8 +16,9 @@ pub use replay::{ReplayStats, replay};
 pub use report::{CutEvent, Refusal, StepReport};
 pub use subdivision::SubdivisionCutter;
 
+use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::orient2d;
-use crate::mesh::{HalfEdgeId, SurfaceMesh};
+use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh};
 use glam::DVec2;
 
 /// A cutter driven by scalpel positions: the Delaunay method or the
@@ -50,8 +51,20 @@ pub(crate) fn find_entry(
     p: DVec2,
     skip: impl Fn(HalfEdgeId) -> bool,
 ) -> Option<(HalfEdgeId, DVec2, f64)> {
+    find_entry_among(mesh, q, p, mesh.halfedges(), skip)
+}
+
+/// [`find_entry`] among the given candidate half-edges (those that are not
+/// boundary half-edges are passed over).
+pub(crate) fn find_entry_among(
+    mesh: &SurfaceMesh,
+    q: DVec2,
+    p: DVec2,
+    candidates: impl IntoIterator<Item = HalfEdgeId>,
+    skip: impl Fn(HalfEdgeId) -> bool,
+) -> Option<(HalfEdgeId, DVec2, f64)> {
     let mut best: Option<(HalfEdgeId, DVec2, f64)> = None;
-    for h in mesh.halfedges() {
+    for h in candidates {
         if mesh.face(h).is_some() || skip(h) {
             continue;
         }
@@ -100,6 +113,65 @@ pub(crate) fn heads_into_mesh(mesh: &SurfaceMesh, n: crate::mesh::VertexId, p: D
     })
 }
 
+/// A bounding-volume hierarchy over a cutter's faces, kept in step with the
+/// mesh from its log of changed faces, so that finding where the scalpel
+/// enters costs O(log n) rather than a scan of every edge.
+#[derive(Clone, Debug)]
+pub(crate) struct EntryIndex {
+    bvh: Bvh,
+}
+
+impl EntryIndex {
+    /// Builds the index and turns on the mesh's change log.
+    pub(crate) fn new(mesh: &mut SurfaceMesh, margin: f64) -> Self {
+        mesh.track_changed_faces(true);
+        Self {
+            bvh: mesh.face_bvh(margin),
+        }
+    }
+
+    /// Applies the faces changed since the last call.
+    pub(crate) fn sync(&mut self, mesh: &mut SurfaceMesh) {
+        for f in mesh.take_changed_faces() {
+            if mesh.is_face_alive(f) {
+                self.bvh.update(f.0, mesh.face_aabb(f));
+            } else {
+                self.bvh.remove(f.0);
+            }
+        }
+    }
+
+    /// The boundary half-edges of the faces whose boxes the segment `qp`'s box
+    /// overlaps.
+    pub(crate) fn boundary_near(&self, mesh: &SurfaceMesh, q: DVec2, p: DVec2) -> Vec<HalfEdgeId> {
+        let b = Aabb::around(&[q.extend(0.0), p.extend(0.0)]);
+        let mut out = Vec::new();
+        self.bvh.query(b, |f| {
+            let f = FaceId(f);
+            if !mesh.is_face_alive(f) {
+                return;
+            }
+            for h in mesh.face_halfedges(f) {
+                if mesh.face(h.twin()).is_none() {
+                    out.push(h.twin());
+                }
+            }
+        });
+        out
+    }
+
+    /// [`find_entry`] through the index.
+    pub(crate) fn find_entry(
+        &self,
+        mesh: &SurfaceMesh,
+        q: DVec2,
+        p: DVec2,
+        skip: impl Fn(HalfEdgeId) -> bool,
+    ) -> Option<(HalfEdgeId, DVec2, f64)> {
+        find_entry_among(mesh, q, p, self.boundary_near(mesh, q, p), skip)
+    }
+}
+
 /// Where segment `ab` meets the line through `cd`: the parameter along `ab`
 /// and the point, or `None` when parallel.
 pub(crate) fn line_crossing(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<(f64, DVec2)> {
@@ -123,4 +195,38 @@ pub(crate) fn segment_crossing(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option
         return None;
     }
     line_crossing(a, b, c, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::{SplitMix64, grid};
+
+    /// The index finds exactly the entries a scan of every edge finds, on a
+    /// mesh that has been cut (so the index has followed many changes).
+    #[test]
+    fn the_entry_index_agrees_with_a_full_scan_after_cutting() {
+        let mut c = DelaunayCutter::new(grid(8, 8), CutParams::default());
+        for stroke in 0..3 {
+            let y = 1.5 + 2.3 * stroke as f64;
+            for i in 0..=100 {
+                c.move_scalpel(DVec2::new(
+                    -0.5 + 0.09 * i as f64,
+                    y + 0.4 * (i as f64 * 0.2).sin(),
+                ));
+            }
+            c.lift();
+        }
+        let mut rng = SplitMix64(5);
+        let mut entries = 0;
+        for _ in 0..2000 {
+            let q = DVec2::new(rng.next_f64(), rng.next_f64()) * 10.0 - 1.0;
+            let p = q + DVec2::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * 3.0;
+            let scan = find_entry(c.mesh(), q, p, |_| false);
+            let fast = c.index.find_entry(c.mesh(), q, p, |_| false);
+            assert_eq!(scan, fast);
+            entries += scan.is_some() as usize;
+        }
+        assert!(entries > 100, "{entries}");
+    }
 }

@@ -29,7 +29,7 @@
 //! detection while the scalpel is outside the mesh, which tests the boundary.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::{CutParams, Cutter, ThresholdScale, find_entry, segment_crossing};
+use super::{CutParams, Cutter, EntryIndex, ThresholdScale, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
@@ -84,6 +84,7 @@ pub struct DelaunayCutter {
     forbidden: Vec<EdgeId>,
     forbidden_at: Option<DVec2>,
     incisions: Vec<IncisionRecord>,
+    pub(crate) index: EntryIndex,
 }
 
 impl DelaunayCutter {
@@ -93,6 +94,7 @@ impl DelaunayCutter {
         let h_mean = metrics::mean_edge_length(&mesh);
         let mut mesh = mesh;
         mesh.reserve(2048, 6144, 4096);
+        let index = EntryIndex::new(&mut mesh, 0.1 * h_mean);
         Self {
             mesh,
             params,
@@ -102,6 +104,7 @@ impl DelaunayCutter {
             forbidden: Vec::new(),
             forbidden_at: None,
             incisions: Vec::new(),
+            index,
         }
     }
 
@@ -652,7 +655,9 @@ impl Cutter for DelaunayCutter {
         }
         if self.phase == Phase::Outside {
             let forbidden = self.forbidden.clone();
-            if let Some((h, x, _)) = find_entry(&self.mesh, q, p, |h| forbidden.contains(&h.edge()))
+            if let Some((h, x, _)) = self
+                .index
+                .find_entry(&self.mesh, q, p, |h| forbidden.contains(&h.edge()))
                 && self.enter(&mut report, h, x)
             {
                 self.drive(&mut report, p, dir);
@@ -667,6 +672,7 @@ impl Cutter for DelaunayCutter {
             rec.scalpel.push(p);
         }
         report.dent |= matches!(self.phase, Phase::Dent { .. });
+        self.index.sync(&mut self.mesh);
         self.check();
         report.active = self.active_node();
         report
@@ -678,6 +684,7 @@ impl Cutter for DelaunayCutter {
         self.scalpel = None;
         self.forbidden.clear();
         self.forbidden_at = None;
+        self.index.sync(&mut self.mesh);
         self.check();
         report
     }
@@ -688,5 +695,11 @@ impl Cutter for DelaunayCutter {
 
     fn incisions(&self) -> &[IncisionRecord] {
         &self.incisions
+    }
+
+    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+        self.index
+            .find_entry(&self.mesh, from, to, |_| false)
+            .is_some()
     }
 }

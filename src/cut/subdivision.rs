@@ -10,8 +10,9 @@
 //! triangles: the point of the comparison.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::{Cutter, IncisionRecord, find_entry, line_crossing};
+use super::{Cutter, EntryIndex, IncisionRecord, line_crossing};
 use crate::geom::orient2d;
+use crate::mesh::metrics;
 use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
 use glam::DVec2;
 
@@ -23,17 +24,21 @@ pub struct SubdivisionCutter {
     /// The last crossing node of the cut in progress (on the boundary).
     last: Option<VertexId>,
     incisions: Vec<IncisionRecord>,
+    index: EntryIndex,
 }
 
 impl SubdivisionCutter {
     /// A subdivision cutter owning `mesh` (planar: z = 0).
     pub fn new(mut mesh: SurfaceMesh) -> Self {
         mesh.reserve(2048, 6144, 4096);
+        let margin = 0.1 * metrics::mean_edge_length(&mesh);
+        let index = EntryIndex::new(&mut mesh, margin);
         Self {
             mesh,
             scalpel: None,
             last: None,
             incisions: Vec::new(),
+            index,
         }
     }
 
@@ -105,7 +110,10 @@ impl SubdivisionCutter {
             .filter(|&&v| self.mesh.is_vertex_alive(v))
             .flat_map(|&v| self.mesh.outgoing(v).map(|h| h.edge()).collect::<Vec<_>>())
             .collect();
-        let Some((h, x, _)) = find_entry(&self.mesh, q, p, |h| skip_edges.contains(&h.edge()))
+        self.index.sync(&mut self.mesh);
+        let Some((h, x, _)) = self
+            .index
+            .find_entry(&self.mesh, q, p, |h| skip_edges.contains(&h.edge()))
         else {
             return false;
         };
@@ -218,6 +226,7 @@ impl Cutter for SubdivisionCutter {
             rec.scalpel.push(p);
         }
         report.active = self.last;
+        self.index.sync(&mut self.mesh);
         report
     }
 
@@ -237,5 +246,11 @@ impl Cutter for SubdivisionCutter {
 
     fn incisions(&self) -> &[IncisionRecord] {
         &self.incisions
+    }
+
+    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+        self.index
+            .find_entry(&self.mesh, from, to, |_| false)
+            .is_some()
     }
 }

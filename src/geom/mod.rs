@@ -10,6 +10,7 @@
 //!
 //! No `bevy` import here: this module is usable from a plain `cargo test`.
 
+pub mod bvh;
 mod predicates;
 mod segment;
 pub mod sweep;

@@ -120,6 +120,9 @@ pub struct SurfaceMesh {
     live_edges: usize,
     live_faces: usize,
     has_uvs: bool,
+    /// Faces made, changed or freed since the last [`SurfaceMesh::take_changed_faces`]
+    /// (when tracking is on).
+    changed: Option<Vec<FaceId>>,
 }
 
 impl SurfaceMesh {
@@ -220,6 +223,27 @@ impl SurfaceMesh {
     /// [`SurfaceMesh::can_move_vertex`] first.
     pub fn set_position(&mut self, v: VertexId, p: DVec3) {
         self.vertices[v.index()].position = p;
+        if self.changed.is_some() && self.vertices[v.index()].halfedge != INVALID_HALFEDGE {
+            let faces: Vec<FaceId> = self.vertex_faces(v).collect();
+            if let Some(log) = &mut self.changed {
+                log.extend(faces);
+            }
+        }
+    }
+
+    /// Starts (or stops) recording which faces operations make, change or
+    /// free, for keeping a spatial index in step without rebuilding it.
+    pub fn track_changed_faces(&mut self, on: bool) {
+        self.changed = on.then(Vec::new);
+    }
+
+    /// The faces made, changed or freed since the last call (possibly with
+    /// repeats; a freed face is no longer alive). Empty when not tracking.
+    pub fn take_changed_faces(&mut self) -> Vec<FaceId> {
+        match &mut self.changed {
+            Some(log) => std::mem::take(log),
+            None => Vec::new(),
+        }
     }
 
     /// Whether moving `v` to `p` keeps every triangle around `v` oriented as it
@@ -400,6 +424,19 @@ impl SurfaceMesh {
     /// The three corners of `f`, counter-clockwise.
     pub fn face_vertices(&self, f: FaceId) -> [VertexId; 3] {
         self.face_halfedges(f).map(|h| self.origin(h))
+    }
+
+    /// The bounding box of `f`.
+    pub fn face_aabb(&self, f: FaceId) -> crate::geom::bvh::Aabb {
+        crate::geom::bvh::Aabb::around(&self.face_positions(f))
+    }
+
+    /// A bounding-volume hierarchy over the live faces (leaves fattened by
+    /// `margin`), indexed by face handle.
+    pub fn face_bvh(&self, margin: f64) -> crate::geom::bvh::Bvh {
+        let items: Vec<(u32, crate::geom::bvh::Aabb)> =
+            self.faces().map(|f| (f.0, self.face_aabb(f))).collect();
+        crate::geom::bvh::Bvh::build(margin, &items)
     }
 
     /// The three corner positions of `f`.
@@ -583,6 +620,9 @@ impl SurfaceMesh {
         self.free_vertices.clear();
         self.free_edges.clear();
         self.free_faces.clear();
+        if let Some(log) = &mut self.changed {
+            log.clear();
+        }
         Compaction {
             vertices: vmap,
             edges: emap,
@@ -672,6 +712,9 @@ impl SurfaceMesh {
 
     fn free_face(&mut self, f: FaceId) {
         debug_assert!(self.faces[f.index()].alive);
+        if let Some(log) = &mut self.changed {
+            log.push(f);
+        }
         self.faces[f.index()].alive = false;
         self.free_faces.push(f);
         self.live_faces -= 1;
@@ -699,6 +742,9 @@ impl SurfaceMesh {
             self.set_face(h, Some(f));
         }
         self.faces[f.index()].halfedge = hs[0];
+        if let Some(log) = &mut self.changed {
+            log.push(f);
+        }
     }
 
     /// Points `v` at `candidate` (an outgoing half-edge), then moves it to the

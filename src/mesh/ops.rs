@@ -487,6 +487,13 @@ impl SurfaceMesh {
             self.corner_uv(t)
         };
         let ring_u: Vec<HalfEdgeId> = self.outgoing(u).collect();
+        if self.changed.is_some() {
+            // Every face around u gets v's position in place of u's.
+            let faces: Vec<FaceId> = ring_u.iter().filter_map(|&x| self.face(x)).collect();
+            if let Some(log) = &mut self.changed {
+                log.extend(faces);
+            }
+        }
         let mut anchors: Vec<(VertexId, HalfEdgeId)> = Vec::new();
 
         // Face of h: (u→v = h, v→x = h1, x→u = h2). Keep edge h1, drop edge h2:

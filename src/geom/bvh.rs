@@ -1,0 +1,444 @@
+//! A dynamic bounding-volume hierarchy (an AABB tree in the manner of Box2D's
+//! dynamic tree): leaves are inserted, moved and removed one at a time, each
+//! in O(log n) for a balanced tree, so a scalpel step that changes a few
+//! triangles updates only those. Leaf boxes are stored *fattened* by a margin
+//! so that small moves (the active node following the scalpel) usually need
+//! no tree update at all.
+
+use glam::DVec3;
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// The low corner.
+    pub min: DVec3,
+    /// The high corner.
+    pub max: DVec3,
+}
+
+impl Aabb {
+    /// The box around `points`.
+    pub fn around(points: &[DVec3]) -> Self {
+        let mut b = Aabb {
+            min: DVec3::splat(f64::INFINITY),
+            max: DVec3::splat(f64::NEG_INFINITY),
+        };
+        for &p in points {
+            b.min = b.min.min(p);
+            b.max = b.max.max(p);
+        }
+        b
+    }
+
+    /// The smallest box holding both.
+    pub fn union(self, o: Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    /// Whether the boxes overlap (touching counts).
+    pub fn overlaps(self, o: Aabb) -> bool {
+        self.min.cmple(o.max).all() && o.min.cmple(self.max).all()
+    }
+
+    /// Whether `o` lies inside this box.
+    pub fn contains(self, o: Aabb) -> bool {
+        self.min.cmple(o.min).all() && o.max.cmple(self.max).all()
+    }
+
+    /// The box grown by `margin` on every side.
+    pub fn grown(self, margin: f64) -> Aabb {
+        Aabb {
+            min: self.min - DVec3::splat(margin),
+            max: self.max + DVec3::splat(margin),
+        }
+    }
+
+    /// Half the surface area (the cost measure for building the tree).
+    pub fn half_area(self) -> f64 {
+        let d = (self.max - self.min).max(DVec3::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+const NULL: u32 = u32::MAX;
+
+#[derive(Clone, Debug)]
+struct Node {
+    aabb: Aabb,
+    parent: u32,
+    /// Children, or `[NULL, NULL]` for a leaf.
+    child: [u32; 2],
+    /// The leaf's payload (for example a face index).
+    item: u32,
+}
+
+/// A dynamic AABB tree over items named by `u32` (face indices, say).
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    free: Vec<u32>,
+    root: u32,
+    /// Leaf node of each item (`NULL` if absent).
+    leaf_of: Vec<u32>,
+    margin: f64,
+    len: usize,
+}
+
+impl Bvh {
+    /// An empty tree whose leaves are fattened by `margin`.
+    pub fn new(margin: f64) -> Self {
+        Self {
+            root: NULL,
+            margin,
+            ..Default::default()
+        }
+    }
+
+    /// The number of items.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the tree is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Whether `item` is in the tree.
+    pub fn contains(&self, item: u32) -> bool {
+        self.leaf_of.get(item as usize).is_some_and(|&l| l != NULL)
+    }
+
+    fn alloc(&mut self, node: Node) -> u32 {
+        if let Some(i) = self.free.pop() {
+            self.nodes[i as usize] = node;
+            i
+        } else {
+            self.nodes.push(node);
+            (self.nodes.len() - 1) as u32
+        }
+    }
+
+    /// A tree over `items` built top-down (median splits along the longest
+    /// axis): balanced, O(n log n). Later changes go through
+    /// [`Bvh::insert`], [`Bvh::update`] and [`Bvh::remove`].
+    pub fn build(margin: f64, items: &[(u32, Aabb)]) -> Self {
+        let mut t = Self::new(margin);
+        if items.is_empty() {
+            return t;
+        }
+        let max_item = items.iter().map(|&(i, _)| i).max().unwrap_or(0);
+        t.leaf_of = vec![NULL; max_item as usize + 1];
+        let mut work: Vec<(u32, Aabb, DVec3)> = items
+            .iter()
+            .map(|&(i, b)| (i, b.grown(margin), (b.min + b.max) * 0.5))
+            .collect();
+        t.len = work.len();
+        t.root = t.build_range(&mut work, NULL);
+        t
+    }
+
+    fn build_range(&mut self, work: &mut [(u32, Aabb, DVec3)], parent: u32) -> u32 {
+        if work.len() == 1 {
+            let (item, aabb, _) = work[0];
+            let leaf = self.alloc(Node {
+                aabb,
+                parent,
+                child: [NULL, NULL],
+                item,
+            });
+            self.leaf_of[item as usize] = leaf;
+            return leaf;
+        }
+        let centres = Aabb::around(&work.iter().map(|w| w.2).collect::<Vec<_>>());
+        let ext = centres.max - centres.min;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let mid = work.len() / 2;
+        work.select_nth_unstable_by(mid, |a, b| a.2[axis].total_cmp(&b.2[axis]));
+        let node = self.alloc(Node {
+            aabb: work[0].1,
+            parent,
+            child: [NULL, NULL],
+            item: NULL,
+        });
+        let (lo, hi) = work.split_at_mut(mid);
+        let c0 = self.build_range(lo, node);
+        let c1 = self.build_range(hi, node);
+        let aabb = self.nodes[c0 as usize]
+            .aabb
+            .union(self.nodes[c1 as usize].aabb);
+        let n = &mut self.nodes[node as usize];
+        n.child = [c0, c1];
+        n.aabb = aabb;
+        node
+    }
+
+    /// Inserts `item` with box `aabb`, or moves it there if present.
+    pub fn insert(&mut self, item: u32, aabb: Aabb) {
+        if self.contains(item) {
+            self.update(item, aabb);
+            return;
+        }
+        if self.leaf_of.len() <= item as usize {
+            self.leaf_of.resize(item as usize + 1, NULL);
+        }
+        let leaf = self.alloc(Node {
+            aabb: aabb.grown(self.margin),
+            parent: NULL,
+            child: [NULL, NULL],
+            item,
+        });
+        self.leaf_of[item as usize] = leaf;
+        self.len += 1;
+        self.insert_leaf(leaf);
+    }
+
+    /// Moves `item` to box `aabb`; nothing changes while it stays inside its
+    /// fattened box. Inserts it if absent.
+    pub fn update(&mut self, item: u32, aabb: Aabb) {
+        if !self.contains(item) {
+            self.insert(item, aabb);
+            return;
+        }
+        let leaf = self.leaf_of[item as usize];
+        if self.nodes[leaf as usize].aabb.contains(aabb) {
+            return;
+        }
+        self.remove_leaf(leaf);
+        self.nodes[leaf as usize].aabb = aabb.grown(self.margin);
+        self.insert_leaf(leaf);
+    }
+
+    /// Removes `item` if present.
+    pub fn remove(&mut self, item: u32) {
+        if !self.contains(item) {
+            return;
+        }
+        let leaf = self.leaf_of[item as usize];
+        self.remove_leaf(leaf);
+        self.free.push(leaf);
+        self.leaf_of[item as usize] = NULL;
+        self.len -= 1;
+    }
+
+    /// Calls `f` with every item whose (fattened) box overlaps `aabb`.
+    pub fn query(&self, aabb: Aabb, mut f: impl FnMut(u32)) {
+        if self.root == NULL {
+            return;
+        }
+        let mut stack = vec![self.root];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !node.aabb.overlaps(aabb) {
+                continue;
+            }
+            if node.child[0] == NULL {
+                f(node.item);
+            } else {
+                stack.extend(node.child);
+            }
+        }
+    }
+
+    /// The tree's height (0 for a single leaf), for tests of its balance.
+    pub fn height(&self) -> usize {
+        fn h(t: &Bvh, n: u32) -> usize {
+            let node = &t.nodes[n as usize];
+            if node.child[0] == NULL {
+                0
+            } else {
+                1 + h(t, node.child[0]).max(h(t, node.child[1]))
+            }
+        }
+        if self.root == NULL {
+            0
+        } else {
+            h(self, self.root)
+        }
+    }
+
+    fn insert_leaf(&mut self, leaf: u32) {
+        if self.root == NULL {
+            self.root = leaf;
+            self.nodes[leaf as usize].parent = NULL;
+            return;
+        }
+        // Descend toward the sibling that grows the least (surface-area heuristic).
+        let b = self.nodes[leaf as usize].aabb;
+        let mut n = self.root;
+        while self.nodes[n as usize].child[0] != NULL {
+            let node = &self.nodes[n as usize];
+            let area = node.aabb.half_area();
+            let combined = node.aabb.union(b).half_area();
+            let cost_here = 2.0 * combined;
+            let inherit = 2.0 * (combined - area);
+            let cost = |c: u32| {
+                let cb = self.nodes[c as usize].aabb;
+                let grown = cb.union(b).half_area();
+                if self.nodes[c as usize].child[0] == NULL {
+                    grown + inherit
+                } else {
+                    grown - cb.half_area() + inherit
+                }
+            };
+            let (c0, c1) = (node.child[0], node.child[1]);
+            let (k0, k1) = (cost(c0), cost(c1));
+            if cost_here < k0 && cost_here < k1 {
+                break;
+            }
+            n = if k0 <= k1 { c0 } else { c1 };
+        }
+        let sibling = n;
+        let old_parent = self.nodes[sibling as usize].parent;
+        let parent = self.alloc(Node {
+            aabb: self.nodes[sibling as usize].aabb.union(b),
+            parent: old_parent,
+            child: [sibling, leaf],
+            item: NULL,
+        });
+        self.nodes[sibling as usize].parent = parent;
+        self.nodes[leaf as usize].parent = parent;
+        if old_parent == NULL {
+            self.root = parent;
+        } else {
+            let p = &mut self.nodes[old_parent as usize];
+            if p.child[0] == sibling {
+                p.child[0] = parent;
+            } else {
+                p.child[1] = parent;
+            }
+        }
+        self.refit(self.nodes[leaf as usize].parent);
+    }
+
+    fn remove_leaf(&mut self, leaf: u32) {
+        if leaf == self.root {
+            self.root = NULL;
+            return;
+        }
+        let parent = self.nodes[leaf as usize].parent;
+        let grand = self.nodes[parent as usize].parent;
+        let [c0, c1] = self.nodes[parent as usize].child;
+        let sibling = if c0 == leaf { c1 } else { c0 };
+        if grand == NULL {
+            self.root = sibling;
+            self.nodes[sibling as usize].parent = NULL;
+        } else {
+            let g = &mut self.nodes[grand as usize];
+            if g.child[0] == parent {
+                g.child[0] = sibling;
+            } else {
+                g.child[1] = sibling;
+            }
+            self.nodes[sibling as usize].parent = grand;
+            self.refit(grand);
+        }
+        self.free.push(parent);
+    }
+
+    fn refit(&mut self, mut n: u32) {
+        while n != NULL {
+            let [c0, c1] = self.nodes[n as usize].child;
+            let b = self.nodes[c0 as usize]
+                .aabb
+                .union(self.nodes[c1 as usize].aabb);
+            self.nodes[n as usize].aabb = b;
+            n = self.nodes[n as usize].parent;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::SplitMix64;
+
+    fn random_box(rng: &mut SplitMix64) -> Aabb {
+        let c = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 10.0;
+        let h = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 0.3;
+        Aabb {
+            min: c - h,
+            max: c + h,
+        }
+    }
+
+    fn brute(boxes: &[Option<Aabb>], q: Aabb) -> Vec<u32> {
+        (0..boxes.len() as u32)
+            .filter(|&i| boxes[i as usize].is_some_and(|b| b.overlaps(q)))
+            .collect()
+    }
+
+    #[test]
+    fn queries_find_every_overlapping_item_through_inserts_moves_and_removals() {
+        let mut rng = SplitMix64(3);
+        let mut boxes: Vec<Option<Aabb>> = (0..500).map(|_| Some(random_box(&mut rng))).collect();
+        let items: Vec<(u32, Aabb)> = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (i as u32, b.unwrap()))
+            .collect();
+        let mut t = Bvh::build(0.05, &items);
+        for round in 0..3000 {
+            let i = (rng.next_u64() % 600) as usize;
+            if i >= boxes.len() {
+                boxes.resize(i + 1, None);
+            }
+            match rng.next_u64() % 3 {
+                0 => {
+                    t.remove(i as u32);
+                    boxes[i] = None;
+                }
+                _ => {
+                    let b = random_box(&mut rng);
+                    t.insert(i as u32, b);
+                    boxes[i] = Some(b);
+                }
+            }
+            if round % 10 == 0 {
+                let q = random_box(&mut rng).grown(1.0);
+                let mut got = Vec::new();
+                t.query(q, |x| got.push(x));
+                got.sort();
+                // The tree may also report items whose fattened box overlaps.
+                for want in brute(&boxes, q) {
+                    assert!(got.binary_search(&want).is_ok(), "missed {want}");
+                }
+                for g in &got {
+                    assert!(
+                        boxes[*g as usize].is_some_and(|b| b.grown(0.05).overlaps(q)),
+                        "stale {g}"
+                    );
+                }
+            }
+        }
+        assert_eq!(t.len(), boxes.iter().filter(|b| b.is_some()).count());
+    }
+
+    #[test]
+    fn a_bulk_built_tree_is_balanced() {
+        let items: Vec<(u32, Aabb)> = (0..100_000u32)
+            .map(|i| {
+                let c = DVec3::new((i % 317) as f64, (i / 317) as f64, 0.0);
+                (
+                    i,
+                    Aabb {
+                        min: c,
+                        max: c + DVec3::ONE,
+                    },
+                )
+            })
+            .collect();
+        let t = Bvh::build(0.0, &items);
+        // log2(100,000) ≈ 17.
+        assert!(t.height() <= 18, "height {}", t.height());
+    }
+}
