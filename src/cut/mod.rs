@@ -125,9 +125,14 @@ impl EntryIndex {
     /// Builds the index and turns on the mesh's change log.
     pub(crate) fn new(mesh: &mut SurfaceMesh, margin: f64) -> Self {
         mesh.track_changed_faces(true);
-        Self {
-            bvh: mesh.face_bvh(margin),
-        }
+        let mut bvh = mesh.face_bvh(margin);
+        bvh.reserve(4096);
+        Self { bvh }
+    }
+
+    /// Reserves room for `faces` more faces.
+    pub(crate) fn reserve(&mut self, faces: usize) {
+        self.bvh.reserve(faces);
     }
 
     /// Applies the faces changed since the last call.

@@ -146,11 +146,12 @@ impl DelaunayCutter {
     }
 
     /// Reserves room in the mesh for about `triangles` more triangles, so that
-    /// the next steps never reallocate (see [`SurfaceMesh::reserve`]). Done for
-    /// 4096 when the cutter is made.
+    /// the next steps never reallocate the mesh or its index (see
+    /// [`SurfaceMesh::reserve`]). Done for 4096 when the cutter is made.
     pub fn reserve(&mut self, triangles: usize) {
         self.mesh
             .reserve(triangles / 2, 3 * triangles / 2, triangles);
+        self.index.reserve(triangles);
     }
 
     /// Takes the mesh out of the cutter.

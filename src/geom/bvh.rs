@@ -97,6 +97,13 @@ impl Bvh {
         }
     }
 
+    /// Reserves room for `items` more items (two nodes each), so that inserts
+    /// do not reallocate (a clone has no spare room).
+    pub fn reserve(&mut self, items: usize) {
+        self.nodes.reserve(2 * items);
+        self.leaf_of.reserve(items);
+    }
+
     /// The number of items.
     pub fn len(&self) -> usize {
         self.len
