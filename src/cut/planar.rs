@@ -25,8 +25,9 @@
 //! into it (the planar case of annihilation, §5.3.2); the scalpel then enters
 //! again through the other side.
 //!
-//! Every step touches only the triangles around the active node, except entry
-//! detection while the scalpel is outside the mesh, which tests the boundary.
+//! Every step touches only the triangles around the active node; while the
+//! scalpel is outside the mesh, entry is found through a bounding-volume
+//! hierarchy over the faces that follows the mesh's changes.
 
 use super::report::{CutEvent, Refusal, StepReport};
 use super::{CutParams, Cutter, EntryIndex, ThresholdScale, segment_crossing};
