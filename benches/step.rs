@@ -9,9 +9,10 @@
 //!
 //! A cut is entered from the left boundary and dragged 2.5 units in; each
 //! measurement then clones that cutter (with room reserved, as a cutter has
-//! when it is made; the clone is not timed) and times up to 20 consecutive
-//! steps of 0.05 along the cut, so a step is measured in the steady state of a
-//! cut in progress rather than on a cold cache.
+//! when it is made; the clone is not timed) and times up to 200 consecutive
+//! steps of 0.01 along the cut (2 units: the cut stays inside even the
+//! smallest grid), so a step is measured in the steady state of a cut in
+//! progress rather than on the cache the clone left cold.
 
 use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter};
 use bevy_incision::mesh::generate::grid;
@@ -20,8 +21,8 @@ use glam::DVec2;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-const STEP: DVec2 = DVec2::new(0.05, 0.004);
-const RUN: u64 = 20;
+const STEP: DVec2 = DVec2::new(0.01, 0.0008);
+const RUN: u64 = 200;
 
 /// Enters at the middle of the left side and drags the scalpel 2.5 units in.
 fn prepare<C: Cutter>(cutter: &mut C, m: usize) -> DVec2 {

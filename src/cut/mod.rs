@@ -34,8 +34,8 @@ pub trait Cutter {
     /// inside the mesh, for each contact that entered the mesh.
     fn incisions(&self) -> &[IncisionRecord];
     /// Whether a scalpel moving from `from` to `to` would enter the mesh
-    /// through its boundary (no state changes). Tests the boundary edges.
-    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+    /// through its boundary (the cut is not changed).
+    fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
         find_entry(self.mesh(), from, to, |_| false).is_some()
     }
 }
@@ -115,7 +115,12 @@ pub(crate) fn heads_into_mesh(mesh: &SurfaceMesh, n: crate::mesh::VertexId, p: D
 
 /// A bounding-volume hierarchy over a cutter's faces, kept in step with the
 /// mesh from its log of changed faces, so that finding where the scalpel
-/// enters costs O(log n) rather than a scan of every edge.
+/// enters costs O(log n) rather than a scan of every edge. The log is applied
+/// when an entry is looked for (or when it grows past [`LOG_LIMIT`]), so steps
+/// of an incision in progress only append to it.
+/// How many changed faces the entry index lets pile up before it applies them.
+pub(crate) const LOG_LIMIT: usize = 4096;
+
 #[derive(Clone, Debug)]
 pub(crate) struct EntryIndex {
     bvh: Bvh,
@@ -133,6 +138,14 @@ impl EntryIndex {
     /// Reserves room for `faces` more faces.
     pub(crate) fn reserve(&mut self, faces: usize) {
         self.bvh.reserve(faces);
+    }
+
+    /// Applies the log if it has grown past [`LOG_LIMIT`] (called after each
+    /// step, so the log stays bounded however long an incision lasts).
+    pub(crate) fn sync_if_long(&mut self, mesh: &mut SurfaceMesh) {
+        if mesh.changed_faces_len() > LOG_LIMIT {
+            self.sync(mesh);
+        }
     }
 
     /// Applies the faces changed since the last call.
@@ -222,6 +235,7 @@ mod tests {
             }
             c.lift();
         }
+        c.sync_index();
         let mut rng = SplitMix64(5);
         let mut entries = 0;
         for _ in 0..2000 {

@@ -155,6 +155,12 @@ impl DelaunayCutter {
         self.index.reserve(triangles);
     }
 
+    /// Applies the mesh's pending changes to the entry index.
+    #[cfg(test)]
+    pub(crate) fn sync_index(&mut self) {
+        self.index.sync(&mut self.mesh);
+    }
+
     /// Takes the mesh out of the cutter.
     pub fn into_mesh(self) -> SurfaceMesh {
         self.mesh
@@ -656,6 +662,7 @@ impl Cutter for DelaunayCutter {
             self.end_contact(&mut report);
         }
         if self.phase == Phase::Outside {
+            self.index.sync(&mut self.mesh);
             let forbidden = self.forbidden.clone();
             if let Some((h, x, _)) = self
                 .index
@@ -674,7 +681,7 @@ impl Cutter for DelaunayCutter {
             rec.scalpel.push(p);
         }
         report.dent |= matches!(self.phase, Phase::Dent { .. });
-        self.index.sync(&mut self.mesh);
+        self.index.sync_if_long(&mut self.mesh);
         self.check();
         report.active = self.active_node();
         report
@@ -686,7 +693,7 @@ impl Cutter for DelaunayCutter {
         self.scalpel = None;
         self.forbidden.clear();
         self.forbidden_at = None;
-        self.index.sync(&mut self.mesh);
+        self.index.sync_if_long(&mut self.mesh);
         self.check();
         report
     }
@@ -699,7 +706,8 @@ impl Cutter for DelaunayCutter {
         &self.incisions
     }
 
-    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+    fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
+        self.index.sync(&mut self.mesh);
         self.index
             .find_entry(&self.mesh, from, to, |_| false)
             .is_some()

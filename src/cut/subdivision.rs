@@ -227,7 +227,7 @@ impl Cutter for SubdivisionCutter {
             rec.scalpel.push(p);
         }
         report.active = self.last;
-        self.index.sync(&mut self.mesh);
+        self.index.sync_if_long(&mut self.mesh);
         report
     }
 
@@ -249,7 +249,8 @@ impl Cutter for SubdivisionCutter {
         &self.incisions
     }
 
-    fn enters(&self, from: DVec2, to: DVec2) -> bool {
+    fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
+        self.index.sync(&mut self.mesh);
         self.index
             .find_entry(&self.mesh, from, to, |_| false)
             .is_some()

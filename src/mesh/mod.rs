@@ -223,10 +223,20 @@ impl SurfaceMesh {
     /// [`SurfaceMesh::can_move_vertex`] first.
     pub fn set_position(&mut self, v: VertexId, p: DVec3) {
         self.vertices[v.index()].position = p;
-        if self.changed.is_some() && self.vertices[v.index()].halfedge != INVALID_HALFEDGE {
-            let faces: Vec<FaceId> = self.vertex_faces(v).collect();
-            if let Some(log) = &mut self.changed {
-                log.extend(faces);
+        let start = self.vertices[v.index()].halfedge;
+        if let Some(log) = &mut self.changed
+            && start != INVALID_HALFEDGE
+        {
+            // The faces around v, without borrowing the whole mesh.
+            let mut h = start;
+            for _ in 0..self.halfedges.len() {
+                if let Some(f) = self.halfedges[h.index()].face {
+                    log.push(f);
+                }
+                h = self.halfedges[h.index()].prev.twin();
+                if h == start {
+                    break;
+                }
             }
         }
     }
@@ -235,6 +245,11 @@ impl SurfaceMesh {
     /// free, for keeping a spatial index in step without rebuilding it.
     pub fn track_changed_faces(&mut self, on: bool) {
         self.changed = on.then(Vec::new);
+    }
+
+    /// How many faces the change log holds.
+    pub fn changed_faces_len(&self) -> usize {
+        self.changed.as_ref().map_or(0, Vec::len)
     }
 
     /// The faces made, changed or freed since the last call (possibly with
