@@ -78,11 +78,7 @@ fn picture(run: &Run, t: &Trajectory, caption: String) -> String {
     let overlays = t
         .polylines()
         .into_iter()
-        .map(|points| Overlay {
-            points,
-            color: "#c0392b".into(),
-            dashed: true,
-        })
+        .map(Overlay::scalpel_path)
         .collect();
     to_svg(
         &run.mesh,

@@ -116,11 +116,7 @@ fn run() -> Result<(), String> {
         let overlays = traj
             .polylines()
             .into_iter()
-            .map(|points| Overlay {
-                points,
-                color: "#c0392b".into(),
-                dashed: true,
-            })
+            .map(Overlay::scalpel_path)
             .collect();
         let svg = to_svg(
             cutter.mesh(),

@@ -178,6 +178,13 @@ impl EntryIndex {
         out
     }
 
+    /// Whether a scalpel moving from `q` to `p` enters `mesh` (applying the
+    /// log first): what the cutters answer for [`Cutter::enters`].
+    pub(crate) fn enters(&mut self, mesh: &mut SurfaceMesh, q: DVec2, p: DVec2) -> bool {
+        self.sync(mesh);
+        self.find_entry(mesh, q, p, |_| false).is_some()
+    }
+
     /// [`find_entry`] through the index.
     pub(crate) fn find_entry(
         &self,

@@ -707,9 +707,6 @@ impl Cutter for DelaunayCutter {
     }
 
     fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
-        self.index.sync(&mut self.mesh);
-        self.index
-            .find_entry(&self.mesh, from, to, |_| false)
-            .is_some()
+        self.index.enters(&mut self.mesh, from, to)
     }
 }

@@ -63,6 +63,17 @@ pub struct Overlay {
     pub dashed: bool,
 }
 
+impl Overlay {
+    /// A scalpel path: dotted, in red (the paper draws the trajectory dotted).
+    pub fn scalpel_path(points: Vec<DVec3>) -> Self {
+        Self {
+            points,
+            color: "#c0392b".into(),
+            dashed: true,
+        }
+    }
+}
+
 /// What to draw.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SvgOptions {
