@@ -220,7 +220,7 @@ impl DelaunayCutter {
     fn record(&mut self) -> &mut IncisionRecord {
         self.incisions
             .last_mut()
-            .expect("an incision is in progress")
+            .expect("bevy_incision bug: no incision record while an incision is in progress")
     }
 
     fn enter(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec2) -> bool {

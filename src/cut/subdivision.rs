@@ -172,7 +172,10 @@ impl SubdivisionCutter {
             };
             report.push(CutEvent::TriangleSliced);
             let crossing = self.pos2(n);
-            let rec = self.incisions.last_mut().expect("cut in progress");
+            let rec = self
+                .incisions
+                .last_mut()
+                .expect("bevy_incision bug: no incision record while a cut is in progress");
             rec.realized.push(crossing);
             rec.scalpel.push(y);
             if self.mesh.can_dissect(xn.edge()).is_ok() {

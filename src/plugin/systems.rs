@@ -57,7 +57,7 @@ pub(crate) fn init_surfaces(
                 RejectReason::CurvedSurface => {
                     "the surface is curved; this version cuts flat surfaces".into()
                 }
-                RejectReason::Busy { .. } => unreachable!("not a surface rejection"),
+                RejectReason::Busy { cutting } => format!("scalpel {cutting} is cutting it"),
             };
             warn!("bevy_incision: entity {e} cannot be cut: {text}");
             rejected.write(CutRejected {
