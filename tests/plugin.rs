@@ -366,3 +366,35 @@ fn the_plugins_systems_have_no_ambiguities() {
     app.update();
     app.update();
 }
+
+#[test]
+fn a_surface_whose_mesh_loads_later_is_cut_once_it_has_loaded() {
+    let mut app = app();
+    // A handle to a mesh that is not there yet (as while the AssetServer loads it).
+    let handle = app.world().resource::<Assets<Mesh>>().reserve_handle();
+    let surface = app
+        .world_mut()
+        .spawn((
+            Mesh3d(handle.clone()),
+            Transform::default(),
+            CuttableSurface::default(),
+        ))
+        .id();
+    for _ in 0..3 {
+        app.update();
+    }
+    assert!(app.world().get::<SurfaceCutState>(surface).is_none());
+    assert!(drain::<CutRejected>(&mut app).is_empty());
+    app.world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .insert(handle.id(), flat_grid_mesh(5))
+        .unwrap();
+    app.update();
+    let state = app
+        .world()
+        .get::<SurfaceCutState>(surface)
+        .expect("built once loaded");
+    assert_eq!(state.mesh().face_count(), 50);
+    // The entity now has its own copy of the mesh.
+    assert_ne!(app.world().get::<Mesh3d>(surface).unwrap().0, handle);
+}
