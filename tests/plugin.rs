@@ -398,3 +398,25 @@ fn a_surface_whose_mesh_loads_later_is_cut_once_it_has_loaded() {
     // The entity now has its own copy of the mesh.
     assert_ne!(app.world().get::<Mesh3d>(surface).unwrap().0, handle);
 }
+
+#[test]
+fn the_plugin_runs_in_the_schedule_it_is_given() {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        MeshPlugin,
+        IncisionPlugin::in_schedule(PostUpdate),
+    ));
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    for (x, y) in stroke(2.5) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    assert_eq!(
+        drain::<IncisionStarted>(&mut app),
+        vec![IncisionStarted { surface, scalpel }]
+    );
+    assert!(triangle_count(&mesh_of(&app, surface)) > 50);
+}
