@@ -356,18 +356,15 @@ impl DelaunayCutter {
     }
 
     fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
-        let seeds: Vec<EdgeId> = self
-            .mesh
-            .outgoing(a)
-            .flat_map(|h| {
-                let mut v = vec![h.edge()];
-                if self.mesh.face(h).is_some() {
-                    v.push(self.mesh.next(h).edge());
-                }
-                v
-            })
-            .collect();
-        let forbidden = self.forbidden.clone();
+        // The spokes of the active node and the edges opposite it.
+        let mut seeds: Vec<EdgeId> = Vec::with_capacity(16);
+        for h in self.mesh.outgoing(a) {
+            seeds.push(h.edge());
+            if self.mesh.face(h).is_some() {
+                seeds.push(self.mesh.next(h).edge());
+            }
+        }
+        let forbidden = &self.forbidden;
         let r = legalize(&mut self.mesh, seeds, |_, e| forbidden.contains(&e));
         if r.flips > 0 {
             report.push(CutEvent::Flips(r.flips));
@@ -404,7 +401,7 @@ impl DelaunayCutter {
             let Some(n) = candidate else { break };
             tried.push(n);
             let at = self.pos2(n);
-            let forbidden = self.forbidden.clone();
+            let forbidden = &self.forbidden;
             if self
                 .mesh
                 .remove_vertex(n, |_, e| forbidden.contains(&e))
@@ -663,7 +660,7 @@ impl Cutter for DelaunayCutter {
         }
         if self.phase == Phase::Outside {
             self.index.sync(&mut self.mesh);
-            let forbidden = self.forbidden.clone();
+            let forbidden = &self.forbidden;
             if let Some((h, x, _)) = self
                 .index
                 .find_entry(&self.mesh, q, p, |h| forbidden.contains(&h.edge()))
