@@ -174,7 +174,7 @@ fn entry_inserts_a_node_away_from_boundary_nodes() {
     let run = play(&mut c, &[vec![v(-0.5, 2.5), v(0.05, 2.5)]], DILATION_SLACK);
     assert!(run.events.contains(&CutEvent::Entered {
         node: run.reports[1].active.unwrap(),
-        at: v(0.0, 2.5),
+        at: v(0.0, 2.5).extend(0.0),
         snapped: false
     }));
     assert_eq!(c.mesh().vertex_count(), 37);
@@ -236,7 +236,7 @@ fn the_incision_split_inserts_nodes_on_the_path_behind_the_scalpel() {
         .iter()
         .filter_map(|e| {
             if let CutEvent::IncisionSplit { at, .. } = e {
-                Some(*at)
+                Some(at.truncate())
             } else {
                 None
             }
@@ -264,7 +264,7 @@ fn internal_nodes_near_the_active_node_are_removed() {
         .iter()
         .filter_map(|e| {
             if let CutEvent::NodeRemoved { at } = e {
-                Some(*at)
+                Some(at.truncate())
             } else {
                 None
             }
@@ -291,7 +291,7 @@ fn exit_is_predicted_before_the_boundary_and_the_short_edges_contracted() {
         .iter()
         .filter_map(|e| {
             if let CutEvent::ExitPredicted { at, .. } = e {
-                Some(*at)
+                Some(at.truncate())
             } else {
                 None
             }
@@ -370,7 +370,7 @@ fn a_single_huge_move_is_split_into_sub_moves() {
     assert!(run.count(|e| matches!(e, CutEvent::SubMoves(_))) >= 1);
     let a = c.incisions()[0].realized.last().copied().unwrap();
     assert!(
-        (a - v(3.0, 2.5)).length() < 1e-9,
+        (a.truncate() - v(3.0, 2.5)).length() < 1e-9,
         "the active node reached the scalpel: {a}"
     );
     assert!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })) == 1);
@@ -460,5 +460,5 @@ fn lifting_mid_mesh_ends_the_incision_at_the_active_node() {
     assert_eq!(run.count(|e| matches!(e, CutEvent::Finished)), 1);
     assert_eq!(c.mesh().boundary_loops().len(), 1);
     let end = *c.incisions()[0].realized.last().unwrap();
-    assert!((end - v(2.5, 2.5)).length() < 1e-9);
+    assert!((end.truncate() - v(2.5, 2.5)).length() < 1e-9);
 }

@@ -8,6 +8,7 @@ mod planar;
 mod replay;
 mod report;
 mod subdivision;
+mod surface;
 pub mod trajectory;
 
 pub use params::{CutParams, ThresholdScale};
@@ -15,6 +16,7 @@ pub use planar::{DelaunayCutter, IncisionRecord, Phase};
 pub use replay::{ReplayStats, replay};
 pub use report::{CutEvent, Refusal, StepReport};
 pub use subdivision::SubdivisionCutter;
+pub use surface::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
 
 use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::orient2d;
@@ -133,6 +135,11 @@ impl EntryIndex {
         let mut bvh = mesh.face_bvh(margin);
         bvh.reserve(4096);
         Self { bvh }
+    }
+
+    /// The tree over the faces (as of the last sync).
+    pub(crate) fn bvh(&self) -> &Bvh {
+        &self.bvh
     }
 
     /// Reserves room for `faces` more faces.

@@ -45,6 +45,27 @@ pub struct CutParams {
     /// Step-size control: at most this many sub-moves per scalpel move; a
     /// move that would invert a triangle is halved until it does not.
     pub max_submoves: usize,
+    /// On curved surfaces (§5.3.1): a Delaunay flip is skipped when it would
+    /// move the surface by more than this fraction of h̄ (the distance between
+    /// the two diagonals of the unfolded quadrilateral), and an internal node
+    /// is removed only when it lies within twice this of the triangles that
+    /// replace it. Flips on a curved surface change its shape; this keeps the
+    /// change small. 0 in the plane.
+    #[serde(default = "default_flip_deviation")]
+    pub flip_deviation: f64,
+    /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however
+    /// small the paper's `d_max` (Figure 5.11) gets when the blade passes
+    /// close to the line of an edge.
+    #[serde(default = "default_min_submove")]
+    pub min_submove: f64,
+}
+
+fn default_flip_deviation() -> f64 {
+    0.03
+}
+
+fn default_min_submove() -> f64 {
+    0.05
 }
 
 impl Default for CutParams {
@@ -57,6 +78,8 @@ impl Default for CutParams {
             edge_angle_deg: 19.0,
             split_dilation: 1e-3,
             max_submoves: 64,
+            flip_deviation: default_flip_deviation(),
+            min_submove: default_min_submove(),
         }
     }
 }

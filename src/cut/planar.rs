@@ -34,7 +34,7 @@ use super::{CutParams, Cutter, EntryIndex, ThresholdScale, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 /// Where the cutter is in its cycle.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,9 +67,9 @@ pub enum Phase {
 pub struct IncisionRecord {
     /// The realized incision: the entry point, each split point, and the exit
     /// point (or the active node's last position).
-    pub realized: Vec<DVec2>,
+    pub realized: Vec<DVec3>,
     /// The scalpel path inside the mesh, from the entry point.
-    pub scalpel: Vec<DVec2>,
+    pub scalpel: Vec<DVec3>,
     /// Whether the incision has ended.
     pub finished: bool,
 }
@@ -244,7 +244,7 @@ impl DelaunayCutter {
         let entry = self.pos2(node);
         report.push(CutEvent::Entered {
             node,
-            at: x,
+            at: x.extend(0.0),
             snapped,
         });
         self.phase = Phase::Dent {
@@ -253,8 +253,8 @@ impl DelaunayCutter {
             through,
         };
         self.incisions.push(IncisionRecord {
-            realized: vec![entry],
-            scalpel: vec![x],
+            realized: vec![entry.extend(0.0)],
+            scalpel: vec![x.extend(0.0)],
             finished: false,
         });
         true
@@ -400,7 +400,7 @@ impl DelaunayCutter {
             });
             let Some(n) = candidate else { break };
             tried.push(n);
-            let at = self.pos2(n);
+            let at = self.mesh.position(n);
             let forbidden = &self.forbidden;
             if self
                 .mesh
@@ -429,7 +429,7 @@ impl DelaunayCutter {
         let x2 = self.mesh.split_edge(bo.edge(), x);
         report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
         let here = self.pos2(a);
-        let mut path = self.record().scalpel.clone();
+        let mut path: Vec<DVec2> = self.record().scalpel.iter().map(|p| p.truncate()).collect();
         path[0] = entry;
         if path.last() != Some(&here) {
             path.push(here);
@@ -491,14 +491,14 @@ impl DelaunayCutter {
         let n2 = self.mesh.split_edge(bo.edge(), x2);
         report.push(CutEvent::IncisionSplit {
             nodes: [n1, n2],
-            at: x,
+            at: x.extend(0.0),
         });
         if let Phase::Incising { path, .. } = &mut self.phase {
             let mut rest = vec![x];
             rest.extend_from_slice(&path[seg + 1..]);
             *path = rest;
         }
-        self.record().realized.push(x);
+        self.record().realized.push(x.extend(0.0));
         true
     }
 
@@ -555,7 +555,7 @@ impl DelaunayCutter {
         }
         report.push(CutEvent::ExitPredicted {
             node: z,
-            at: self.pos2(z),
+            at: self.mesh.position(z),
         });
         let cut = self.mesh.dissect(az.edge());
         let opened: Vec<EdgeId> = cut.edges.iter().flatten().copied().collect();
@@ -595,8 +595,8 @@ impl DelaunayCutter {
         self.forbidden_at = Some(self.pos2(z));
         let at = self.pos2(z);
         let rec = self.record();
-        rec.realized.push(at);
-        rec.scalpel.push(y);
+        rec.realized.push(at.extend(0.0));
+        rec.scalpel.push(y.extend(0.0));
         rec.finished = true;
         self.phase = Phase::Outside;
         report.push(CutEvent::Finished);
@@ -612,7 +612,7 @@ impl DelaunayCutter {
                 report.push(CutEvent::Finished);
             }
             Phase::Incising { active, .. } => {
-                let at = self.pos2(active);
+                let at = self.mesh.position(active);
                 let rec = self.record();
                 rec.realized.push(at);
                 rec.finished = true;
@@ -673,9 +673,9 @@ impl Cutter for DelaunayCutter {
         }
         if let (Phase::Dent { .. } | Phase::Incising { .. }, Some(rec)) =
             (&self.phase, self.incisions.last_mut())
-            && rec.scalpel.last() != Some(&p)
+            && rec.scalpel.last() != Some(&p.extend(0.0))
         {
-            rec.scalpel.push(p);
+            rec.scalpel.push(p.extend(0.0));
         }
         report.dent |= matches!(self.phase, Phase::Dent { .. });
         self.index.sync_if_long(&mut self.mesh);

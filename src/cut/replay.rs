@@ -78,8 +78,8 @@ pub fn replay(
         .iter()
         .filter(|r| r.realized.len() >= 2 && r.scalpel.len() >= 2)
         .map(|r| {
-            let a: Vec<_> = r.realized.iter().map(|p| p.extend(0.0)).collect();
-            let b: Vec<_> = r.scalpel.iter().map(|p| p.extend(0.0)).collect();
+            let a: Vec<_> = r.realized.clone();
+            let b: Vec<_> = r.scalpel.clone();
             metrics::hausdorff_polylines(&a, &b) / h
         })
         .reduce(f64::max);

@@ -2,7 +2,7 @@
 //! the UI and debugging.
 
 use crate::mesh::{EdgeId, VertexId};
-use glam::DVec2;
+use glam::DVec3;
 
 /// One thing that happened during a step, in the paper's words.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,7 +14,7 @@ pub enum CutEvent {
         /// The new active node.
         node: VertexId,
         /// Where the scalpel crossed the boundary.
-        at: DVec2,
+        at: DVec3,
         /// Whether an existing node was taken.
         snapped: bool,
     },
@@ -35,7 +35,17 @@ pub enum CutEvent {
     /// (§5.2.2; by ear flipping, Figure 5.10).
     NodeRemoved {
         /// Where the node was.
-        at: DVec2,
+        at: DVec3,
+    },
+    /// On a curved surface: the active node came within `eps_edge` of a node
+    /// whose removal would change the surface's shape, and was merged into
+    /// it (the incision passes through that node, which becomes the active
+    /// node).
+    SnappedTo {
+        /// The node, now the active node.
+        node: VertexId,
+        /// Where it is.
+        at: DVec3,
     },
     /// An incision split (Figure 5.5): nodes c1′, c2′ inserted in the cut edges
     /// where o1o2 crosses the stored scalpel path.
@@ -43,7 +53,7 @@ pub enum CutEvent {
         /// The new nodes, on the o1 side and the o2 side.
         nodes: [VertexId; 2],
         /// The point on the path.
-        at: DVec2,
+        at: DVec3,
     },
     /// Exit prediction (Figure 5.7a): the extrapolated movement meets the
     /// boundary within `eps_exit`; a node was inserted (or taken) there.
@@ -51,7 +61,7 @@ pub enum CutEvent {
         /// The node on the boundary.
         node: VertexId,
         /// Where the extrapolation met the boundary.
-        at: DVec2,
+        at: DVec3,
     },
     /// Edges were dissected (opened) (Figure 5.7c, or a subdivision cut).
     Dissected {
@@ -60,6 +70,9 @@ pub enum CutEvent {
     },
     /// Short edges left by the exit were contracted (Figure 5.7d).
     Contracted(usize),
+    /// The blade left the surface (pulled out, §5.3): the contact ends where
+    /// the active node is.
+    Withdrawn,
     /// The incision is finished (the scalpel exited or was lifted).
     Finished,
     /// Step-size control split the move into this many sub-moves.

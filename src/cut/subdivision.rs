@@ -122,13 +122,13 @@ impl SubdivisionCutter {
         let at = self.pos2(node);
         report.push(CutEvent::Entered {
             node,
-            at: x,
+            at: x.extend(0.0),
             snapped: at != x,
         });
         self.last = Some(node);
         self.incisions.push(IncisionRecord {
-            realized: vec![at],
-            scalpel: vec![x],
+            realized: vec![at.extend(0.0)],
+            scalpel: vec![x.extend(0.0)],
             finished: false,
         });
         true
@@ -176,8 +176,8 @@ impl SubdivisionCutter {
                 .incisions
                 .last_mut()
                 .expect("bevy_incision bug: no incision record while a cut is in progress");
-            rec.realized.push(crossing);
-            rec.scalpel.push(y);
+            rec.realized.push(crossing.extend(0.0));
+            rec.scalpel.push(y.extend(0.0));
             if self.mesh.can_dissect(xn.edge()).is_ok() {
                 let d = self.mesh.dissect(xn.edge());
                 report.push(CutEvent::Dissected {
@@ -200,8 +200,8 @@ impl SubdivisionCutter {
     fn finish(&mut self, report: &mut StepReport, at: DVec2) {
         if self.last.take().is_some() {
             if let Some(rec) = self.incisions.last_mut() {
-                if rec.realized.last() != Some(&at) {
-                    rec.realized.push(at);
+                if rec.realized.last() != Some(&at.extend(0.0)) {
+                    rec.realized.push(at.extend(0.0));
                 }
                 rec.finished = true;
             }
@@ -227,7 +227,7 @@ impl Cutter for SubdivisionCutter {
         if self.last.is_some()
             && let Some(rec) = self.incisions.last_mut()
         {
-            rec.scalpel.push(p);
+            rec.scalpel.push(p.extend(0.0));
         }
         report.active = self.last;
         self.index.sync_if_long(&mut self.mesh);

@@ -19,8 +19,8 @@ pub use predicates::{
     Orientation, incircle, is_delaunay_edge_2d, is_delaunay_edge_unfolded, orient2d, unfold_quad,
 };
 pub use segment::{
-    ClosestPoints, SegmentTriangleHit, closest_points_segments, point_segment_distance,
-    segment_triangle_intersection,
+    ClosestPoints, SegmentTriangleHit, closest_point_on_triangle, closest_points_segments,
+    point_segment_distance, segment_triangle_intersection,
 };
 pub use sweep::{Degeneracy, SweepHit, SweepOutcome, sweep_edge};
 

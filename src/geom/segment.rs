@@ -85,6 +85,65 @@ pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
     ((a + ab * t - p).length(), t)
 }
 
+/// The point of triangle `abc` closest to `p` (Ericson, *Real-Time Collision
+/// Detection*, §5.1.5), and its barycentric coordinates with respect to
+/// `(a, b, c)`.
+pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, [f64; 3]) {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, [1.0, 0.0, 0.0]);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, [0.0, 1.0, 0.0]);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v, [1.0 - v, v, 0.0]);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, [0.0, 0.0, 1.0]);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w, [1.0 - w, 0.0, w]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
+    }
+    let denom = va + vb + vc;
+    if denom == 0.0 || !denom.is_finite() {
+        // A degenerate triangle: the nearest of its corners.
+        let best = [(a, 0), (b, 1), (c, 2)]
+            .into_iter()
+            .min_by(|x, y| {
+                (x.0 - p)
+                    .length_squared()
+                    .total_cmp(&(y.0 - p).length_squared())
+            })
+            .unwrap_or((a, 0));
+        let mut w = [0.0; 3];
+        w[best.1] = 1.0;
+        return (best.0, w);
+    }
+    let v = vb / denom;
+    let w = vc / denom;
+    (a + ab * v + ac * w, [1.0 - v - w, v, w])
+}
+
 /// Where a segment meets a triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentTriangleHit {

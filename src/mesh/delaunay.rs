@@ -53,7 +53,7 @@ pub fn legalize(
     let budget = MAX_FLIPS_PER_SEED * stack.len() + 64;
     let mut out = Legalization::default();
     while let Some(e) = stack.pop() {
-        if !mesh.is_edge_alive(e) || is_defined_legal(mesh, e) || is_delaunay(mesh, e) {
+        if !mesh.is_edge_alive(e) || is_delaunay(mesh, e) || is_defined_legal(mesh, e) {
             continue;
         }
         if mesh.can_flip(e).is_err() {

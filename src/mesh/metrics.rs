@@ -3,7 +3,8 @@
 //! polylines.
 
 use super::SurfaceMesh;
-use crate::geom::point_segment_distance;
+use crate::geom::bvh::Aabb;
+use crate::geom::{closest_point_on_triangle, point_segment_distance};
 use glam::DVec3;
 
 /// Summary figures of a mesh's size and shape.
@@ -140,4 +141,42 @@ pub fn hausdorff_polylines(a: &[DVec3], b: &[DVec3]) -> f64 {
         };
     }
     directed_hausdorff(a, b, 32).max(directed_hausdorff(b, a, 32))
+}
+
+/// How far the surface `cut` strays from the surface `original`: the largest
+/// distance from a sample of `cut` (each vertex, edge midpoint and triangle
+/// centroid) to the nearest triangle of `original`. A one-sided Hausdorff
+/// distance, exact at the samples. Flips and node moves on a curved surface
+/// change its shape (§5.3.1); this measures by how much.
+pub fn max_surface_deviation(original: &SurfaceMesh, cut: &SurfaceMesh) -> f64 {
+    let bvh = original.face_bvh(0.0);
+    let h = mean_edge_length(original).max(f64::MIN_POSITIVE);
+    let distance = |p: DVec3| -> f64 {
+        let mut r = h;
+        loop {
+            let mut best = f64::INFINITY;
+            bvh.query(Aabb::around(&[p]).grown(r), |f| {
+                let [a, b, c] = original.face_positions(super::FaceId(f));
+                let (q, _) = closest_point_on_triangle(p, a, b, c);
+                best = best.min((q - p).length());
+            });
+            if best <= r || r > 1e6 * h {
+                return best;
+            }
+            r *= 2.0;
+        }
+    };
+    let mut worst: f64 = 0.0;
+    for v in cut.vertices() {
+        worst = worst.max(distance(cut.position(v)));
+    }
+    for e in cut.edges() {
+        let [a, b] = cut.edge_vertices(e);
+        worst = worst.max(distance((cut.position(a) + cut.position(b)) * 0.5));
+    }
+    for f in cut.faces() {
+        let [a, b, c] = cut.face_positions(f);
+        worst = worst.max(distance((a + b + c) / 3.0));
+    }
+    worst
 }

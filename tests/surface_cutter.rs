@@ -1,0 +1,438 @@
+//! The surface cutter (§5.3.1) on the Gaussian bell, the folded sheet, a flat
+//! grid and Spot, with `validate()` after every step, and the cut mesh kept
+//! within 0.1 h̄ of the surface before cutting.
+
+mod common;
+
+use bevy_incision::cut::{Blade, CutEvent, CutParams, StepReport, SurfaceCutter, SurfacePhase};
+use bevy_incision::geom::closest_point_on_triangle;
+use bevy_incision::mesh::generate::{self, SplitMix64};
+use bevy_incision::mesh::{SurfaceMesh, io, metrics};
+use common::valid;
+use glam::{DVec2, DVec3};
+
+struct Run {
+    reports: Vec<StepReport>,
+    events: Vec<CutEvent>,
+}
+
+impl Run {
+    fn count(&self, f: impl Fn(&CutEvent) -> bool) -> usize {
+        self.events.iter().filter(|e| f(e)).count()
+    }
+}
+
+/// Plays each stroke (blade samples) and lifts after it, validating the mesh
+/// after every call.
+fn play(c: &mut SurfaceCutter, strokes: &[Vec<Blade>]) -> Run {
+    let mut reports = Vec::new();
+    for stroke in strokes {
+        for &b in stroke {
+            let r = c.move_blade(b);
+            valid(c.mesh());
+            reports.push(r);
+        }
+        reports.push(c.lift());
+        valid(c.mesh());
+    }
+    let events = reports.iter().flat_map(|r| r.events.clone()).collect();
+    Run { reports, events }
+}
+
+/// A vertical blade (head at `top`, tip at `bottom`) along the straight path
+/// from `a` to `b` in the xy-plane, in `n` moves.
+fn vertical(a: (f64, f64), b: (f64, f64), n: usize, top: f64, bottom: f64) -> Vec<Blade> {
+    (0..=n)
+        .map(|i| {
+            let s = i as f64 / n as f64;
+            let (x, y) = (a.0 + (b.0 - a.0) * s, a.1 + (b.1 - a.1) * s);
+            Blade::new(DVec3::new(x, y, top), DVec3::new(x, y, bottom))
+        })
+        .collect()
+}
+
+fn deviation_over_h(original: &SurfaceMesh, c: &SurfaceCutter) -> f64 {
+    metrics::max_surface_deviation(original, c.mesh()) / c.mean_edge_length()
+}
+
+fn bell() -> SurfaceMesh {
+    generate::bell(14)
+}
+
+#[test]
+fn bell_14_has_the_papers_392_triangles() {
+    assert_eq!(bell().face_count(), 392);
+}
+
+#[test]
+fn a_vertical_blade_dragged_across_the_bell_cuts_it_in_two_and_stays_on_the_surface() {
+    let original = bell();
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(
+        &mut c,
+        &[vertical((-1.2, 0.1), (1.2, -0.05), 240, 2.0, -0.5)],
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 1);
+    assert!(run.count(|e| matches!(e, CutEvent::IncisionSplit { .. })) >= 5);
+    assert_eq!(
+        run.count(|e| matches!(e, CutEvent::ExitPredicted { .. })),
+        1
+    );
+    // Cut from side to side: two pieces, each with its own boundary loop.
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+    let rec = &c.incisions()[0];
+    assert!(rec.finished);
+    assert!((rec.realized[0].x + 1.0).abs() < 1e-9);
+    assert!((rec.realized.last().unwrap().x - 1.0).abs() < 1e-9);
+    // Every node of the realized incision lies on the bell as meshed.
+    for p in &rec.realized {
+        let (d, _) = uv_near(&original, *p);
+        assert!(d < 0.1 * c.mean_edge_length(), "{p:?} is {d} off");
+    }
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+    let q = metrics::quality(c.mesh());
+    assert!(
+        q.triangles > 392 && q.triangles < 392 + 60,
+        "{}",
+        q.triangles
+    );
+    assert!(q.min_angle_deg > 5.0, "{}", q.min_angle_deg);
+}
+
+/// A blade across the bell's ridge (y = 0), 15° from the horizontal (head
+/// toward −y, tip toward +y), dragged along x with its middle 0.05 under the
+/// bell's crest line.
+fn tilted_across_the_ridge(n: usize) -> Vec<Blade> {
+    (0..=n)
+        .map(|i| {
+            let x = -1.3 + 2.6 * i as f64 / n as f64;
+            let zc = (-4.0 * x * x).exp();
+            Blade::new(
+                DVec3::new(x, -0.7, zc - 0.05 + 0.19),
+                DVec3::new(x, 0.7, zc - 0.05 - 0.19),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_blade_tilted_close_to_the_surface_is_cut_into_d_max_sub_moves() {
+    // A small move of the blade's ends moves the point where it meets the
+    // surface a lot (Figure 5.11).
+    let original = bell();
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(&mut c, &[tilted_across_the_ridge(60)]);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert!(
+        run.reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::SubMoves(n) if *n > 1))),
+        "no move was split into sub-moves"
+    );
+    assert!(run.count(|e| matches!(e, CutEvent::IncisionSplit { .. })) >= 3);
+    assert!(c.incisions()[0].finished);
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+}
+
+/// A blade that comes down vertically at `at` from `top` to `depth` below
+/// the surface, is dragged to `to`, then pulled up out of the surface.
+fn puncture_stroke(at: (f64, f64), to: (f64, f64), top: f64, depth: f64) -> Vec<Blade> {
+    let mut s = Vec::new();
+    for i in 0..=10 {
+        let z = top - (top - depth) * i as f64 / 10.0;
+        s.push(Blade::new(
+            DVec3::new(at.0, at.1, z + 1.0),
+            DVec3::new(at.0, at.1, z),
+        ));
+    }
+    let n = 80;
+    for i in 1..=n {
+        let t = i as f64 / n as f64;
+        let (x, y) = (at.0 + (to.0 - at.0) * t, at.1 + (to.1 - at.1) * t);
+        s.push(Blade::new(
+            DVec3::new(x, y, depth + 1.0),
+            DVec3::new(x, y, depth),
+        ));
+    }
+    for i in 1..=10 {
+        let z = depth + (top - depth) * i as f64 / 10.0;
+        s.push(Blade::new(
+            DVec3::new(to.0, to.1, z + 1.0),
+            DVec3::new(to.0, to.1, z),
+        ));
+    }
+    s
+}
+
+#[test]
+fn the_tip_enters_the_bell_through_the_surface_drags_a_slit_and_is_withdrawn() {
+    let original = bell();
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(
+        &mut c,
+        &[puncture_stroke((-0.6, 0.33), (0.5, 0.41), 1.5, -0.2)],
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    // The entry node is put in once the active node is eps_entry away…
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 1);
+    // … and the constrained edge opens at the first split.
+    assert!(run.count(|e| matches!(e, CutEvent::Dissected { .. })) >= 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Withdrawn)), 1);
+    assert!(matches!(c.phase(), SurfacePhase::Outside));
+    // The outer boundary and the slit.
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+    assert!(c.mesh().edges().all(|e| !c.mesh().is_locked(e)));
+    let rec = &c.incisions()[0];
+    assert!(rec.finished);
+    assert!((rec.realized[0] - DVec3::new(-0.6, 0.33, rec.realized[0].z)).length() < 1e-9);
+    let end = *rec.realized.last().unwrap();
+    assert!((end.truncate() - DVec2::new(0.5, 0.41)).length() < 0.2 * c.mean_edge_length());
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+}
+
+#[test]
+fn a_puncture_withdrawn_before_the_entry_fix_up_leaves_the_mesh_closed_to_the_slit() {
+    let original = bell();
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    // Dragged less than eps_entry (h̄/6) before withdrawal.
+    let h = c.mean_edge_length();
+    let run = play(
+        &mut c,
+        &[puncture_stroke(
+            (-0.3, 0.21),
+            (-0.3 + 0.05 * h, 0.21),
+            1.5,
+            -0.2,
+        )],
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 0);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::DentLeft { .. })), 1);
+    assert_eq!(c.mesh().boundary_loops().len(), 1);
+}
+
+#[test]
+fn a_second_stroke_crosses_the_first_over_the_top_of_the_bell() {
+    // Figure 5.19: two strokes, one over the top.
+    let original = bell();
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(
+        &mut c,
+        &[
+            vertical((-1.2, -0.45), (1.2, -0.3), 200, 2.0, -0.5),
+            vertical((0.07, -1.2), (-0.05, 1.2), 200, 2.0, -0.5),
+        ],
+    );
+    assert!(run.count(|e| matches!(e, CutEvent::Entered { .. })) >= 2);
+    assert!(c.incisions().iter().all(|r| r.finished));
+    // The first cut splits the bell; the second, reaching it, exits into it
+    // and enters again on the other side: four pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 4);
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+}
+
+#[test]
+fn on_the_folded_sheet_only_the_leg_the_blade_meets_first_is_cut() {
+    // The blade's tip stays between the two legs (z = 0.5 above, z = 0 below).
+    let original = generate::folded_sheet(24, 8);
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(
+        &mut c,
+        &[vertical((0.5, -0.2), (0.45, 1.2), 160, 1.5, 0.25)],
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert!(c.incisions()[0].finished);
+    for v in c.mesh().vertices() {
+        let p = c.mesh().position(v);
+        if p.z < 0.01 {
+            // The lower leg is untouched: its nodes are the grid's own.
+            let on_grid = |x: f64, n: f64| ((x * n).round() - x * n).abs() < 1e-9;
+            assert!(on_grid(p.y, 8.0), "{p:?}");
+        }
+    }
+    // A blade long enough to reach the lower leg, pushed in from above
+    // through the upper leg: one incision, in the upper leg (one at a time).
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(
+        &mut c,
+        &[puncture_stroke((0.3, 0.3), (0.6, 0.7), 0.8, -0.1)],
+    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    let rec = &c.incisions()[0];
+    assert!(
+        rec.realized.iter().all(|p| (p.z - 0.5).abs() < 1e-9),
+        "{:?}",
+        rec.realized
+    );
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+}
+
+#[test]
+fn on_a_flat_grid_a_perpendicular_blade_is_the_papers_2d_case() {
+    let original = generate::grid(5, 5);
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(&mut c, &[vertical((-0.5, 2.3), (5.5, 2.7), 120, 1.0, -1.0)]);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert_eq!(
+        run.count(|e| matches!(e, CutEvent::ExitPredicted { .. })),
+        1
+    );
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+    assert!(c.mesh().vertices().all(|v| c.mesh().position(v).z == 0.0));
+    let area: f64 = c.mesh().faces().map(|f| c.mesh().face_area(f)).sum();
+    assert!((area - 25.0).abs() < 0.01, "{area}");
+}
+
+#[test]
+fn a_blade_dropped_flat_onto_a_grid_and_a_tip_landing_on_a_node_or_an_edge_keep_the_mesh_valid() {
+    // Simultaneous events: the blade lies parallel to the surface and comes
+    // down on a whole row of edges at once; then tips land exactly on a node
+    // and on the middle of an edge.
+    let original = generate::grid(5, 5);
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let flat: Vec<Blade> = (0..=10)
+        .map(|i| {
+            let z = 0.5 - 0.1 * i as f64;
+            Blade::new(DVec3::new(-1.0, 2.0, z), DVec3::new(6.0, 2.0, z))
+        })
+        .collect();
+    let on_node = puncture_stroke((2.0, 2.0), (3.3, 3.1), 0.5, -0.5);
+    let on_edge = puncture_stroke((1.5, 1.0), (1.5, 0.2), 0.5, -0.5);
+    // Coming down flat, the blade crosses no boundary edge inward and its
+    // tip stays outside: it does not cut (the middle of a blade striking the
+    // surface is the third case of Figure 5.12, for multiple incisions).
+    let run = play(&mut c, &[flat]);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 0);
+    assert_eq!(c.mesh().face_count(), 50);
+    let run = play(&mut c, &[on_node, on_edge]);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 2);
+    assert!(run.count(|e| matches!(e, CutEvent::Entered { snapped: true, .. })) >= 1);
+    let area: f64 = c.mesh().faces().map(|f| c.mesh().face_area(f)).sum();
+    assert!((area - 25.0).abs() < 0.05, "{area}");
+}
+
+#[test]
+fn random_blade_strokes_on_the_bell_keep_it_valid_and_near_its_shape() {
+    for seed in 0..12 {
+        let original = bell();
+        let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+        let mut rng = SplitMix64(seed);
+        let mut strokes = Vec::new();
+        for _ in 0..3 {
+            let mut at = DVec2::new(rng.range(-1.3, 1.3), rng.range(-1.3, 1.3));
+            let mut heading = rng.range(0.0, std::f64::consts::TAU);
+            let tilt = DVec3::new(rng.range(-0.8, 0.8), rng.range(-0.8, 0.8), 1.0);
+            let depth = rng.range(-0.3, 0.6);
+            let mut stroke = Vec::new();
+            for _ in 0..120 {
+                heading += rng.range(-0.3, 0.3);
+                at += DVec2::from_angle(heading) * rng.range(0.0, 0.05);
+                let tip = at.extend(depth);
+                stroke.push(Blade::new(tip + tilt * 1.5, tip));
+            }
+            strokes.push(stroke);
+        }
+        play(&mut c, &strokes);
+        let dev = deviation_over_h(&original, &c);
+        assert!(
+            dev <= 0.25,
+            "seed {seed}: max_surface_deviation_over_h = {dev}"
+        );
+    }
+}
+
+trait Range {
+    fn range(&mut self, lo: f64, hi: f64) -> f64;
+}
+
+impl Range for SplitMix64 {
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}
+
+fn spot() -> SurfaceMesh {
+    io::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/spot/spot_triangulated.obj"
+    ))
+    .unwrap()
+}
+
+/// The texture coordinate of the point of `mesh` nearest `p`.
+fn uv_near(mesh: &SurfaceMesh, p: DVec3) -> (f64, DVec2) {
+    let mut best = (f64::INFINITY, DVec2::ZERO);
+    for f in mesh.faces() {
+        let [a, b, c] = mesh.face_positions(f);
+        let (q, w) = closest_point_on_triangle(p, a, b, c);
+        let d = (q - p).length();
+        if d < best.0 {
+            best = (d, mesh.face_point(f, w).1);
+        }
+    }
+    best
+}
+
+#[test]
+fn spot_is_cut_by_a_tip_that_enters_drags_and_is_withdrawn_and_stays_textured() {
+    let original = spot();
+    assert!(original.is_closed());
+    // A face on the flank; the blade stands along its normal.
+    let f = original
+        .faces()
+        .max_by(|&a, &b| {
+            let score = |f| {
+                let [x, y, z] = original.face_positions(f);
+                let n = original.face_normal(f).normalize();
+                n.x.abs() - ((x + y + z) / 3.0).y.abs()
+            };
+            score(a).total_cmp(&score(b))
+        })
+        .unwrap();
+    let [x, y, z] = original.face_positions(f);
+    let centre = (x + y + z) / 3.0;
+    let n = original.face_normal(f).normalize();
+    let along = n.cross(DVec3::Y).normalize();
+    let h = metrics::mean_edge_length(&original);
+    let mut stroke = Vec::new();
+    let blade_at = |p: DVec3, depth: f64| Blade::new(p + n * (depth + 6.0 * h), p - n * depth);
+    for i in 0..=10 {
+        stroke.push(blade_at(centre, -2.0 * h + 2.5 * h * i as f64 / 10.0));
+    }
+    for i in 1..=60 {
+        let p = centre + along * (6.0 * h * i as f64 / 60.0);
+        // Keep the blade through the surface: project onto the mesh.
+        stroke.push(blade_at(p, 0.5 * h));
+    }
+    for i in 1..=10 {
+        let p = centre + along * 6.0 * h;
+        stroke.push(blade_at(p, 0.5 * h - 3.0 * h * i as f64 / 10.0));
+    }
+    let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+    let run = play(&mut c, &[stroke]);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert!(run.count(|e| matches!(e, CutEvent::Dissected { .. })) >= 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Withdrawn)), 1);
+    assert_eq!(c.mesh().boundary_loops().len(), 1, "the slit");
+    let dev = deviation_over_h(&original, &c);
+    assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
+    // Texture coordinates: every vertex carries the texture coordinate of
+    // the surface where it lies (away from the texture's seams).
+    let mut worst: f64 = 0.0;
+    for v in c.mesh().vertices() {
+        if c.mesh().is_seam_vertex(v) {
+            continue;
+        }
+        let (d, uv) = uv_near(&original, c.mesh().position(v));
+        if d < 1e-9 {
+            worst = worst.max((c.mesh().vertex_uv(v) - uv).length());
+        }
+    }
+    assert!(worst < 1e-3, "texture coordinates off by {worst}");
+}
