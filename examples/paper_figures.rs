@@ -15,18 +15,25 @@
 //! - Figure 5.8: `grid:19x19` (722 triangles), a strongly curved stroke, cut
 //!   by the Delaunay method with h̄/3 (`fig5_8.svg`), subdivision beside it.
 //!
+//! - Figure 5.19: `bell:14` (392 triangles, the paper's Gaussian bell), two
+//!   strokes of a vertical blade, the second crossing over the top and the
+//!   first cut, by the surface cutter (`fig5_19_top.svg` from above,
+//!   `fig5_19_side.svg` from the side); and a blade 15° from the horizontal
+//!   dragged along the bell's crest (`bell_tilted`).
+//!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
 
 use bevy_incision::cut::trajectory::Trajectory;
 use bevy_incision::cut::{
-    CutParams, Cutter, DelaunayCutter, ReplayStats, SubdivisionCutter, replay,
+    CutParams, Cutter, DelaunayCutter, ReplayStats, SubdivisionCutter, SurfaceCutter, replay,
+    replay_blade,
 };
 use bevy_incision::mesh::SurfaceMesh;
-use bevy_incision::mesh::generate::grid;
+use bevy_incision::mesh::generate::{bell, grid};
 use bevy_incision::mesh::metrics::AngleHistogram;
-use bevy_incision::mesh::svg::{Overlay, Series, SvgOptions, histogram_svg, to_svg};
-use glam::DVec2;
+use bevy_incision::mesh::svg::{Overlay, Projection, Series, SvgOptions, histogram_svg, to_svg};
+use glam::{DVec2, DVec3};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -59,6 +66,40 @@ pub fn fig5_8_stroke() -> Trajectory {
         })
         .collect();
     Trajectory::points(vec![pts])
+}
+
+/// A vertical blade (head at z = 2, tip at z = −0.5) along the straight path
+/// from `a` to `b`, sampled every 0.01.
+fn vertical_stroke(a: DVec2, b: DVec2) -> Vec<(DVec3, DVec3)> {
+    let n = ((b - a).length() / 0.01).ceil() as usize;
+    (0..=n)
+        .map(|i| {
+            let p = a.lerp(b, i as f64 / n as f64);
+            (p.extend(2.0), p.extend(-0.5))
+        })
+        .collect()
+}
+
+/// Figure 5.19's strokes on bell:14: one across the flank, one over the top
+/// crossing the first.
+pub fn fig5_19_strokes() -> Trajectory {
+    Trajectory::blades(vec![
+        vertical_stroke(DVec2::new(-1.2, -0.45), DVec2::new(1.2, -0.3)),
+        vertical_stroke(DVec2::new(0.07, -1.2), DVec2::new(-0.05, 1.2)),
+    ])
+}
+
+/// A blade across the bell's crest line (y = 0), 15° from the horizontal,
+/// its middle 0.05 under the crest, dragged along x in steps of 0.02.
+pub fn bell_tilted_stroke() -> Trajectory {
+    let stroke = (0..=130)
+        .map(|i| {
+            let x = -1.3 + 0.02 * i as f64;
+            let z = (-4.0 * x * x).exp() - 0.05;
+            (DVec3::new(x, -0.7, z + 0.19), DVec3::new(x, 0.7, z - 0.19))
+        })
+        .collect();
+    Trajectory::blades(vec![stroke])
 }
 
 struct Run {
@@ -115,6 +156,8 @@ fn main() -> ExitCode {
     if traj_dir.is_dir() {
         let _ = std::fs::write(traj_dir.join("fig5_16.json"), t16.to_json());
         let _ = std::fs::write(traj_dir.join("fig5_8.json"), t8.to_json());
+        let _ = std::fs::write(traj_dir.join("fig5_19.json"), fig5_19_strokes().to_json());
+        let _ = std::fs::write(traj_dir.join("bell_tilted.json"), bell_tilted_stroke().to_json());
     }
     let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
         println!(
@@ -236,9 +279,57 @@ fn main() -> ExitCode {
             ),
         ),
     );
-    let all_valid = [&sub, &d3, &d8, &big, &big_sub]
+    // Figure 5.19.
+    let t19 = fig5_19_strokes();
+    let mut surface = SurfaceCutter::new(bell(14), CutParams::default());
+    let stats = replay_blade(&mut surface, &t19, true, |_, _| {});
+    line("fig5.19", "bell:14", "delaunay", &stats);
+    let b19 = Run {
+        mesh: surface.into_mesh(),
+        stats,
+    };
+    for (name, projection) in [
+        ("fig5_19_top.svg", Projection::Top),
+        ("fig5_19_side.svg", Projection::Side),
+    ] {
+        // The blade's tip path, drawn from above (from the side it runs
+        // under the bell).
+        let overlays = match projection {
+            Projection::Top => t19
+                .polylines()
+                .into_iter()
+                .map(Overlay::scalpel_path)
+                .collect(),
+            _ => Vec::new(),
+        };
+        write(
+            name,
+            to_svg(
+                &b19.mesh,
+                &SvgOptions {
+                    overlays,
+                    projection,
+                    shade_by_min_angle: true,
+                    caption: Some(format!(
+                        "bell:14: {:+} triangles, min {:.1}°, deviation {:.3} h̄",
+                        grown(&b19),
+                        b19.stats.min_angle_deg,
+                        b19.stats.max_surface_deviation_over_h
+                    )),
+                    width: 420.0,
+                    ..Default::default()
+                },
+            ),
+        );
+    }
+    let mut tilted = SurfaceCutter::new(bell(14), CutParams::default());
+    let tilted_stats = replay_blade(&mut tilted, &bell_tilted_stroke(), true, |_, _| {});
+    line("bell_tilted", "bell:14", "delaunay", &tilted_stats);
+
+    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19]
         .iter()
-        .all(|r| r.stats.valid);
+        .all(|r| r.stats.valid)
+        && tilted_stats.valid;
     if all_valid {
         ExitCode::SUCCESS
     } else {

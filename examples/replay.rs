@@ -8,19 +8,27 @@
 //!
 //! `--mesh` is a generator spec (`grid:5x5`, `bell:14`, `random:500:7`, …) or
 //! an `.obj`/`.gltf`/`.glb` file; `--trajectory` a trajectory file
-//! (`{"kind": "point", "strokes": [[[x, y], ...], ...]}`); `--eps-edge` the
+//! (`{"kind": "point", "strokes": [[[x, y], ...], ...]}` for a point scalpel
+//! on a planar mesh, `{"kind": "segment", "strokes": [[[hx, hy, hz, tx, ty,
+//! tz], ...], ...]}` for a blade, head then tip, on any surface, cut by the
+//! surface cutter); `--eps-edge` the
 //! node-removal threshold as a fraction of h̄ (default 1/3); `--svg` writes a
 //! picture of the cut mesh with the scalpel path dotted over it.
 //!
 //! Prints `{"mesh", "cutter", "start_triangles", "end_triangles",
-//! "min_angle_deg", "max_angle_deg", "hausdorff_over_h", "steps", "valid",
-//! "step_us_median", "step_us_max"}`: `hausdorff_over_h` is the Hausdorff
-//! distance between the realized incision and the scalpel path inside the
-//! mesh over h̄, `valid` whether `validate()` held after every step. Exit
+//! "min_angle_deg", "max_angle_deg", "hausdorff_over_h",
+//! "max_surface_deviation_over_h", "steps", "valid", "step_us_median",
+//! "step_us_max"}`: `hausdorff_over_h` is the Hausdorff distance between the
+//! realized incision and the scalpel path inside the mesh over h̄,
+//! `max_surface_deviation_over_h` how far the cut mesh strays from the mesh
+//! before cutting over h̄, `valid` whether `validate()` held after every
+//! step. Exit
 //! status 0 when it ran, 2 on bad arguments or input.
 
 use bevy_incision::cut::trajectory::{ScalpelKind, Trajectory};
-use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter, replay};
+use bevy_incision::cut::{
+    CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, replay, replay_blade,
+};
 use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
 use std::process::ExitCode;
@@ -92,26 +100,31 @@ fn run() -> Result<(), String> {
     let mesh = load_or_generate(&args.mesh).map_err(|e| format!("{}: {e}", args.mesh))?;
     let traj =
         Trajectory::load(&args.trajectory).map_err(|e| format!("{}: {e}", args.trajectory))?;
-    if traj.kind == ScalpelKind::Segment {
-        return Err(format!(
-            "{}: segment (blade) trajectories need the surface cutter, which is not in this version; use a point trajectory",
-            args.trajectory
-        ));
-    }
-    if !mesh.is_planar() {
-        return Err(format!(
-            "{}: the planar cutter needs a mesh in the plane z = 0 (surfaces come with the surface cutter)",
-            args.mesh
-        ));
-    }
-    let mut cutter: Box<dyn Cutter> = match args.cutter.as_str() {
-        "delaunay" => Box::new(DelaunayCutter::new(
-            mesh,
-            CutParams::with_eps_edge(args.eps_edge),
-        )),
-        _ => Box::new(SubdivisionCutter::new(mesh)),
+    let params = CutParams::with_eps_edge(args.eps_edge);
+    let (stats, cut) = if traj.kind == ScalpelKind::Segment {
+        if args.cutter != "delaunay" {
+            return Err(format!(
+                "{}: segment (blade) trajectories are cut by the Delaunay surface cutter; the subdivision baseline takes point trajectories in the plane only in this version",
+                args.trajectory
+            ));
+        }
+        let mut cutter = SurfaceCutter::new(mesh, params);
+        let stats = replay_blade(&mut cutter, &traj, true, |_, _| {});
+        (stats, cutter.into_mesh())
+    } else {
+        if !mesh.is_planar() {
+            return Err(format!(
+                "{}: a point trajectory drives the planar cutter, which needs a mesh in the plane z = 0; give a segment (blade) trajectory for a surface",
+                args.mesh
+            ));
+        }
+        let mut cutter: Box<dyn Cutter> = match args.cutter.as_str() {
+            "delaunay" => Box::new(DelaunayCutter::new(mesh, params)),
+            _ => Box::new(SubdivisionCutter::new(mesh)),
+        };
+        let stats = replay(cutter.as_mut(), &traj, true, |_, _| {});
+        (stats, cutter.mesh().clone())
     };
-    let stats = replay(cutter.as_mut(), &traj, true, |_, _| {});
     if let Some(out) = &args.svg {
         let overlays = traj
             .polylines()
@@ -119,7 +132,7 @@ fn run() -> Result<(), String> {
             .map(Overlay::scalpel_path)
             .collect();
         let svg = to_svg(
-            cutter.mesh(),
+            &cut,
             &SvgOptions {
                 overlays,
                 shade_by_min_angle: true,

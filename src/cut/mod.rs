@@ -13,7 +13,7 @@ pub mod trajectory;
 
 pub use params::{CutParams, ThresholdScale};
 pub use planar::{DelaunayCutter, IncisionRecord, Phase};
-pub use replay::{ReplayStats, replay};
+pub use replay::{ReplayStats, replay, replay_blade};
 pub use report::{CutEvent, Refusal, StepReport};
 pub use subdivision::SubdivisionCutter;
 pub use surface::{Blade, PathPoint, SurfaceCutter, SurfacePhase};

@@ -2,7 +2,8 @@
 //! figures the `replay` and `paper_figures` examples print.
 
 use super::trajectory::{Sample, Trajectory};
-use super::{Cutter, StepReport};
+use super::{Blade, Cutter, IncisionRecord, StepReport, SurfaceCutter};
+use crate::mesh::SurfaceMesh;
 use crate::mesh::metrics;
 use std::time::Instant;
 
@@ -21,6 +22,10 @@ pub struct ReplayStats {
     /// scalpel path inside the mesh, over the starting mesh's h̄ (`None` when
     /// nothing was cut).
     pub hausdorff_over_h: Option<f64>,
+    /// How far the cut mesh strays from the mesh before cutting
+    /// ([`metrics::max_surface_deviation`]), over h̄. Zero in the plane; on a
+    /// curved surface flips change the shape, and this says by how much.
+    pub max_surface_deviation_over_h: f64,
     /// Scalpel calls made (moves and lifts).
     pub steps: usize,
     /// Whether `validate()` held after every step (checked only when asked).
@@ -43,57 +48,110 @@ pub fn replay(
     validate_each: bool,
     mut on_step: impl FnMut(&dyn Cutter, &StepReport),
 ) -> ReplayStats {
-    let start_triangles = cutter.mesh().face_count();
-    let h = metrics::mean_edge_length(cutter.mesh());
+    let original = cutter.mesh().clone();
     let mut times = Vec::new();
-    let mut valid = true;
-    let mut invalid_reason = None;
-    let mut check = |c: &dyn Cutter, valid: &mut bool| {
-        if validate_each
-            && *valid
-            && let Err(e) = c.mesh().validate()
-        {
-            *valid = false;
-            invalid_reason = Some(e.to_string());
-        }
-    };
+    let mut check = Checker::new(validate_each);
     for stroke in &trajectory.strokes {
         for s in stroke {
             let Sample::Point(p) = *s else { continue };
             let t0 = Instant::now();
             let r = cutter.move_scalpel(p);
             times.push(t0.elapsed().as_secs_f64() * 1e6);
-            check(&*cutter, &mut valid);
+            check.mesh(cutter.mesh());
             on_step(&*cutter, &r);
         }
         let t0 = Instant::now();
         let r = cutter.lift();
         times.push(t0.elapsed().as_secs_f64() * 1e6);
-        check(&*cutter, &mut valid);
+        check.mesh(cutter.mesh());
         on_step(&*cutter, &r);
     }
-    let q = metrics::quality(cutter.mesh());
-    let hausdorff_over_h = cutter
-        .incisions()
+    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+}
+
+/// Plays `trajectory` (segment samples: blades) through the surface cutter,
+/// as [`replay`] does for point samples.
+pub fn replay_blade(
+    cutter: &mut SurfaceCutter,
+    trajectory: &Trajectory,
+    validate_each: bool,
+    mut on_step: impl FnMut(&SurfaceCutter, &StepReport),
+) -> ReplayStats {
+    let original = cutter.mesh().clone();
+    let mut times = Vec::new();
+    let mut check = Checker::new(validate_each);
+    for stroke in &trajectory.strokes {
+        for s in stroke {
+            let Sample::Segment { head, tail } = *s else {
+                continue;
+            };
+            let t0 = Instant::now();
+            let r = cutter.move_blade(Blade::new(head, tail));
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            check.mesh(cutter.mesh());
+            on_step(cutter, &r);
+        }
+        let t0 = Instant::now();
+        let r = cutter.lift();
+        times.push(t0.elapsed().as_secs_f64() * 1e6);
+        check.mesh(cutter.mesh());
+        on_step(cutter, &r);
+    }
+    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+}
+
+struct Checker {
+    on: bool,
+    valid: bool,
+    reason: Option<String>,
+}
+
+impl Checker {
+    fn new(on: bool) -> Self {
+        Self {
+            on,
+            valid: true,
+            reason: None,
+        }
+    }
+
+    fn mesh(&mut self, mesh: &SurfaceMesh) {
+        if self.on
+            && self.valid
+            && let Err(e) = mesh.validate()
+        {
+            self.valid = false;
+            self.reason = Some(e.to_string());
+        }
+    }
+}
+
+fn stats(
+    original: &SurfaceMesh,
+    mesh: &SurfaceMesh,
+    incisions: &[IncisionRecord],
+    times: Vec<f64>,
+    check: Checker,
+) -> ReplayStats {
+    let h = metrics::mean_edge_length(original);
+    let q = metrics::quality(mesh);
+    let hausdorff_over_h = incisions
         .iter()
         .filter(|r| r.realized.len() >= 2 && r.scalpel.len() >= 2)
-        .map(|r| {
-            let a: Vec<_> = r.realized.clone();
-            let b: Vec<_> = r.scalpel.clone();
-            metrics::hausdorff_polylines(&a, &b) / h
-        })
+        .map(|r| metrics::hausdorff_polylines(&r.realized, &r.scalpel) / h)
         .reduce(f64::max);
     let mut sorted = times.clone();
     sorted.sort_by(f64::total_cmp);
     ReplayStats {
-        start_triangles,
+        start_triangles: original.face_count(),
         end_triangles: q.triangles,
         min_angle_deg: q.min_angle_deg,
         max_angle_deg: q.max_angle_deg,
         hausdorff_over_h,
+        max_surface_deviation_over_h: metrics::max_surface_deviation(original, mesh) / h,
         steps: times.len(),
-        valid,
-        invalid_reason,
+        valid: check.valid,
+        invalid_reason: check.reason,
         step_us_median: sorted.get(sorted.len() / 2).copied().unwrap_or(0.0),
         step_us_max: sorted.last().copied().unwrap_or(0.0),
     }
@@ -105,12 +163,13 @@ impl ReplayStats {
     pub fn json_fields(&self) -> String {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"steps\": {}, \"valid\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"steps\": {}, \"valid\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
             self.max_angle_deg,
             opt(self.hausdorff_over_h),
+            self.max_surface_deviation_over_h,
             self.steps,
             self.valid,
             self.step_us_median,

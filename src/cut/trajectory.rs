@@ -89,6 +89,21 @@ impl Trajectory {
         }
     }
 
+    /// A blade trajectory: each sample is `(head, tip)`.
+    pub fn blades(strokes: Vec<Vec<(DVec3, DVec3)>>) -> Self {
+        Self {
+            kind: ScalpelKind::Segment,
+            strokes: strokes
+                .into_iter()
+                .map(|s| {
+                    s.into_iter()
+                        .map(|(head, tail)| Sample::Segment { head, tail })
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
     /// The point samples of each stroke as 3D polylines at z = 0 (segment
     /// samples give their tails, the cutting ends), for drawing the path.
     pub fn polylines(&self) -> Vec<Vec<DVec3>> {
