@@ -157,7 +157,10 @@ fn main() -> ExitCode {
         let _ = std::fs::write(traj_dir.join("fig5_16.json"), t16.to_json());
         let _ = std::fs::write(traj_dir.join("fig5_8.json"), t8.to_json());
         let _ = std::fs::write(traj_dir.join("fig5_19.json"), fig5_19_strokes().to_json());
-        let _ = std::fs::write(traj_dir.join("bell_tilted.json"), bell_tilted_stroke().to_json());
+        let _ = std::fs::write(
+            traj_dir.join("bell_tilted.json"),
+            bell_tilted_stroke().to_json(),
+        );
     }
     let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
         println!(
