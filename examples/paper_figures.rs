@@ -320,7 +320,6 @@ fn main() -> ExitCode {
                         b19.stats.max_surface_deviation_over_h
                     )),
                     width: 420.0,
-                    ..Default::default()
                 },
             ),
         );

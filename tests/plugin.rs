@@ -420,3 +420,79 @@ fn the_plugin_runs_in_the_schedule_it_is_given() {
     );
     assert!(triangle_count(&mesh_of(&app, surface)) > 50);
 }
+
+/// A vertical scalpel of length 2.5 with its head at (x, y, 2): its blade,
+/// local −Y, points down −Z onto the bell (whose up is +Z).
+fn vertical_scalpel(x: f64, y: f64) -> Transform {
+    Transform::from_translation(Vec3::new(x as f32, y as f32, 2.0))
+        .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2))
+}
+
+#[test]
+fn a_scalpel_dragged_across_the_bell_cuts_it_as_the_surface_cutter_alone_does() {
+    use bevy_incision::cut::{Blade, SurfaceCutter};
+    use bevy_incision::mesh::generate::bell;
+    let mut app = app();
+    let surface = spawn_surface(&mut app, bevy_mesh_from_surface(&bell(14)), Vec3::ZERO);
+    let scalpel = app
+        .world_mut()
+        .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, 0.1)))
+        .id();
+    app.update();
+    assert_eq!(triangle_count(&mesh_of(&app, surface)), 392);
+    let path: Vec<(f64, f64)> = (0..=130)
+        .map(|i| (-1.3 + 0.02 * i as f64, 0.1 - 0.001 * i as f64))
+        .collect();
+    for &(x, y) in &path {
+        *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = vertical_scalpel(x, y);
+        app.update();
+    }
+    // Pulled up out of the surface.
+    *app.world_mut().get_mut::<Transform>(scalpel).unwrap() =
+        vertical_scalpel(1.4, 0.0).with_translation(Vec3::new(1.4, 0.0, 5.0));
+    app.update();
+    let after = mesh_of(&app, surface);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().unwrap();
+    assert!(
+        state.surface_cutter().is_some(),
+        "cut by the surface cutter"
+    );
+    assert_eq!(state.mesh().face_count(), triangle_count(&after));
+    assert!(triangle_count(&after) > 392);
+    // Cut from side to side: the bell is in two pieces.
+    assert_eq!(state.mesh().boundary_loops().len(), 2);
+    // Boundary edges of the rendered mesh run along the path, near y = 0.05.
+    let covered: f32 = boundary_edges(&after)
+        .into_iter()
+        .filter(|[a, b]| a.y.abs() < 0.2 && b.y.abs() < 0.2 && a.x.abs() < 0.99 && b.x.abs() < 0.99)
+        .map(|[a, b]| (a.x - b.x).abs())
+        .sum();
+    // (Edges reaching past |x| = 0.99 are left out of the sum.)
+    assert!(
+        covered > 2.0 * 1.6,
+        "both sides of the cut, 2 units long: {covered}"
+    );
+    let cut = triangles(state.mesh());
+    let started = drain::<IncisionStarted>(&mut app);
+    let finished = drain::<IncisionFinished>(&mut app);
+    assert_eq!(started, vec![IncisionStarted { surface, scalpel }]);
+    assert_eq!(finished, vec![IncisionFinished { surface, scalpel }]);
+    // The same blades through the surface cutter alone.
+    let blade = |t: Transform| {
+        let g = GlobalTransform::from(t);
+        Blade::new(
+            g.transform_point(Vec3::ZERO).as_dvec3(),
+            g.transform_point(Vec3::NEG_Y * 2.5).as_dvec3(),
+        )
+    };
+    let mut alone = SurfaceCutter::new(
+        surface_from_bevy_mesh(&bevy_mesh_from_surface(&bell(14))).unwrap(),
+        CutParams::default(),
+    );
+    alone.move_blade(blade(vertical_scalpel(-1.3, 0.1)));
+    for &(x, y) in &path {
+        alone.move_blade(blade(vertical_scalpel(x, y)));
+    }
+    assert_eq!(cut, triangles(alone.mesh()));
+}

@@ -1,6 +1,8 @@
 //! The plugin's components.
 
-use crate::cut::{CutParams, Cutter, DelaunayCutter, SubdivisionCutter, ThresholdScale};
+use crate::cut::{
+    Blade, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, ThresholdScale,
+};
 use crate::mesh::SurfaceMesh;
 use bevy::asset::Handle;
 use bevy::ecs::component::Component;
@@ -100,23 +102,46 @@ impl Default for Scalpel {
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct Uncuttable(pub String);
 
+/// Which cutter a surface has: the planar cutters (the paper's 2D case, for
+/// a flat surface, in its plane frame) or the surface cutter (curved
+/// surfaces, in the entity's local coordinates).
+pub enum SurfaceEngine {
+    /// A flat surface: a point scalpel where the blade crosses its plane.
+    Planar(Box<dyn Cutter + Send + Sync>),
+    /// A curved surface: the blade itself (§5.3).
+    Surface(Box<SurfaceCutter>),
+}
+
+/// What the sweep saw of one scalpel for one surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Probe {
+    /// The scalpel is gone (despawned).
+    Gone,
+    /// A flat surface: where the blade crosses its plane, if it does.
+    Point(Option<DVec2>),
+    /// A curved surface: the blade in the surface's local coordinates.
+    Blade(Blade),
+}
+
 /// The cutting state of a surface: its cutter (which owns the kernel mesh),
-/// the plane it lies in, and which scalpel is in contact. Inspect it with a
+/// the frame it works in, and which scalpel is in contact. Inspect it with a
 /// query; the plugin adds and removes it.
 #[derive(Component)]
 pub struct SurfaceCutState {
-    pub(crate) cutter: Box<dyn Cutter + Send + Sync>,
+    pub(crate) engine: SurfaceEngine,
     pub(crate) frame: PlaneFrame,
     pub(crate) mesh: Handle<Mesh>,
     pub(crate) contact: Option<Entity>,
     pub(crate) tracks: Vec<(Entity, DVec2)>,
-    pub(crate) pending: Vec<(Entity, Option<DVec2>)>,
+    pub(crate) blade_tracks: Vec<(Entity, Blade)>,
+    pub(crate) pending: Vec<(Entity, Probe)>,
     pub(crate) busy_reported: Vec<Entity>,
     pub(crate) dirty: bool,
 }
 
 impl SurfaceCutState {
-    pub(crate) fn new(
+    /// The state of a flat surface, cut in its plane frame.
+    pub(crate) fn planar(
         surface: &CuttableSurface,
         mesh: SurfaceMesh,
         frame: PlaneFrame,
@@ -126,26 +151,61 @@ impl SurfaceCutState {
             CutterChoice::Delaunay => Box::new(DelaunayCutter::new(mesh, surface.params())),
             CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
         };
+        Self::with(SurfaceEngine::Planar(cutter), frame, handle)
+    }
+
+    /// The state of a curved surface, cut by the surface cutter in local
+    /// coordinates.
+    pub(crate) fn curved(
+        surface: &CuttableSurface,
+        mesh: SurfaceMesh,
+        handle: Handle<Mesh>,
+    ) -> Self {
+        let cutter = Box::new(SurfaceCutter::new(mesh, surface.params()));
+        Self::with(SurfaceEngine::Surface(cutter), PlaneFrame::IDENTITY, handle)
+    }
+
+    fn with(engine: SurfaceEngine, frame: PlaneFrame, handle: Handle<Mesh>) -> Self {
         Self {
-            cutter,
+            engine,
             frame,
             mesh: handle,
             contact: None,
             tracks: Vec::new(),
+            blade_tracks: Vec::new(),
             pending: Vec::new(),
             busy_reported: Vec::new(),
             dirty: false,
         }
     }
 
-    /// The cut mesh, in the surface's plane frame (see [`SurfaceCutState::to_local`]).
+    /// The cut mesh, in the surface's frame (see [`SurfaceCutState::to_local`]).
     pub fn mesh(&self) -> &SurfaceMesh {
-        self.cutter.mesh()
+        match &self.engine {
+            SurfaceEngine::Planar(c) => c.mesh(),
+            SurfaceEngine::Surface(c) => c.mesh(),
+        }
     }
 
     /// The cutter.
-    pub fn cutter(&self) -> &dyn Cutter {
-        &*self.cutter
+    pub fn engine(&self) -> &SurfaceEngine {
+        &self.engine
+    }
+
+    /// The planar cutter of a flat surface (`None` for a curved one).
+    pub fn cutter(&self) -> Option<&dyn Cutter> {
+        match &self.engine {
+            SurfaceEngine::Planar(c) => Some(&**c),
+            SurfaceEngine::Surface(_) => None,
+        }
+    }
+
+    /// The surface cutter of a curved surface (`None` for a flat one).
+    pub fn surface_cutter(&self) -> Option<&SurfaceCutter> {
+        match &self.engine {
+            SurfaceEngine::Planar(_) => None,
+            SurfaceEngine::Surface(c) => Some(c),
+        }
     }
 
     /// The scalpel cutting this surface now, if any.
@@ -158,7 +218,8 @@ impl SurfaceCutState {
         self.frame.to_local(p)
     }
 
-    /// The plane frame the cutter works in.
+    /// The frame the cutter works in: a flat surface's plane frame, or the
+    /// identity for a curved surface (cut in the entity's local coordinates).
     pub fn frame(&self) -> PlaneFrame {
         self.frame
     }
@@ -179,6 +240,14 @@ pub struct PlaneFrame {
 }
 
 impl PlaneFrame {
+    /// The identity: local coordinates as they are.
+    pub const IDENTITY: PlaneFrame = PlaneFrame {
+        origin: DVec3::ZERO,
+        u: DVec3::X,
+        v: DVec3::Y,
+        n: DVec3::Z,
+    };
+
     /// Plane coordinates (x, y in the plane, z off it) of a local point.
     pub fn to_plane(&self, p: DVec3) -> DVec3 {
         let d = p - self.origin;

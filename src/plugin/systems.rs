@@ -1,10 +1,13 @@
 //! The plugin's systems: thin conversions between the ECS and the cutters.
 
-use super::components::{CuttableSurface, Scalpel, SurfaceCutState, Uncuttable};
+use super::components::{
+    CuttableSurface, CutterChoice, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
+};
 use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_mapped_surface_into};
 use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
 };
+use crate::cut::{Blade, StepReport};
 use crate::mesh::metrics;
 use bevy::asset::Assets;
 use bevy::ecs::entity::Entity;
@@ -55,7 +58,7 @@ pub(crate) fn init_surfaces(
             let text = match &reason {
                 RejectReason::BadMesh(why) => why.clone(),
                 RejectReason::CurvedSurface => {
-                    "the surface is curved; this version cuts flat surfaces".into()
+                    "the surface is curved and the subdivision baseline cuts flat surfaces only; use CutterChoice::Delaunay".into()
                 }
                 RejectReason::Busy { cutting } => format!("scalpel {cutting} is cutting it"),
             };
@@ -78,8 +81,11 @@ pub(crate) fn init_surfaces(
                 continue;
             }
         };
-        let (kernel, frame) = match flatten(kernel) {
-            Ok(x) => x,
+        let state = match flatten(kernel.clone()) {
+            Ok((flat, frame)) => SurfaceCutState::planar(surface, flat, frame, meshes.add(mesh)),
+            Err(Flatten::Curved) if surface.cutter == CutterChoice::Delaunay => {
+                SurfaceCutState::curved(surface, kernel, meshes.add(mesh))
+            }
             Err(Flatten::Curved) => {
                 reject(RejectReason::CurvedSurface, &mut commands, &mut rejected);
                 continue;
@@ -89,17 +95,17 @@ pub(crate) fn init_surfaces(
                 continue;
             }
         };
-        let own = meshes.add(mesh);
-        commands.entity(e).insert((
-            Mesh3d(own.clone()),
-            SurfaceCutState::new(surface, kernel, frame, own),
-        ));
+        commands
+            .entity(e)
+            .insert((Mesh3d(state.mesh.clone()), state));
     }
 }
 
-/// Turns each scalpel's blade into each surface's plane frame: where it
-/// crosses the plane, or that it does not; and ends the contact of despawned
-/// scalpels.
+/// Turns each scalpel's blade into each surface's frame: for a flat surface,
+/// where it crosses the plane, or that it does not; for a curved one, the
+/// blade itself in the surface's local coordinates (the surface cutter runs
+/// the sweep solve against its hierarchy of triangles). Ends the contact of
+/// despawned scalpels.
 pub(crate) fn sweep(
     scalpels: Query<(Entity, &Scalpel)>,
     mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
@@ -118,6 +124,13 @@ pub(crate) fn sweep(
             };
             let head = to_local.transform_point3(g.transform_point(Vec3::ZERO));
             let tail = to_local.transform_point3(g.transform_point(Vec3::NEG_Y * blade.length));
+            if let SurfaceEngine::Surface(_) = state.engine {
+                pending.push((
+                    scalpel,
+                    Probe::Blade(Blade::new(head.as_dvec3(), tail.as_dvec3())),
+                ));
+                continue;
+            }
             let (h, t) = (
                 frame.to_plane(head.as_dvec3()),
                 frame.to_plane(tail.as_dvec3()),
@@ -128,22 +141,24 @@ pub(crate) fn sweep(
                 let s = if h.z == t.z { 0.0 } else { h.z / (h.z - t.z) };
                 (h + (t - h) * s).truncate()
             });
-            pending.push((scalpel, hit));
+            pending.push((scalpel, Probe::Point(hit)));
         }
         if let Some(c) = state.contact
             && !scalpels.contains(c)
         {
-            pending.push((c, None));
+            pending.push((c, Probe::Gone));
         }
         state.pending = pending;
     }
 }
 
 /// Runs the cutters on what the sweep found. A surface is cut by one scalpel
-/// at a time: the first whose crossing point enters the mesh through its
-/// boundary takes the contact, and keeps it until its blade leaves the plane
-/// (so that after an exit the cutter still sees it, for the forbidden edges
-/// and for entering again through the far side of an earlier incision).
+/// at a time: the first that enters the mesh takes the contact. On a flat
+/// surface it keeps it until its blade leaves the plane (so that after an
+/// exit the cutter still sees it, for the forbidden edges and for entering
+/// again through the far side of an earlier incision); on a curved surface
+/// until the incision has ended and the forbidden edges of its exit are
+/// cleared.
 pub(crate) fn remesh(
     mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
     mut started: MessageWriter<IncisionStarted>,
@@ -153,54 +168,13 @@ pub(crate) fn remesh(
     for (surface, mut state) in &mut surfaces {
         let state = &mut *state;
         let pending = std::mem::take(&mut state.pending);
-        for (scalpel, hit) in pending {
-            let last = state.tracks.iter().position(|(e, _)| *e == scalpel);
-            let report = match hit {
-                None => {
-                    if let Some(i) = last {
-                        state.tracks.swap_remove(i);
-                    }
-                    state.busy_reported.retain(|&e| e != scalpel);
-                    if state.contact != Some(scalpel) {
-                        continue;
-                    }
-                    state.contact = None;
-                    state.cutter.lift()
-                }
-                Some(p) => {
-                    let previous = last.map(|i| state.tracks[i].1);
-                    match last {
-                        Some(i) => state.tracks[i].1 = p,
-                        None => state.tracks.push((scalpel, p)),
-                    }
-                    if state.contact == Some(scalpel) {
-                        state.cutter.move_scalpel(p)
-                    } else {
-                        let Some(q) = previous else { continue };
-                        if !state.cutter.enters(q, p) {
-                            continue;
-                        }
-                        if let Some(c) = state.contact {
-                            if !state.busy_reported.contains(&scalpel) {
-                                state.busy_reported.push(scalpel);
-                                warn!(
-                                    "bevy_incision: scalpel {scalpel} enters surface {surface} while scalpel {c} cuts it; ignored"
-                                );
-                                rejected.write(CutRejected {
-                                    surface,
-                                    scalpel: Some(scalpel),
-                                    reason: RejectReason::Busy { cutting: c },
-                                });
-                            }
-                            continue;
-                        }
-                        state.contact = Some(scalpel);
-                        state.cutter.lift();
-                        state.cutter.move_scalpel(q);
-                        state.cutter.move_scalpel(p)
-                    }
-                }
+        for (scalpel, probe) in pending {
+            let report = match probe {
+                Probe::Gone | Probe::Point(None) => forget(state, scalpel),
+                Probe::Point(Some(p)) => move_point(state, surface, scalpel, p, &mut rejected),
+                Probe::Blade(b) => move_blade(state, surface, scalpel, b, &mut rejected),
             };
+            let Some(report) = report else { continue };
             if report.entered() {
                 started.write(IncisionStarted { surface, scalpel });
             }
@@ -212,6 +186,114 @@ pub(crate) fn remesh(
             }
         }
     }
+}
+
+/// The scalpel left (its blade off a flat surface's plane, or despawned).
+fn forget(state: &mut SurfaceCutState, scalpel: Entity) -> Option<StepReport> {
+    state.tracks.retain(|(e, _)| *e != scalpel);
+    state.blade_tracks.retain(|(e, _)| *e != scalpel);
+    state.busy_reported.retain(|&e| e != scalpel);
+    if state.contact != Some(scalpel) {
+        return None;
+    }
+    state.contact = None;
+    Some(match &mut state.engine {
+        SurfaceEngine::Planar(c) => c.lift(),
+        SurfaceEngine::Surface(c) => c.lift(),
+    })
+}
+
+/// Reports (once) a scalpel that would enter while another one cuts.
+fn busy(
+    state: &mut SurfaceCutState,
+    surface: Entity,
+    scalpel: Entity,
+    cutting: Entity,
+    rejected: &mut MessageWriter<CutRejected>,
+) {
+    if !state.busy_reported.contains(&scalpel) {
+        state.busy_reported.push(scalpel);
+        warn!(
+            "bevy_incision: scalpel {scalpel} enters surface {surface} while scalpel {cutting} cuts it; ignored"
+        );
+        rejected.write(CutRejected {
+            surface,
+            scalpel: Some(scalpel),
+            reason: RejectReason::Busy { cutting },
+        });
+    }
+}
+
+fn move_point(
+    state: &mut SurfaceCutState,
+    surface: Entity,
+    scalpel: Entity,
+    p: glam::DVec2,
+    rejected: &mut MessageWriter<CutRejected>,
+) -> Option<StepReport> {
+    let SurfaceEngine::Planar(cutter) = &mut state.engine else {
+        return None;
+    };
+    let last = state.tracks.iter().position(|(e, _)| *e == scalpel);
+    let previous = last.map(|i| state.tracks[i].1);
+    match last {
+        Some(i) => state.tracks[i].1 = p,
+        None => state.tracks.push((scalpel, p)),
+    }
+    if state.contact == Some(scalpel) {
+        return Some(cutter.move_scalpel(p));
+    }
+    let q = previous?;
+    if !cutter.enters(q, p) {
+        return None;
+    }
+    if let Some(c) = state.contact {
+        busy(state, surface, scalpel, c, rejected);
+        return None;
+    }
+    state.contact = Some(scalpel);
+    cutter.lift();
+    cutter.move_scalpel(q);
+    Some(cutter.move_scalpel(p))
+}
+
+fn move_blade(
+    state: &mut SurfaceCutState,
+    surface: Entity,
+    scalpel: Entity,
+    b: Blade,
+    rejected: &mut MessageWriter<CutRejected>,
+) -> Option<StepReport> {
+    let SurfaceEngine::Surface(cutter) = &mut state.engine else {
+        return None;
+    };
+    let last = state.blade_tracks.iter().position(|(e, _)| *e == scalpel);
+    let previous = last.map(|i| state.blade_tracks[i].1);
+    match last {
+        Some(i) => state.blade_tracks[i].1 = b,
+        None => state.blade_tracks.push((scalpel, b)),
+    }
+    let report = if state.contact == Some(scalpel) {
+        cutter.move_blade(b)
+    } else {
+        let q = previous?;
+        if !cutter.enters(q, b) {
+            return None;
+        }
+        if let Some(c) = state.contact {
+            busy(state, surface, scalpel, c, rejected);
+            return None;
+        }
+        state.contact = Some(scalpel);
+        cutter.lift();
+        cutter.move_blade(q);
+        cutter.move_blade(b)
+    };
+    if cutter.active_node().is_none() && cutter.forbidden_edges().is_empty() {
+        state.contact = None;
+        state.busy_reported.clear();
+    }
+    Some(report)
 }
 
 /// Writes changed surfaces back into their mesh assets.
