@@ -20,6 +20,7 @@
 //!   first cut, by the surface cutter (`fig5_19_top.svg` from above,
 //!   `fig5_19_side.svg` from the side); and a blade 15° from the horizontal
 //!   dragged along the bell's crest (`bell_tilted`).
+//! - The `skin` scene's scripted cut of `assets/spot` (`spot_cut.json`).
 //!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
@@ -102,6 +103,61 @@ pub fn bell_tilted_stroke() -> Trajectory {
     Trajectory::blades(vec![stroke])
 }
 
+/// A blade stroke on `assets/spot` for the `skin` scene: on the flank that
+/// scene's camera looks at, the blade comes down along the surface normal,
+/// pierces the skin, is dragged 10 h̄ along the surface (each sample put back
+/// on the surface, the blade along its normal, 0.4 h̄ deep), and is pulled out.
+pub fn spot_stroke(mesh: &SurfaceMesh) -> Trajectory {
+    use bevy_incision::geom::closest_point_on_triangle;
+    let h = bevy_incision::mesh::metrics::mean_edge_length(mesh);
+    let view = DVec3::new(0.72, 0.25, -0.65).normalize();
+    let centre =
+        mesh.vertices().map(|v| mesh.position(v)).sum::<DVec3>() / mesh.vertex_count() as f64;
+    let nearest = |p: DVec3| {
+        mesh.faces()
+            .map(|f| {
+                let [a, b, c] = mesh.face_positions(f);
+                let q = closest_point_on_triangle(p, a, b, c).0;
+                ((q - p).length(), q, mesh.face_normal(f).normalize())
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, q, n)| (q, n))
+            .unwrap_or((p, DVec3::Y))
+    };
+    let start = mesh
+        .faces()
+        .max_by(|&a, &b| {
+            let score = |f| {
+                let [x, y, z] = mesh.face_positions(f);
+                let c = (x + y + z) / 3.0;
+                mesh.face_normal(f).normalize().dot(view) - 3.0 * (c - centre).length()
+            };
+            score(a).total_cmp(&score(b))
+        })
+        .map(|f| {
+            let [x, y, z] = mesh.face_positions(f);
+            (x + y + z) / 3.0
+        })
+        .unwrap_or(centre);
+    let (p0, n0) = nearest(start);
+    let blade = |p: DVec3, n: DVec3, depth: f64| (p + n * (4.0 * h - depth), p - n * depth);
+    let mut stroke = Vec::new();
+    for i in 0..=10 {
+        stroke.push(blade(p0, n0, -1.5 * h + 1.9 * h * i as f64 / 10.0));
+    }
+    let along = n0.cross(DVec3::Y).normalize_or(DVec3::X);
+    let (mut p, mut n) = (p0, n0);
+    for _ in 0..100 {
+        let dir = (along - n * along.dot(n)).normalize_or(along);
+        (p, n) = nearest(p + dir * 0.1 * h);
+        stroke.push(blade(p, n, 0.4 * h));
+    }
+    for i in 1..=10 {
+        stroke.push(blade(p, n, 0.4 * h - 2.0 * h * i as f64 / 10.0));
+    }
+    Trajectory::blades(vec![stroke])
+}
+
 struct Run {
     mesh: SurfaceMesh,
     stats: ReplayStats,
@@ -161,6 +217,18 @@ fn main() -> ExitCode {
             traj_dir.join("bell_tilted.json"),
             bell_tilted_stroke().to_json(),
         );
+    }
+    let spot_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/spot/spot_triangulated.obj");
+    let spot = match bevy_incision::mesh::io::load(&spot_path) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("paper_figures: {}: {e}", spot_path.display());
+            return ExitCode::from(2);
+        }
+    };
+    let spot_traj = spot_stroke(&spot);
+    if traj_dir.is_dir() {
+        let _ = std::fs::write(traj_dir.join("spot_cut.json"), spot_traj.to_json());
     }
     let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
         println!(
@@ -328,10 +396,15 @@ fn main() -> ExitCode {
     let tilted_stats = replay_blade(&mut tilted, &bell_tilted_stroke(), true, |_, _| {});
     line("bell_tilted", "bell:14", "delaunay", &tilted_stats);
 
+    let mut spot_cutter = SurfaceCutter::new(spot, CutParams::default());
+    let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
+    line("skin", "assets/spot", "delaunay", &spot_stats);
+
     let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19]
         .iter()
         .all(|r| r.stats.valid)
-        && tilted_stats.valid;
+        && tilted_stats.valid
+        && spot_stats.valid;
     if all_valid {
         ExitCode::SUCCESS
     } else {

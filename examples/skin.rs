@@ -1,35 +1,65 @@
 //! The main scene: the textured *Spot* mesh, loaded through the crate's kernel
-//! (welded at its texture seams, validated) and rendered with its texture,
-//! lit, under an orbiting camera.
+//! (welded at its texture seams, validated), rendered with its texture, lit,
+//! under an orbiting camera, and cut with a scalpel by the plugin.
 //!
 //! ```text
 //! cargo run --release --example skin --features viewer
-//! cargo run --release --example skin --features viewer -- --screenshot spot.png
+//! cargo run --release --example skin --features viewer -- --script docs/trajectories/spot_cut.json --screenshot spot.png
 //! ```
 //!
-//! Drag with the left mouse button to orbit, scroll to zoom; the camera turns
-//! slowly on its own when left alone. The cutting scalpel arrives with the
-//! plugin (the next issues); this scene already shows the mesh it will cut.
+//! **Controls.** The scalpel (drawn as a line) follows the cursor, standing
+//! on the surface point under it along the surface's normal. Hold the left
+//! button to push it in: it pierces the skin and cuts as the mouse moves;
+//! release to pull it out. Drag with the right button to orbit, scroll to
+//! zoom; the camera turns slowly on its own when left alone. The incision's
+//! edges are drawn in dark red.
 //!
 //! `--mesh PATH` shows another `.obj`/`.gltf`/`.glb` file (or a generator spec
-//! such as `bell:14`); `--screenshot PATH` saves a picture once the scene has
-//! rendered (waiting `--settle SECONDS`, 4 by default, for the shaders) and
-//! exits.
+//! such as `bell:14`); `--script FILE` plays a blade trajectory (the
+//! `"segment"` format of `replay`, in the mesh's coordinates, one sample per
+//! frame) instead of the mouse; `--screenshot PATH` saves a picture once the
+//! script has played and the scene has rendered (waiting `--settle SECONDS`,
+//! 4 by default, for the shaders) and exits.
 
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::picking::mesh_picking::ray_cast::{MeshRayCast, MeshRayCastSettings};
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
 use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::{SurfaceMesh, metrics};
+use bevy_incision::plugin::SurfaceCutState;
 use bevy_incision::plugin::convert::bevy_mesh_from_surface;
+use bevy_incision::prelude::*;
 use std::path::PathBuf;
 use std::time::Duration;
 
 #[derive(Resource, Clone)]
 struct Options {
     mesh: String,
+    script: Option<PathBuf>,
     screenshot: Option<PathBuf>,
     settle: f32,
+}
+
+/// The blade samples of `--script`, played one per frame; `None` between
+/// strokes (the scalpel is pulled away).
+#[derive(Resource, Default)]
+struct Script {
+    samples: Vec<Option<(Vec3, Vec3)>>,
+    next: usize,
+}
+
+impl Script {
+    fn done(&self) -> bool {
+        self.next >= self.samples.len()
+    }
+}
+
+/// The scalpel and the scene's size (for the blade's length).
+#[derive(Component)]
+struct Blade {
+    size: f32,
 }
 
 #[derive(Resource)]
@@ -51,6 +81,7 @@ fn parse_args() -> Result<Options, String> {
             "/assets/spot/spot_triangulated.obj"
         )
         .to_string(),
+        script: None,
         screenshot: None,
         settle: 4.0,
     };
@@ -58,6 +89,7 @@ fn parse_args() -> Result<Options, String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--mesh" => o.mesh = it.next().ok_or("--mesh needs a path or spec")?,
+            "--script" => o.script = Some(it.next().ok_or("--script needs a path")?.into()),
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
@@ -78,7 +110,7 @@ fn main() -> AppExit {
         Ok(o) => o,
         Err(e) => {
             eprintln!(
-                "skin: {e}\nusage: skin [--mesh PATH|SPEC] [--screenshot OUT.png] [--settle SECONDS]"
+                "skin: {e}\nusage: skin [--mesh PATH|SPEC] [--script FILE] [--screenshot OUT.png] [--settle SECONDS]"
             );
             std::process::exit(2);
         }
@@ -90,6 +122,31 @@ fn main() -> AppExit {
             std::process::exit(2);
         }
     };
+    let mut script = Script::default();
+    if let Some(path) = &options.script {
+        let t = match Trajectory::load(path) {
+            Ok(t) if t.kind == ScalpelKind::Segment => t,
+            Ok(_) => {
+                eprintln!(
+                    "skin: {}: a point trajectory; the skin needs a blade (\"segment\") trajectory",
+                    path.display()
+                );
+                std::process::exit(2);
+            }
+            Err(e) => {
+                eprintln!("skin: {}: {e}", path.display());
+                std::process::exit(2);
+            }
+        };
+        for stroke in &t.strokes {
+            for s in stroke {
+                if let Sample::Segment { head, tail } = *s {
+                    script.samples.push(Some((head.as_vec3(), tail.as_vec3())));
+                }
+            }
+            script.samples.push(None);
+        }
+    }
     let q = metrics::quality(&surface);
     println!(
         "skin: {} triangles, {} vertices, angles {:.1}°–{:.1}°",
@@ -107,8 +164,18 @@ fn main() -> AppExit {
         .insert_resource(ClearColor(Color::srgb(0.11, 0.12, 0.14)))
         .insert_resource(options)
         .insert_resource(Surface(surface))
+        .insert_resource(script)
+        .add_plugins(IncisionPlugin::default())
         .add_systems(Startup, setup)
-        .add_systems(Update, (orbit_camera, screenshot_when_settled))
+        .add_systems(
+            Update,
+            (
+                orbit_camera,
+                (follow_cursor, play_script).before(IncisionSystems::Sweep),
+                draw_incisions.after(IncisionSystems::Regenerate),
+                screenshot_when_settled,
+            ),
+        )
         .run()
 }
 
@@ -119,7 +186,13 @@ fn setup(
     assets: Res<AssetServer>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut gizmo_config: ResMut<GizmoConfigStore>,
 ) {
+    gizmo_config
+        .config_mut::<DefaultGizmoConfigGroup>()
+        .0
+        .line
+        .width = 3.0;
     let s = &surface.0;
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
     for v in s.vertices() {
@@ -149,6 +222,15 @@ fn setup(
         Mesh3d(meshes.add(bevy_mesh_from_surface(s))),
         MeshMaterial3d(materials.add(material)),
         Transform::default(),
+        CuttableSurface::default(),
+    ));
+    // The scalpel starts far away; it follows the cursor (or the script).
+    commands.spawn((
+        Scalpel {
+            length: 0.12 * size,
+        },
+        Blade { size },
+        Transform::from_translation(centre + Vec3::Y * 10.0 * size),
     ));
     commands.spawn((
         DirectionalLight {
@@ -190,7 +272,7 @@ fn orbit_camera(
     mut cameras: Query<(&mut Orbit, &mut Transform)>,
 ) {
     for (mut o, mut t) in &mut cameras {
-        if buttons.pressed(MouseButton::Left) && motion.delta != Vec2::ZERO {
+        if buttons.pressed(MouseButton::Right) && motion.delta != Vec2::ZERO {
             o.yaw -= motion.delta.x * 0.008;
             o.pitch = (o.pitch + motion.delta.y * 0.008).clamp(-1.4, 1.4);
             o.idle = 0.0;
@@ -208,6 +290,99 @@ fn orbit_camera(
     }
 }
 
+/// Places a blade from `head` to `tip`.
+fn place(t: &mut Transform, scalpel: &mut Scalpel, head: Vec3, tip: Vec3) {
+    let d = tip - head;
+    scalpel.length = d.length().max(1e-6);
+    *t = Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(
+        Vec3::NEG_Y,
+        d.normalize_or(Vec3::NEG_Y),
+    ));
+}
+
+/// The blade stands on the surface point under the cursor along its normal:
+/// its tip just above the surface, or (left button held) pushed in.
+fn follow_cursor(
+    options: Res<Options>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    windows: Query<&Window>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    surfaces: Query<(), With<CuttableSurface>>,
+    mut ray_cast: MeshRayCast,
+    mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
+) {
+    if options.script.is_some() {
+        return;
+    }
+    let (Ok(window), Ok((camera, cam))) = (windows.single(), cameras.single()) else {
+        return;
+    };
+    let Some(cursor) = window.cursor_position() else {
+        return;
+    };
+    let Ok(ray) = camera.viewport_to_world(cam, cursor) else {
+        return;
+    };
+    let hit = ray_cast
+        .cast_ray(ray, &MeshRayCastSettings::default())
+        .iter()
+        .find(|(e, _)| surfaces.contains(*e))
+        .map(|(_, h)| (h.point, h.normal.normalize_or(Vec3::Y)));
+    let Some((point, normal)) = hit else { return };
+    for (mut t, mut scalpel, blade) in &mut scalpels {
+        let depth = if buttons.pressed(MouseButton::Left) {
+            -0.02 * blade.size
+        } else {
+            0.02 * blade.size
+        };
+        let tip = point + normal * depth;
+        place(&mut t, &mut scalpel, tip + normal * 0.12 * blade.size, tip);
+    }
+}
+
+/// Plays `--script`: one blade sample per frame.
+fn play_script(
+    mut script: ResMut<Script>,
+    mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
+) {
+    if script.done() {
+        return;
+    }
+    let sample = script.samples[script.next];
+    script.next += 1;
+    for (mut t, mut scalpel, blade) in &mut scalpels {
+        match sample {
+            Some((head, tip)) => place(&mut t, &mut scalpel, head, tip),
+            None => {
+                t.translation = Vec3::Y * 10.0 * blade.size;
+            }
+        }
+    }
+}
+
+/// Draws the incisions (the cut mesh's boundary edges) and the scalpel.
+fn draw_incisions(
+    mut gizmos: Gizmos,
+    surfaces: Query<(&SurfaceCutState, &GlobalTransform)>,
+    scalpels: Query<(&GlobalTransform, &Scalpel)>,
+) {
+    for (state, g) in &surfaces {
+        let m = state.mesh();
+        for e in m.edges().filter(|&e| m.is_boundary_edge(e)) {
+            let [a, b] = m.edge_vertices(e);
+            let p = |v| g.transform_point(state.to_local(m.position(v)).as_vec3());
+            gizmos.line(p(a), p(b), Color::srgb(0.45, 0.0, 0.02));
+        }
+    }
+    for (g, s) in &scalpels {
+        gizmos.line(
+            g.transform_point(Vec3::ZERO),
+            g.transform_point(Vec3::NEG_Y * s.length),
+            Color::srgb(0.85, 0.88, 0.92),
+        );
+    }
+}
+
 /// Saves one screenshot after `--settle` seconds (debug builds need a few
 /// seconds to compile shaders; earlier frames are black), then exits once the
 /// file exists.
@@ -215,13 +390,25 @@ fn screenshot_when_settled(
     mut commands: Commands,
     time: Res<Time<Real>>,
     options: Res<Options>,
+    script: Res<Script>,
+    mut played: Local<Option<Duration>>,
     mut requested: Local<Option<Duration>>,
     mut exit: MessageWriter<AppExit>,
 ) {
     let Some(path) = &options.screenshot else {
         return;
     };
-    let now = time.elapsed();
+    if !script.done() {
+        return;
+    }
+    // Time since the script ended (or since start without a script).
+    let since = *played.get_or_insert(time.elapsed());
+    let now = time.elapsed() - since
+        + if options.script.is_some() {
+            Duration::ZERO
+        } else {
+            since
+        };
     match *requested {
         None if now.as_secs_f32() >= options.settle => {
             commands

@@ -646,9 +646,12 @@ impl SurfaceCutter {
             });
         let n = self.vertex_normal(a).normalize_or_zero();
         let (sh, st) = ((blade.head - pa).dot(n), (blade.tip - pa).dot(n));
-        if near_boundary && sh * st < 0.0 {
+        if sh * st < 0.0 {
             let at = blade.head + (blade.tip - blade.head) * (sh / (sh - st));
-            if (at - pa).length() < 2.0 * self.h_mean {
+            let d = (at - pa).length();
+            // Beyond the boundary (for the exit), or through the active node
+            // itself, where rounding can make every triangle test miss.
+            if (near_boundary && d < 2.0 * self.h_mean) || d < 0.1 * self.h_mean {
                 return Some(Target { at, face: None });
             }
         }

@@ -10,10 +10,13 @@
 //! schedule given to [`IncisionPlugin::in_schedule`]; order systems that
 //! move scalpels `.before(IncisionSystems::Sweep)` to cut in the same frame.
 //!
-//! This version cuts flat surfaces (a mesh whose vertices lie in one plane,
-//! in any orientation): the paper's 2D case, a blade crossing the plane being
-//! a point scalpel. A curved surface gets one [`CutRejected`] until the
-//! surface cutter lands.
+//! A flat surface (a mesh whose vertices lie in one plane, in any
+//! orientation) is the paper's 2D case: the point where the blade crosses the
+//! plane is a point scalpel for the planar cutters. A curved surface is cut
+//! by the surface cutter ([`crate::cut::SurfaceCutter`], §5.3.1) with the
+//! blade itself, in the surface entity's local coordinates; the subdivision
+//! baseline cuts flat surfaces only, and a curved surface that asks for it
+//! gets one [`CutRejected`]. One scalpel cuts a surface at a time.
 
 mod components;
 pub mod convert;
