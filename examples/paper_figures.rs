@@ -18,7 +18,8 @@
 //! - Figure 5.19: `bell:14` (392 triangles, the paper's Gaussian bell), two
 //!   strokes of a vertical blade, the second crossing over the top and the
 //!   first cut, by the surface cutter (`fig5_19_top.svg` from above,
-//!   `fig5_19_side.svg` from the side); and a blade 15° from the horizontal
+//!   `fig5_19_side.svg` from the side) and by subdivision
+//!   (`fig5_19_subdivision.svg`); and a blade 15° from the horizontal
 //!   dragged along the bell's crest (`bell_tilted`).
 //! - The `skin` scene's scripted cut of `assets/spot` (`spot_cut.json`).
 //!
@@ -392,6 +393,34 @@ fn main() -> ExitCode {
             ),
         );
     }
+    let mut sub19 = SubdivisionCutter::new(bell(14));
+    let sub19_stats = replay_blade(&mut sub19, &t19, true, |_, _| {});
+    line("fig5.19", "bell:14", "subdivision", &sub19_stats);
+    let sub19 = Run {
+        mesh: sub19.into_mesh(),
+        stats: sub19_stats,
+    };
+    write(
+        "fig5_19_subdivision.svg",
+        to_svg(
+            &sub19.mesh,
+            &SvgOptions {
+                overlays: t19
+                    .polylines()
+                    .into_iter()
+                    .map(Overlay::scalpel_path)
+                    .collect(),
+                shade_by_min_angle: true,
+                caption: Some(format!(
+                    "Subdivision: {:+} triangles, min {:.1}°",
+                    grown(&sub19),
+                    sub19.stats.min_angle_deg
+                )),
+                width: 420.0,
+                ..Default::default()
+            },
+        ),
+    );
     let mut tilted = SurfaceCutter::new(bell(14), CutParams::default());
     let tilted_stats = replay_blade(&mut tilted, &bell_tilted_stroke(), true, |_, _| {});
     line("bell_tilted", "bell:14", "delaunay", &tilted_stats);
@@ -400,7 +429,7 @@ fn main() -> ExitCode {
     let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
     line("skin", "assets/spot", "delaunay", &spot_stats);
 
-    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19]
+    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19, &sub19]
         .iter()
         .all(|r| r.stats.valid)
         && tilted_stats.valid

@@ -27,7 +27,8 @@
 
 use bevy_incision::cut::trajectory::{ScalpelKind, Trajectory};
 use bevy_incision::cut::{
-    CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, replay, replay_blade,
+    BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, replay,
+    replay_blade,
 };
 use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
@@ -102,15 +103,12 @@ fn run() -> Result<(), String> {
         Trajectory::load(&args.trajectory).map_err(|e| format!("{}: {e}", args.trajectory))?;
     let params = CutParams::with_eps_edge(args.eps_edge);
     let (stats, cut) = if traj.kind == ScalpelKind::Segment {
-        if args.cutter != "delaunay" {
-            return Err(format!(
-                "{}: segment (blade) trajectories are cut by the Delaunay surface cutter; the subdivision baseline takes point trajectories in the plane only in this version",
-                args.trajectory
-            ));
-        }
-        let mut cutter = SurfaceCutter::new(mesh, params);
-        let stats = replay_blade(&mut cutter, &traj, true, |_, _| {});
-        (stats, cutter.into_mesh())
+        let mut cutter: Box<dyn BladeCutter> = match args.cutter.as_str() {
+            "delaunay" => Box::new(SurfaceCutter::new(mesh, params)),
+            _ => Box::new(SubdivisionCutter::new(mesh)),
+        };
+        let stats = replay_blade(cutter.as_mut(), &traj, true, |_, _| {});
+        (stats, cutter.mesh().clone())
     } else {
         if !mesh.is_planar() {
             return Err(format!(

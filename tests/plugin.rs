@@ -454,10 +454,7 @@ fn a_scalpel_dragged_across_the_bell_cuts_it_as_the_surface_cutter_alone_does() 
     let after = mesh_of(&app, surface);
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     state.mesh().validate().unwrap();
-    assert!(
-        state.surface_cutter().is_some(),
-        "cut by the surface cutter"
-    );
+    assert!(state.blade_cutter().is_some(), "cut by the surface cutter");
     assert_eq!(state.mesh().face_count(), triangle_count(&after));
     assert!(triangle_count(&after) > 392);
     // Cut from side to side: the bell is in two pieces.
@@ -495,4 +492,41 @@ fn a_scalpel_dragged_across_the_bell_cuts_it_as_the_surface_cutter_alone_does() 
         alone.move_blade(blade(vertical_scalpel(x, y)));
     }
     assert_eq!(cut, triangles(alone.mesh()));
+}
+
+#[test]
+fn a_curved_surface_asking_for_subdivision_is_cut_by_its_line_scalpel() {
+    use bevy_incision::mesh::generate::bell;
+    let mut app = app();
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(bevy_mesh_from_surface(&bell(14)));
+    let surface = app
+        .world_mut()
+        .spawn((
+            Mesh3d(handle),
+            Transform::default(),
+            CuttableSurface {
+                cutter: CutterChoice::Subdivision,
+                ..default()
+            },
+        ))
+        .id();
+    let scalpel = app
+        .world_mut()
+        .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, 0.1)))
+        .id();
+    app.update();
+    for i in 0..=130 {
+        let (x, y) = (-1.3 + 0.02 * i as f64, 0.1 - 0.001 * i as f64);
+        *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = vertical_scalpel(x, y);
+        app.update();
+    }
+    assert!(drain::<CutRejected>(&mut app).is_empty());
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().unwrap();
+    assert_eq!(state.mesh().boundary_loops().len(), 2);
+    assert!(triangle_count(&mesh_of(&app, surface)) > 392 + 20);
+    assert_eq!(drain::<IncisionFinished>(&mut app).len(), 1);
 }

@@ -4,7 +4,9 @@
 
 mod common;
 
-use bevy_incision::cut::{Blade, CutEvent, CutParams, StepReport, SurfaceCutter, SurfacePhase};
+use bevy_incision::cut::{
+    Blade, CutEvent, CutParams, Cutter, StepReport, SubdivisionCutter, SurfaceCutter, SurfacePhase,
+};
 use bevy_incision::geom::closest_point_on_triangle;
 use bevy_incision::mesh::generate::{self, SplitMix64};
 use bevy_incision::mesh::{SurfaceMesh, io, metrics};
@@ -435,4 +437,68 @@ fn spot_is_cut_by_a_tip_that_enters_drags_and_is_withdrawn_and_stays_textured() 
         }
     }
     assert!(worst < 1e-3, "texture coordinates off by {worst}");
+}
+
+/// Plays strokes through the subdivision baseline's line scalpel, validating
+/// after every call.
+fn play_subdivision(c: &mut SubdivisionCutter, strokes: &[Vec<Blade>]) -> Vec<CutEvent> {
+    let mut events = Vec::new();
+    for stroke in strokes {
+        for &b in stroke {
+            events.extend(c.move_blade(b).events);
+            valid(c.mesh());
+        }
+        events.extend(c.lift_blade().events);
+        valid(c.mesh());
+    }
+    events
+}
+
+#[test]
+fn the_subdivision_baseline_cuts_the_bell_with_a_line_scalpel_and_grows_it_more() {
+    let stroke = vertical((-1.2, 0.1), (1.2, -0.05), 240, 2.0, -0.5);
+    let mut sub = SubdivisionCutter::new(bell());
+    let events = play_subdivision(&mut sub, std::slice::from_ref(&stroke));
+    let count = |f: fn(&CutEvent) -> bool| events.iter().filter(|e| f(e)).count();
+    assert_eq!(count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert!(count(|e| matches!(e, CutEvent::TriangleSliced)) >= 14);
+    assert!(sub.incisions()[0].finished);
+    assert_eq!(sub.mesh().boundary_loops().len(), 2);
+    // The cut nodes lie on the bell's edges (it follows the path exactly at
+    // the crossings), so the surface keeps its shape.
+    let dev =
+        metrics::max_surface_deviation(&bell(), sub.mesh()) / metrics::mean_edge_length(&bell());
+    assert!(dev < 1e-9, "{dev}");
+    let mut del = SurfaceCutter::new(bell(), CutParams::default());
+    play(&mut del, &[stroke]);
+    let (qs, qd) = (metrics::quality(sub.mesh()), metrics::quality(del.mesh()));
+    assert!(
+        qs.triangles - 392 > 2 * (qd.triangles - 392),
+        "{} vs {}",
+        qs.triangles,
+        qd.triangles
+    );
+    assert!(qd.min_angle_deg > qs.min_angle_deg);
+}
+
+#[test]
+fn the_subdivision_baseline_ends_its_cut_when_the_blade_is_pulled_out() {
+    let mut stroke = vertical((-1.2, 0.3), (-0.2, 0.3), 100, 2.0, -0.5);
+    // Pulled straight up out of the surface.
+    for i in 1..=10 {
+        let z = -0.5 + 0.3 * i as f64;
+        stroke.push(Blade::new(
+            DVec3::new(-0.2, 0.3, z + 2.5),
+            DVec3::new(-0.2, 0.3, z),
+        ));
+    }
+    let mut sub = SubdivisionCutter::new(bell());
+    let mut events = Vec::new();
+    for b in stroke {
+        events.extend(sub.move_blade(b).events);
+        valid(sub.mesh());
+    }
+    assert!(events.contains(&CutEvent::Withdrawn), "{events:?}");
+    assert!(sub.incisions()[0].finished);
+    assert!(sub.cut_tip().is_none());
 }

@@ -21,6 +21,7 @@ pub use surface::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
 use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::orient2d;
 use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh};
+
 use glam::DVec2;
 
 /// A cutter driven by scalpel positions: the Delaunay method or the
@@ -39,6 +40,68 @@ pub trait Cutter {
     /// through its boundary (the cut is not changed).
     fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
         find_entry(self.mesh(), from, to, |_| false).is_some()
+    }
+}
+
+/// A cutter driven by a line scalpel ([`Blade`], §5.3) on any surface: the
+/// Delaunay surface cutter or the subdivision baseline.
+pub trait BladeCutter {
+    /// Moves the blade to `blade`.
+    fn move_blade(&mut self, blade: Blade) -> StepReport;
+    /// Lifts the blade: the current contact ends.
+    fn lift(&mut self) -> StepReport;
+    /// The mesh as cut so far.
+    fn mesh(&self) -> &SurfaceMesh;
+    /// The incisions made so far.
+    fn incisions(&self) -> &[IncisionRecord];
+    /// Whether a blade moving from `from` to `to` would enter the mesh (the
+    /// cut is not changed).
+    fn enters(&mut self, from: Blade, to: Blade) -> bool;
+    /// Whether the cutter still needs to follow the blade that touched it
+    /// last: an incision is in progress, or its exit's forbidden edges are not
+    /// cleared yet.
+    fn holds_contact(&self) -> bool;
+}
+
+impl BladeCutter for SurfaceCutter {
+    fn move_blade(&mut self, blade: Blade) -> StepReport {
+        SurfaceCutter::move_blade(self, blade)
+    }
+    fn lift(&mut self) -> StepReport {
+        SurfaceCutter::lift(self)
+    }
+    fn mesh(&self) -> &SurfaceMesh {
+        SurfaceCutter::mesh(self)
+    }
+    fn incisions(&self) -> &[IncisionRecord] {
+        SurfaceCutter::incisions(self)
+    }
+    fn enters(&mut self, from: Blade, to: Blade) -> bool {
+        SurfaceCutter::enters(self, from, to)
+    }
+    fn holds_contact(&self) -> bool {
+        self.active_node().is_some() || !self.forbidden_edges().is_empty()
+    }
+}
+
+impl BladeCutter for SubdivisionCutter {
+    fn move_blade(&mut self, blade: Blade) -> StepReport {
+        SubdivisionCutter::move_blade(self, blade)
+    }
+    fn lift(&mut self) -> StepReport {
+        self.lift_blade()
+    }
+    fn mesh(&self) -> &SurfaceMesh {
+        Cutter::mesh(self)
+    }
+    fn incisions(&self) -> &[IncisionRecord] {
+        Cutter::incisions(self)
+    }
+    fn enters(&mut self, from: Blade, to: Blade) -> bool {
+        self.blade_enters(from, to)
+    }
+    fn holds_contact(&self) -> bool {
+        self.cut_tip().is_some()
     }
 }
 

@@ -2,7 +2,7 @@
 //! figures the `replay` and `paper_figures` examples print.
 
 use super::trajectory::{Sample, Trajectory};
-use super::{Blade, Cutter, IncisionRecord, StepReport, SurfaceCutter};
+use super::{Blade, BladeCutter, Cutter, IncisionRecord, StepReport};
 use crate::mesh::SurfaceMesh;
 use crate::mesh::metrics;
 use std::time::Instant;
@@ -69,13 +69,13 @@ pub fn replay(
     stats(&original, cutter.mesh(), cutter.incisions(), times, check)
 }
 
-/// Plays `trajectory` (segment samples: blades) through the surface cutter,
-/// as [`replay`] does for point samples.
+/// Plays `trajectory` (segment samples: blades) through a line-scalpel
+/// cutter, as [`replay`] does for point samples.
 pub fn replay_blade(
-    cutter: &mut SurfaceCutter,
+    cutter: &mut dyn BladeCutter,
     trajectory: &Trajectory,
     validate_each: bool,
-    mut on_step: impl FnMut(&SurfaceCutter, &StepReport),
+    mut on_step: impl FnMut(&dyn BladeCutter, &StepReport),
 ) -> ReplayStats {
     let original = cutter.mesh().clone();
     let mut times = Vec::new();
@@ -89,13 +89,13 @@ pub fn replay_blade(
             let r = cutter.move_blade(Blade::new(head, tail));
             times.push(t0.elapsed().as_secs_f64() * 1e6);
             check.mesh(cutter.mesh());
-            on_step(cutter, &r);
+            on_step(&*cutter, &r);
         }
         let t0 = Instant::now();
         let r = cutter.lift();
         times.push(t0.elapsed().as_secs_f64() * 1e6);
         check.mesh(cutter.mesh());
-        on_step(cutter, &r);
+        on_step(&*cutter, &r);
     }
     stats(&original, cutter.mesh(), cutter.incisions(), times, check)
 }

@@ -8,19 +8,29 @@
 //! the previous crossing to the new one is dissected. The cut thus follows
 //! the path exactly at the crossings, at the cost of many small and flat
 //! triangles: the point of the comparison.
+//!
+//! On a curved surface the scalpel is a line segment ([`Blade`],
+//! [`SubdivisionCutter::move_blade`]), and the crossings are where the
+//! blade's sweep between two samples crosses the triangles' edges (Equation
+//! 5.1, [`sweep_edge`]), taken in the order of the sweep. The baseline
+//! enters through the boundary only (a closed surface is not cut by it), and
+//! its cut ends at the last crossing when the blade is pulled out.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::{Cutter, EntryIndex, IncisionRecord, line_crossing};
-use crate::geom::orient2d;
+use super::{Blade, Cutter, EntryIndex, IncisionRecord, line_crossing};
+use crate::geom::bvh::Aabb;
+use crate::geom::sweep::sweep_edge;
+use crate::geom::{orient2d, segment_triangle_intersection};
 use crate::mesh::metrics;
-use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
-use glam::DVec2;
+use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh, VertexId};
+use glam::{DVec2, DVec3};
 
 /// The subdivision cutter for planar meshes and a point scalpel.
 #[derive(Clone, Debug)]
 pub struct SubdivisionCutter {
     mesh: SurfaceMesh,
     scalpel: Option<DVec2>,
+    blade: Option<Blade>,
     /// The last crossing node of the cut in progress (on the boundary).
     last: Option<VertexId>,
     incisions: Vec<IncisionRecord>,
@@ -36,6 +46,7 @@ impl SubdivisionCutter {
         Self {
             mesh,
             scalpel: None,
+            blade: None,
             last: None,
             incisions: Vec::new(),
             index,
@@ -202,6 +213,223 @@ impl SubdivisionCutter {
             if let Some(rec) = self.incisions.last_mut() {
                 if rec.realized.last() != Some(&at.extend(0.0)) {
                     rec.realized.push(at.extend(0.0));
+                }
+                rec.finished = true;
+            }
+            report.push(CutEvent::Finished);
+        }
+    }
+}
+
+impl SubdivisionCutter {
+    /// Moves a line scalpel to `blade` (on any surface): the cut follows the
+    /// crossings of the blade's sweep with the triangles' edges.
+    pub fn move_blade(&mut self, blade: Blade) -> StepReport {
+        let mut report = StepReport::default();
+        if !blade.is_finite() {
+            report.push(CutEvent::Refused(Refusal::NotFinite));
+            return report;
+        }
+        let Some(prev) = self.blade.replace(blade) else {
+            return report;
+        };
+        let mut t = 0.0;
+        if self.last.is_none() {
+            match self.blade_entry(&mut report, prev, blade, &[]) {
+                Some(time) => t = time,
+                None => return report,
+            }
+        }
+        self.blade_walk(&mut report, prev, blade, t);
+        report.active = self.last;
+        self.index.sync_if_long(&mut self.mesh);
+        report
+    }
+
+    /// Lifts the line scalpel: the cut in progress ends.
+    pub fn lift_blade(&mut self) -> StepReport {
+        let mut report = StepReport::default();
+        if let Some(x) = self.last {
+            let at = self.mesh.position(x);
+            self.finish3(&mut report, at);
+        }
+        self.blade = None;
+        report
+    }
+
+    /// Whether a blade moving from `from` to `to` enters through the
+    /// boundary (the cut is not changed).
+    pub fn blade_enters(&mut self, from: Blade, to: Blade) -> bool {
+        self.index.sync(&mut self.mesh);
+        self.first_boundary_crossing(from, to, &[]).is_some()
+    }
+
+    /// The earliest crossing of the sweep from `from` to `to` with a
+    /// boundary edge, inward: the boundary half-edge, the point and the time.
+    fn first_boundary_crossing(
+        &self,
+        from: Blade,
+        to: Blade,
+        skip: &[VertexId],
+    ) -> Option<(HalfEdgeId, DVec3, f64)> {
+        let bbox = Aabb::around(&[from.head, from.tip, to.head, to.tip]);
+        let mut faces: Vec<FaceId> = Vec::new();
+        self.index.bvh().query(bbox, |f| faces.push(FaceId(f)));
+        let m = &self.mesh;
+        let mut best: Option<(HalfEdgeId, DVec3, f64)> = None;
+        for f in faces {
+            if !m.is_face_alive(f) {
+                continue;
+            }
+            for g in m.face_halfedges(f) {
+                let h = g.twin();
+                if m.face(h).is_some() || skip.contains(&m.origin(g)) || skip.contains(&m.target(g))
+                {
+                    continue;
+                }
+                let (a, b) = (m.position(m.origin(g)), m.position(m.target(g)));
+                let inward = m.face_normal(f).cross(b - a);
+                for hit in sweep_edge(from.head, from.tip, to.head, to.tip, a, b).hits() {
+                    let v = (to.head - from.head) * hit.lambda
+                        + (to.tip - from.tip) * (1.0 - hit.lambda);
+                    if v.dot(inward) > 0.0 && best.is_none_or(|(.., bt)| hit.time() < bt) {
+                        best = Some((h, a * hit.mu + b * (1.0 - hit.mu), hit.time()));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    fn blade_entry(
+        &mut self,
+        report: &mut StepReport,
+        from: Blade,
+        to: Blade,
+        skip: &[VertexId],
+    ) -> Option<f64> {
+        self.index.sync(&mut self.mesh);
+        let (h, x, time) = self.first_boundary_crossing(from, to, skip)?;
+        let node = self.node_on_edge3(h, x);
+        let at = self.mesh.position(node);
+        report.push(CutEvent::Entered {
+            node,
+            at: x,
+            snapped: at != x,
+        });
+        self.last = Some(node);
+        self.incisions.push(IncisionRecord {
+            realized: vec![at],
+            scalpel: vec![x],
+            finished: false,
+        });
+        Some(time)
+    }
+
+    /// [`SubdivisionCutter::node_on_edge`] in 3D.
+    fn node_on_edge3(&mut self, h: HalfEdgeId, x: DVec3) -> VertexId {
+        let (u, w) = (self.mesh.origin(h), self.mesh.target(h));
+        let (pu, pw) = (self.mesh.position(u), self.mesh.position(w));
+        if x == pu {
+            return u;
+        }
+        if x == pw {
+            return w;
+        }
+        if self.mesh.can_split_edge(h.edge(), x).is_ok() {
+            return self.mesh.split_edge(h.edge(), x);
+        }
+        if (pu - x).length() <= (pw - x).length() {
+            u
+        } else {
+            w
+        }
+    }
+
+    /// Walks the cut from the last crossing node along the sweep from `from`
+    /// to `to`, from time `t` on.
+    fn blade_walk(&mut self, report: &mut StepReport, from: Blade, to: Blade, mut t: f64) {
+        for _ in 0..4 * self.mesh.face_count() + 16 {
+            let Some(x) = self.last else { return };
+            // The edge across a triangle at x that the sweep crosses next.
+            let mut next: Option<(f64, HalfEdgeId, DVec3)> = None;
+            for h in self.mesh.outgoing(x) {
+                if self.mesh.face(h).is_none() {
+                    continue;
+                }
+                let l = self.mesh.next(h);
+                let a = self.mesh.position(self.mesh.origin(l));
+                let b = self.mesh.position(self.mesh.target(l));
+                for hit in sweep_edge(from.head, from.tip, to.head, to.tip, a, b).hits() {
+                    if hit.time() > t + 1e-12 && next.is_none_or(|(nt, ..)| hit.time() < nt) {
+                        next = Some((hit.time(), l, a * hit.mu + b * (1.0 - hit.mu)));
+                    }
+                }
+            }
+            let Some((time, l, y)) = next else {
+                // No further crossing in this move: the blade is still in a
+                // triangle at x (wait for it to leave), or it was pulled out.
+                if !self.blade_meets_star(x, to) {
+                    report.push(CutEvent::Withdrawn);
+                    let at = self.mesh.position(x);
+                    self.finish3(report, at);
+                }
+                return;
+            };
+            t = time;
+            let n = self.node_on_edge3(l, y);
+            let reached_boundary = self.mesh.is_boundary_vertex(n);
+            if n == x {
+                continue;
+            }
+            let Some(xn) = self.mesh.find_halfedge(x, n) else {
+                report.push(CutEvent::Refused(Refusal::StepLimited));
+                return;
+            };
+            report.push(CutEvent::TriangleSliced);
+            let crossing = self.mesh.position(n);
+            let rec = self
+                .incisions
+                .last_mut()
+                .expect("bevy_incision bug: no incision record while a cut is in progress");
+            rec.realized.push(crossing);
+            rec.scalpel.push(y);
+            if self.mesh.can_dissect(xn.edge()).is_ok() {
+                let d = self.mesh.dissect(xn.edge());
+                report.push(CutEvent::Dissected {
+                    edges: d.edges.iter().flatten().copied().collect(),
+                });
+            }
+            if reached_boundary {
+                self.finish3(report, crossing);
+                // On into the mesh beyond an earlier cut.
+                let rest = from.lerp(to, t);
+                if let Some(t2) = self.blade_entry(report, rest, to, &[n]) {
+                    t += (1.0 - t) * t2;
+                    continue;
+                }
+                return;
+            }
+            self.last = Some(n);
+        }
+    }
+
+    fn blade_meets_star(&self, x: VertexId, blade: Blade) -> bool {
+        let mut faces: Vec<FaceId> = self.mesh.vertex_faces(x).collect();
+        for n in self.mesh.neighbours(x) {
+            faces.extend(self.mesh.vertex_faces(n));
+        }
+        faces.into_iter().any(|f| {
+            let [a, b, c] = self.mesh.face_positions(f);
+            segment_triangle_intersection(blade.head, blade.tip, a, b, c).is_some()
+        })
+    }
+
+    fn finish3(&mut self, report: &mut StepReport, at: DVec3) {
+        if self.last.take().is_some() {
+            if let Some(rec) = self.incisions.last_mut() {
+                if rec.realized.last() != Some(&at) {
+                    rec.realized.push(at);
                 }
                 rec.finished = true;
             }

@@ -1,7 +1,8 @@
 //! The plugin's components.
 
 use crate::cut::{
-    Blade, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, ThresholdScale,
+    Blade, BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter,
+    ThresholdScale,
 };
 use crate::mesh::SurfaceMesh;
 use bevy::asset::Handle;
@@ -102,14 +103,15 @@ impl Default for Scalpel {
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct Uncuttable(pub String);
 
-/// Which cutter a surface has: the planar cutters (the paper's 2D case, for
-/// a flat surface, in its plane frame) or the surface cutter (curved
-/// surfaces, in the entity's local coordinates).
+/// Which cutter a surface has: a planar cutter (the paper's 2D case, for a
+/// flat surface, in its plane frame) or a line-scalpel cutter (curved
+/// surfaces, in the entity's local coordinates: the Delaunay surface cutter
+/// or the subdivision baseline).
 pub enum SurfaceEngine {
     /// A flat surface: a point scalpel where the blade crosses its plane.
     Planar(Box<dyn Cutter + Send + Sync>),
     /// A curved surface: the blade itself (§5.3).
-    Surface(Box<SurfaceCutter>),
+    Surface(Box<dyn BladeCutter + Send + Sync>),
 }
 
 /// What the sweep saw of one scalpel for one surface.
@@ -161,7 +163,10 @@ impl SurfaceCutState {
         mesh: SurfaceMesh,
         handle: Handle<Mesh>,
     ) -> Self {
-        let cutter = Box::new(SurfaceCutter::new(mesh, surface.params()));
+        let cutter: Box<dyn BladeCutter + Send + Sync> = match surface.cutter {
+            CutterChoice::Delaunay => Box::new(SurfaceCutter::new(mesh, surface.params())),
+            CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
+        };
         Self::with(SurfaceEngine::Surface(cutter), PlaneFrame::IDENTITY, handle)
     }
 
@@ -200,11 +205,11 @@ impl SurfaceCutState {
         }
     }
 
-    /// The surface cutter of a curved surface (`None` for a flat one).
-    pub fn surface_cutter(&self) -> Option<&SurfaceCutter> {
+    /// The line-scalpel cutter of a curved surface (`None` for a flat one).
+    pub fn blade_cutter(&self) -> Option<&dyn BladeCutter> {
         match &self.engine {
             SurfaceEngine::Planar(_) => None,
-            SurfaceEngine::Surface(c) => Some(c),
+            SurfaceEngine::Surface(c) => Some(&**c),
         }
     }
 

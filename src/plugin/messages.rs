@@ -39,10 +39,6 @@ pub enum RejectReason {
     /// The mesh cannot be cut (the message says what is wrong and where: a
     /// non-manifold edge, a NaN coordinate, …). The mesh is left as it was.
     BadMesh(String),
-    /// The surface is curved and its [`CutterChoice`](super::CutterChoice)
-    /// is the subdivision baseline, which cuts flat surfaces only in this
-    /// version (the Delaunay method cuts both).
-    CurvedSurface,
     /// Another scalpel is already cutting this surface; one incision per
     /// surface at a time in this version.
     Busy {

@@ -13,10 +13,9 @@
 //! A flat surface (a mesh whose vertices lie in one plane, in any
 //! orientation) is the paper's 2D case: the point where the blade crosses the
 //! plane is a point scalpel for the planar cutters. A curved surface is cut
-//! by the surface cutter ([`crate::cut::SurfaceCutter`], §5.3.1) with the
-//! blade itself, in the surface entity's local coordinates; the subdivision
-//! baseline cuts flat surfaces only, and a curved surface that asks for it
-//! gets one [`CutRejected`]. One scalpel cuts a surface at a time.
+//! by the surface cutter ([`crate::cut::SurfaceCutter`], §5.3.1), or by the
+//! subdivision baseline's line scalpel, with the blade itself, in the surface
+//! entity's local coordinates. One scalpel cuts a surface at a time.
 
 mod components;
 pub mod convert;

@@ -1,7 +1,7 @@
 //! The plugin's systems: thin conversions between the ECS and the cutters.
 
 use super::components::{
-    CuttableSurface, CutterChoice, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
+    CuttableSurface, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
 };
 use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_mapped_surface_into};
 use super::messages::{
@@ -57,9 +57,6 @@ pub(crate) fn init_surfaces(
                       rejected: &mut MessageWriter<CutRejected>| {
             let text = match &reason {
                 RejectReason::BadMesh(why) => why.clone(),
-                RejectReason::CurvedSurface => {
-                    "the surface is curved and the subdivision baseline cuts flat surfaces only; use CutterChoice::Delaunay".into()
-                }
                 RejectReason::Busy { cutting } => format!("scalpel {cutting} is cutting it"),
             };
             warn!("bevy_incision: entity {e} cannot be cut: {text}");
@@ -83,13 +80,7 @@ pub(crate) fn init_surfaces(
         };
         let state = match flatten(kernel.clone()) {
             Ok((flat, frame)) => SurfaceCutState::planar(surface, flat, frame, meshes.add(mesh)),
-            Err(Flatten::Curved) if surface.cutter == CutterChoice::Delaunay => {
-                SurfaceCutState::curved(surface, kernel, meshes.add(mesh))
-            }
-            Err(Flatten::Curved) => {
-                reject(RejectReason::CurvedSurface, &mut commands, &mut rejected);
-                continue;
-            }
+            Err(Flatten::Curved) => SurfaceCutState::curved(surface, kernel, meshes.add(mesh)),
             Err(Flatten::Invalid(why)) => {
                 reject(RejectReason::BadMesh(why), &mut commands, &mut rejected);
                 continue;
@@ -289,7 +280,7 @@ fn move_blade(
         cutter.move_blade(q);
         cutter.move_blade(b)
     };
-    if cutter.active_node().is_none() && cutter.forbidden_edges().is_empty() {
+    if !cutter.holds_contact() {
         state.contact = None;
         state.busy_reported.clear();
     }
