@@ -258,8 +258,9 @@ fn report(
     }
 }
 
-/// With `--screenshot`: waits for the script (or 4 s without one) and for the
-/// shaders, saves a picture, and exits once it is written.
+/// With `--screenshot`: waits for the script and at least 8 s (the shaders of a
+/// debug build take seconds to compile; earlier frames are black), saves a
+/// picture, and exits once it is written.
 fn screenshot_when_done(
     mut commands: Commands,
     options: Res<Options>,
@@ -274,10 +275,10 @@ fn screenshot_when_done(
     let now = time.elapsed();
     let ready = match (&options.script, playback.done_at) {
         (Some(_), Some(done)) => {
-            now >= done + Duration::from_secs(1) && now >= Duration::from_secs(5)
+            now >= done + Duration::from_secs(1) && now >= Duration::from_secs(8)
         }
         (Some(_), None) => false,
-        (None, _) => now >= Duration::from_secs(5),
+        (None, _) => now >= Duration::from_secs(8),
     };
     match *requested {
         None if ready => {

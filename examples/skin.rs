@@ -222,7 +222,11 @@ fn setup(
         Mesh3d(meshes.add(bevy_mesh_from_surface(s))),
         MeshMaterial3d(materials.add(material)),
         Transform::default(),
-        CuttableSurface::default(),
+        // The sides of a cut are drawn 0.15 h̄ apart in the rendered mesh.
+        CuttableSurface {
+            opening: 0.15,
+            ..default()
+        },
     ));
     // The scalpel starts far away; it follows the cursor (or the script).
     commands.spawn((

@@ -530,3 +530,59 @@ fn a_curved_surface_asking_for_subdivision_is_cut_by_its_line_scalpel() {
     assert!(triangle_count(&mesh_of(&app, surface)) > 392 + 20);
     assert_eq!(drain::<IncisionFinished>(&mut app).len(), 1);
 }
+
+#[test]
+fn a_visual_opening_parts_the_rendered_cut_and_leaves_the_kernel_mesh_alone() {
+    use bevy_incision::mesh::generate::bell;
+    let run = |opening: f64| {
+        let mut app = app();
+        let handle = app
+            .world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(bevy_mesh_from_surface(&bell(14)));
+        let surface = app
+            .world_mut()
+            .spawn((
+                Mesh3d(handle),
+                Transform::default(),
+                CuttableSurface {
+                    opening,
+                    ..default()
+                },
+            ))
+            .id();
+        let scalpel = app
+            .world_mut()
+            .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, 0.1)))
+            .id();
+        app.update();
+        for i in 0..=130 {
+            let (x, y) = (-1.3 + 0.02 * i as f64, 0.1 - 0.001 * i as f64);
+            *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = vertical_scalpel(x, y);
+            app.update();
+        }
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        (triangles(state.mesh()), mesh_of(&app, surface))
+    };
+    let (closed_kernel, closed) = run(0.0);
+    let (open_kernel, open) = run(0.1);
+    assert_eq!(closed_kernel, open_kernel, "the kernel mesh is the same");
+    let positions = |m: &Mesh| match m.attribute(Mesh::ATTRIBUTE_POSITION) {
+        Some(bevy::mesh::VertexAttributeValues::Float32x3(p)) => p.clone(),
+        _ => panic!("positions"),
+    };
+    let (a, b) = (positions(&closed), positions(&open));
+    assert_eq!(a.len(), b.len());
+    let moved: Vec<f32> = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (Vec3::from(*p) - Vec3::from(*q)).length())
+        .filter(|d| *d > 0.0)
+        .collect();
+    // The incision's vertices moved (by 0.1 h̄), and only those: the bell's
+    // rim and its inside stay.
+    let h = 0.17f32;
+    assert!(moved.len() >= 10, "{}", moved.len());
+    assert!(moved.len() < a.len() / 4);
+    assert!(moved.iter().all(|d| *d < 0.11 * h), "{moved:?}");
+}

@@ -48,6 +48,12 @@ pub struct CuttableSurface {
     /// Measure the thresholds against local edge lengths and use an angle
     /// criterion for node removal (for non-uniform meshes; §5.5).
     pub scale_independent: bool,
+    /// A visual opening of the cuts, as a fraction of h̄: in the rendered
+    /// mesh, the vertices along an incision are drawn this far apart from
+    /// its line, toward their own side, so the cut shows as a gap. The
+    /// kernel mesh is unchanged (and the surface's own boundary stays put).
+    /// 0 by default.
+    pub opening: f64,
 }
 
 impl Default for CuttableSurface {
@@ -59,6 +65,7 @@ impl Default for CuttableSurface {
             eps_entry: p.eps_entry,
             eps_exit: p.eps_exit,
             scale_independent: false,
+            opening: 0.0,
         }
     }
 }
@@ -139,6 +146,10 @@ pub struct SurfaceCutState {
     pub(crate) pending: Vec<(Entity, Probe)>,
     pub(crate) busy_reported: Vec<Entity>,
     pub(crate) dirty: bool,
+    /// The visual opening (an absolute distance) and the vertices of the
+    /// surface's own boundary, which it leaves alone.
+    pub(crate) opening: f64,
+    pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
 }
 
 impl SurfaceCutState {
@@ -153,7 +164,7 @@ impl SurfaceCutState {
             CutterChoice::Delaunay => Box::new(DelaunayCutter::new(mesh, surface.params())),
             CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
         };
-        Self::with(SurfaceEngine::Planar(cutter), frame, handle)
+        Self::with(SurfaceEngine::Planar(cutter), frame, handle, surface)
     }
 
     /// The state of a curved surface, cut by the surface cutter in local
@@ -167,11 +178,21 @@ impl SurfaceCutState {
             CutterChoice::Delaunay => Box::new(SurfaceCutter::new(mesh, surface.params())),
             CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
         };
-        Self::with(SurfaceEngine::Surface(cutter), PlaneFrame::IDENTITY, handle)
+        Self::with(
+            SurfaceEngine::Surface(cutter),
+            PlaneFrame::IDENTITY,
+            handle,
+            surface,
+        )
     }
 
-    fn with(engine: SurfaceEngine, frame: PlaneFrame, handle: Handle<Mesh>) -> Self {
-        Self {
+    fn with(
+        engine: SurfaceEngine,
+        frame: PlaneFrame,
+        handle: Handle<Mesh>,
+        surface: &CuttableSurface,
+    ) -> Self {
+        let mut state = Self {
             engine,
             frame,
             mesh: handle,
@@ -181,7 +202,18 @@ impl SurfaceCutState {
             pending: Vec::new(),
             busy_reported: Vec::new(),
             dirty: false,
-        }
+            opening: 0.0,
+            rim: Default::default(),
+        };
+        let mesh = state.mesh();
+        let opening = surface.opening * crate::mesh::metrics::mean_edge_length(mesh);
+        let rim = mesh
+            .vertices()
+            .filter(|&v| mesh.is_boundary_vertex(v))
+            .collect();
+        state.opening = opening;
+        state.rim = rim;
+        state
     }
 
     /// The cut mesh, in the surface's frame (see [`SurfaceCutState::to_local`]).

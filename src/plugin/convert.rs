@@ -99,6 +99,35 @@ pub fn write_mapped_surface_into(
     mesh: &mut Mesh,
     place: impl Fn(DVec3) -> DVec3,
 ) {
+    write_opened_surface_into(surface, mesh, place, 0.0, |_| false);
+}
+
+/// [`write_mapped_surface_into`], with the sides of the incisions drawn apart
+/// by `opening` (a distance in the kernel mesh's units): each boundary vertex
+/// for which `keep` is false is moved that far toward the inside of its fan
+/// of triangles, in the rendered mesh only. A visual aid that makes a cut
+/// visible as a gap; the kernel mesh is unchanged.
+pub fn write_opened_surface_into(
+    surface: &SurfaceMesh,
+    mesh: &mut Mesh,
+    place: impl Fn(DVec3) -> DVec3,
+    opening: f64,
+    keep: impl Fn(VertexId) -> bool,
+) {
+    let opened = |v: VertexId| -> DVec3 {
+        let p = surface.position(v);
+        if opening == 0.0 || !surface.is_boundary_vertex(v) || keep(v) {
+            return p;
+        }
+        let mut inward = DVec3::ZERO;
+        for h in surface.outgoing(v) {
+            if surface.face(h).is_some() {
+                let [a, b] = [surface.target(h), surface.target(surface.next(h))];
+                inward += (surface.position(a) + surface.position(b)) * 0.5 - p;
+            }
+        }
+        p + inward.normalize_or_zero() * opening
+    };
     let mut normals: HashMap<VertexId, DVec3> = HashMap::with_capacity(surface.vertex_count());
     for f in surface.faces() {
         let [a, b, c] = surface.face_positions(f).map(&place);
@@ -119,7 +148,7 @@ pub fn write_mapped_surface_into(
             let uv = surface.corner_uv(h);
             let key = (v, [uv.x.to_bits(), uv.y.to_bits()]);
             let i = *slot.entry(key).or_insert_with(|| {
-                let p = place(surface.position(v));
+                let p = place(opened(v));
                 let n = normals
                     .get(&v)
                     .copied()

@@ -3,7 +3,7 @@
 use super::components::{
     CuttableSurface, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
 };
-use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_mapped_surface_into};
+use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_opened_surface_into};
 use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
 };
@@ -301,7 +301,13 @@ pub(crate) fn regenerate(
             continue;
         };
         let frame = state.frame;
-        write_mapped_surface_into(state.mesh(), &mut mesh, |p| frame.to_local(p));
+        write_opened_surface_into(
+            state.mesh(),
+            &mut mesh,
+            |p| frame.to_local(p),
+            state.opening,
+            |v| state.rim.contains(&v),
+        );
         let q = metrics::quality(state.mesh());
         remeshed.write(SurfaceRemeshed {
             surface,
