@@ -10,7 +10,12 @@
 //!
 //! Hold the left mouse button and drag across the grid to cut; release to
 //! lift the scalpel. The triangulation is drawn thin, the boundary (and with
-//! it every incision) thick, the active node red. `--script FILE` plays a
+//! it every incision) thick. The panel shows the triangle count, the smallest
+//! and largest angle and a histogram of smallest angles; it switches between
+//! `grid:5x5` and `grid:19x19`, sets `eps_edge`, `eps_entry`, `eps_exit` and
+//! the cutter (applied on *Reset*), and records the scalpel path, saves it
+//! (`cut_2d_recorded.json`, a point trajectory for `replay`) and plays it
+//! back; the scalpel ignores the mouse over the panel. `--script FILE` plays a
 //! point trajectory (the format of the `replay` example, in the mesh's own
 //! coordinates) instead of the mouse, one sample a frame; `--screenshot PATH`
 //! saves a picture once the script has played (or the scene has settled) and
@@ -18,8 +23,10 @@
 
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, Trajectory};
 use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::metrics::{self, AngleHistogram};
 use bevy_incision::plugin::SurfaceCutState;
 use bevy_incision::plugin::convert::bevy_mesh_from_surface;
 use bevy_incision::prelude::*;
@@ -44,6 +51,41 @@ struct Playback {
 
 #[derive(Component)]
 struct Blade;
+
+/// Everything `setup` spawns, despawned on reset.
+#[derive(Component)]
+struct SceneEntity;
+
+/// The panel's settings.
+#[derive(Resource)]
+struct Panel {
+    eps_edge: f64,
+    eps_entry: f64,
+    eps_exit: f64,
+    subdivision: bool,
+    recording: bool,
+    recorded: Vec<Vec<Vec2>>,
+    pointer_over: bool,
+    reset: bool,
+    message: String,
+}
+
+impl Default for Panel {
+    fn default() -> Self {
+        let d = CuttableSurface::default();
+        Self {
+            eps_edge: d.eps_edge,
+            eps_entry: d.eps_entry,
+            eps_exit: d.eps_exit,
+            subdivision: false,
+            recording: false,
+            recorded: Vec::new(),
+            pointer_over: false,
+            reset: false,
+            message: String::new(),
+        }
+    }
+}
 
 fn parse() -> Result<Options, String> {
     let mut o = Options {
@@ -102,11 +144,15 @@ fn main() -> AppExit {
             }),
             ..default()
         }))
+        .add_plugins(EguiPlugin::default())
         .add_plugins(IncisionPlugin::default())
         .insert_resource(ClearColor(Color::srgb(0.96, 0.96, 0.94)))
         .insert_resource(options)
         .init_resource::<Playback>()
+        .init_resource::<Panel>()
         .add_systems(Startup, setup)
+        .add_systems(EguiPrimaryContextPass, panel)
+        .add_systems(Update, reset_when_asked.before(IncisionSystems::Sweep))
         .add_systems(
             Update,
             (
@@ -121,6 +167,7 @@ fn main() -> AppExit {
 fn setup(
     mut commands: Commands,
     options: Res<Options>,
+    panel: Res<Panel>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
     mut exit: MessageWriter<AppExit>,
@@ -149,9 +196,21 @@ fn setup(
             cull_mode: None,
             ..default()
         })),
-        CuttableSurface::default(),
+        CuttableSurface {
+            cutter: if panel.subdivision {
+                CutterChoice::Subdivision
+            } else {
+                CutterChoice::Delaunay
+            },
+            eps_edge: panel.eps_edge,
+            eps_entry: panel.eps_entry,
+            eps_exit: panel.eps_exit,
+            ..default()
+        },
+        SceneEntity,
     ));
     commands.spawn((
+        SceneEntity,
         Camera3d::default(),
         Projection::Orthographic(OrthographicProjection {
             scaling_mode: bevy::camera::ScalingMode::FixedVertical {
@@ -163,6 +222,7 @@ fn setup(
     ));
     // A blade pointing down -Z (the plane's normal), lifted above the plane.
     commands.spawn((
+        SceneEntity,
         Scalpel { length: 0.5 },
         Blade,
         Transform::from_xyz(lo.x - 1.0, centre.y, 1.0)
@@ -172,8 +232,10 @@ fn setup(
 
 /// Moves the blade: down into the plane (z from 0.25 to −0.25) where the
 /// mouse or the script says, up out of it otherwise.
+#[allow(clippy::too_many_arguments)]
 fn drive_scalpel(
     options: Res<Options>,
+    mut panel: ResMut<Panel>,
     mut playback: ResMut<Playback>,
     time: Res<Time<Real>>,
     buttons: Res<ButtonInput<MouseButton>>,
@@ -203,6 +265,9 @@ fn drive_scalpel(
             }
         }
     } else {
+        if panel.pointer_over {
+            return;
+        }
         let (Ok(window), Ok((camera, cam))) = (windows.single(), cameras.single()) else {
             return;
         };
@@ -215,10 +280,17 @@ fn drive_scalpel(
         let Some(d) = ray.intersect_plane(Vec3::ZERO, InfinitePlane3d::new(Vec3::Z)) else {
             return;
         };
-        (
-            ray.get_point(d).truncate(),
-            buttons.pressed(MouseButton::Left),
-        )
+        let at = ray.get_point(d).truncate();
+        let down = buttons.pressed(MouseButton::Left);
+        if panel.recording {
+            if buttons.just_pressed(MouseButton::Left) {
+                panel.recorded.push(Vec::new());
+            }
+            if down && let Some(stroke) = panel.recorded.last_mut() {
+                stroke.push(at);
+            }
+        }
+        (at, down)
     };
     blade.translation = at.extend(if down { 0.25 } else { 1.0 });
 }
@@ -296,4 +368,126 @@ fn screenshot_when_done(
         }
         _ => {}
     }
+}
+
+/// Reset: the scene is rebuilt with the panel's settings (and mesh).
+fn reset_when_asked(
+    mut commands: Commands,
+    mut panel: ResMut<Panel>,
+    entities: Query<Entity, With<SceneEntity>>,
+) {
+    if !panel.reset {
+        return;
+    }
+    panel.reset = false;
+    for e in &entities {
+        commands.entity(e).despawn();
+    }
+    commands.run_system_cached(setup);
+}
+
+/// A bar chart of a histogram.
+fn histogram(ui: &mut egui::Ui, counts: &[usize]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(220.0, 60.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
+    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f32;
+    let w = rect.width() / counts.len().max(1) as f32;
+    for (i, &c) in counts.iter().enumerate() {
+        let h = (c as f32 / top).sqrt() * rect.height();
+        let x = rect.left() + i as f32 * w;
+        painter.rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(x + 1.0, rect.bottom() - h),
+                egui::pos2(x + w - 1.0, rect.bottom()),
+            ),
+            0.0,
+            egui::Color32::from_rgb(192, 57, 43),
+        );
+    }
+}
+
+fn panel(
+    mut contexts: EguiContexts,
+    mut panel: ResMut<Panel>,
+    mut options: ResMut<Options>,
+    mut playback: ResMut<Playback>,
+    surfaces: Query<&SurfaceCutState>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let panel = &mut *panel;
+    egui::Window::new("cut_2d")
+        .default_pos(egui::pos2(8.0, 8.0))
+        .resizable(false)
+        .default_open(options.screenshot.is_none())
+        .show(ctx, |ui| {
+            for state in &surfaces {
+                let q = metrics::quality(state.mesh());
+                ui.label(format!(
+                    "{} triangles, angles {:.1}°–{:.1}°",
+                    q.triangles, q.min_angle_deg, q.max_angle_deg
+                ));
+                let h = AngleHistogram::of(state.mesh(), 30);
+                ui.label("smallest angle per triangle, 0°–60°:");
+                histogram(ui, &h.min_angle[..10.min(h.min_angle.len())]);
+            }
+            ui.separator();
+            ui.horizontal(|ui| {
+                for grid in ["grid:5x5", "grid:19x19"] {
+                    if ui.selectable_label(options.mesh == grid, grid).clicked() {
+                        options.mesh = grid.to_string();
+                        panel.reset = true;
+                    }
+                }
+            });
+            ui.add(egui::Slider::new(&mut panel.eps_edge, 0.0..=0.6).text("eps_edge (h̄)"));
+            ui.add(egui::Slider::new(&mut panel.eps_entry, 0.0..=0.5).text("eps_entry (h̄)"));
+            ui.add(egui::Slider::new(&mut panel.eps_exit, 0.0..=0.5).text("eps_exit (h̄)"));
+            ui.horizontal(|ui| {
+                ui.radio_value(&mut panel.subdivision, false, "Delaunay");
+                ui.radio_value(&mut panel.subdivision, true, "subdivision");
+            });
+            if ui.button("Reset (applies the settings)").clicked() {
+                panel.reset = true;
+            }
+            ui.separator();
+            ui.horizontal(|ui| {
+                let label = if panel.recording {
+                    "Stop recording"
+                } else {
+                    "Record"
+                };
+                if ui.button(label).clicked() {
+                    if !panel.recording {
+                        panel.recorded.clear();
+                    }
+                    panel.recording = !panel.recording;
+                }
+                if ui.button("Replay").clicked() && !panel.recorded.is_empty() {
+                    options.script = Some(panel.recorded.clone());
+                    *playback = Playback::default();
+                    panel.recording = false;
+                    panel.reset = true;
+                }
+                if ui.button("Save").clicked() && !panel.recorded.is_empty() {
+                    let strokes = panel
+                        .recorded
+                        .iter()
+                        .map(|s| s.iter().map(|p| p.as_dvec2()).collect())
+                        .collect();
+                    let path = "cut_2d_recorded.json";
+                    panel.message =
+                        match std::fs::write(path, Trajectory::points(strokes).to_json()) {
+                            Ok(()) => format!("saved {path}"),
+                            Err(e) => format!("cannot write {path}: {e}"),
+                        };
+                }
+            });
+            ui.label(format!("{} recorded strokes", panel.recorded.len()));
+            if !panel.message.is_empty() {
+                ui.label(&panel.message);
+            }
+        });
+    panel.pointer_over = ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input();
+    Ok(())
 }

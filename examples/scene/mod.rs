@@ -1,0 +1,745 @@
+//! The 3D scenes' shared code (`skin`, `surface`, `compare`): a mesh (or two,
+//! side by side) cut through the plugin by a scalpel that follows the cursor
+//! or a script, an orbiting camera, and an egui panel.
+//!
+//! **Controls.** The scalpel (drawn as a line) follows the cursor, standing
+//! on the surface point under it along the surface's normal. Hold the left
+//! button to push it in: it pierces the skin (or enters through the mesh's
+//! rim) and cuts as the mouse moves; release to pull it out. Drag with the
+//! right button to orbit, scroll to zoom; the camera turns slowly on its own
+//! when left alone. The incisions' edges are drawn in dark red. The panel
+//! shows the triangle count, the smallest and largest angle and a histogram
+//! of smallest angles; it sets `eps_edge`, `eps_entry`, `eps_exit` and the
+//! cutter (applied on *Reset*), toggles a wireframe, and records the scalpel
+//! path and plays it back. The scalpel ignores the mouse over the panel.
+//!
+//! Arguments: `--mesh PATH|SPEC` another `.obj`/`.gltf`/`.glb` file or a
+//! generator spec; `--script FILE` plays a blade trajectory (the `"segment"`
+//! format of `replay`, in the mesh's coordinates, one sample per frame)
+//! instead of the mouse; `--screenshot PATH` saves a picture once the script
+//! has played and the scene has rendered (waiting `--settle SECONDS`, 4 by
+//! default, for the shaders) and exits.
+
+use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::picking::mesh_picking::ray_cast::{MeshRayCast, MeshRayCastSettings};
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
+use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
+use bevy_incision::mesh::SurfaceMesh;
+use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::metrics::{self, AngleHistogram};
+use bevy_incision::plugin::SurfaceCutState;
+use bevy_incision::plugin::convert::bevy_mesh_from_surface;
+use bevy_incision::prelude::*;
+use glam::DVec3;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// What distinguishes one scene from another.
+pub struct SceneSpec {
+    /// The example's name, for messages and the window title.
+    pub name: &'static str,
+    /// The mesh shown without `--mesh`.
+    pub mesh: &'static str,
+    /// Two copies side by side, cut by the Delaunay method (left) and by
+    /// subdivision (right) along the same path.
+    pub compare: bool,
+    /// The visual opening of the cuts, as a fraction of h̄.
+    pub opening: f64,
+}
+
+#[derive(Resource, Clone)]
+struct Options {
+    name: &'static str,
+    mesh: String,
+    script: Option<PathBuf>,
+    screenshot: Option<PathBuf>,
+    settle: f32,
+    compare: bool,
+    opening: f64,
+}
+
+/// Blade samples to play, one per frame; `None` between strokes (the scalpel
+/// is pulled away).
+#[derive(Resource, Default)]
+struct Script {
+    samples: Vec<Option<(Vec3, Vec3)>>,
+    next: usize,
+}
+
+impl Script {
+    fn done(&self) -> bool {
+        self.next >= self.samples.len()
+    }
+}
+
+/// The mesh as loaded and the scene's size.
+#[derive(Resource)]
+struct Surface {
+    mesh: SurfaceMesh,
+    size: f32,
+}
+
+/// The panel's settings and what it shows.
+#[derive(Resource)]
+struct Panel {
+    eps_edge: f64,
+    eps_entry: f64,
+    eps_exit: f64,
+    subdivision: bool,
+    wireframe: bool,
+    recording: bool,
+    recorded: Vec<Vec<(DVec3, DVec3)>>,
+    pointer_over: bool,
+    reset: bool,
+    message: String,
+}
+
+/// A cuttable copy of the mesh and where it sits.
+#[derive(Component)]
+struct Copy {
+    place: Transform,
+    label: &'static str,
+}
+
+/// The scalpel of the copy placed at `place`.
+#[derive(Component)]
+struct Blade {
+    place: Transform,
+}
+
+#[derive(Component)]
+struct Orbit {
+    yaw: f32,
+    pitch: f32,
+    distance: f32,
+    target: Vec3,
+    idle: f32,
+}
+
+fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
+    let mut o = Options {
+        name: spec.name,
+        mesh: spec.mesh.to_string(),
+        script: None,
+        screenshot: None,
+        settle: 4.0,
+        compare: spec.compare,
+        opening: spec.opening,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--mesh" => o.mesh = it.next().ok_or("--mesh needs a path or spec")?,
+            "--script" => o.script = Some(it.next().ok_or("--script needs a path")?.into()),
+            "--screenshot" => {
+                o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
+            }
+            "--settle" => {
+                o.settle = it
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .ok_or("--settle needs a number of seconds")?
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(o)
+}
+
+fn script_from(t: &Trajectory) -> Script {
+    let mut script = Script::default();
+    for stroke in &t.strokes {
+        for s in stroke {
+            if let Sample::Segment { head, tail } = *s {
+                script.samples.push(Some((head.as_vec3(), tail.as_vec3())));
+            }
+        }
+        script.samples.push(None);
+    }
+    script
+}
+
+/// Runs the scene.
+pub fn run(spec: SceneSpec) -> AppExit {
+    let options = match parse_args(&spec) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!(
+                "{}: {e}\nusage: {} [--mesh PATH|SPEC] [--script FILE] [--screenshot OUT.png] [--settle SECONDS]",
+                spec.name, spec.name
+            );
+            std::process::exit(2);
+        }
+    };
+    let mesh = match load_or_generate(&options.mesh) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{}: cannot use {}: {e}", spec.name, options.mesh);
+            std::process::exit(2);
+        }
+    };
+    let mut script = Script::default();
+    if let Some(path) = &options.script {
+        match Trajectory::load(path) {
+            Ok(t) if t.kind == ScalpelKind::Segment => script = script_from(&t),
+            Ok(_) => {
+                eprintln!(
+                    "{}: {}: a point trajectory; this scene needs a blade (\"segment\") trajectory",
+                    spec.name,
+                    path.display()
+                );
+                std::process::exit(2);
+            }
+            Err(e) => {
+                eprintln!("{}: {}: {e}", spec.name, path.display());
+                std::process::exit(2);
+            }
+        }
+    }
+    let q = metrics::quality(&mesh);
+    println!(
+        "{}: {} triangles, {} vertices, angles {:.1}°–{:.1}°",
+        spec.name, q.triangles, q.vertices, q.min_angle_deg, q.max_angle_deg
+    );
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for v in mesh.vertices() {
+        let p = mesh.position(v).as_vec3();
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let size = (hi - lo).length();
+    let defaults = CuttableSurface::default();
+    App::new()
+        .add_plugins(
+            DefaultPlugins.set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: format!("bevy_incision: {}", spec.name),
+                    resolution: if spec.compare {
+                        (1280u32, 720u32)
+                    } else {
+                        (960u32, 720u32)
+                    }
+                    .into(),
+                    ..default()
+                }),
+                ..default()
+            }),
+        )
+        .add_plugins(EguiPlugin::default())
+        .insert_resource(ClearColor(Color::srgb(0.11, 0.12, 0.14)))
+        .insert_resource(options)
+        .insert_resource(Surface { mesh, size })
+        .insert_resource(script)
+        .insert_resource(Panel {
+            eps_edge: defaults.eps_edge,
+            eps_entry: defaults.eps_entry,
+            eps_exit: defaults.eps_exit,
+            subdivision: false,
+            wireframe: false,
+            recording: false,
+            recorded: Vec::new(),
+            pointer_over: false,
+            reset: false,
+            message: String::new(),
+        })
+        .add_plugins(IncisionPlugin::default())
+        .add_systems(Startup, (setup, spawn_copies))
+        .add_systems(EguiPrimaryContextPass, panel)
+        .add_systems(
+            Update,
+            (
+                orbit_camera,
+                reset_when_asked,
+                (follow_cursor, play_script, record)
+                    .chain()
+                    .before(IncisionSystems::Sweep),
+                draw_incisions.after(IncisionSystems::Regenerate),
+                screenshot_when_settled,
+            ),
+        )
+        .run()
+}
+
+fn setup(
+    mut commands: Commands,
+    surface: Res<Surface>,
+    options: Res<Options>,
+    mut gizmo_config: ResMut<GizmoConfigStore>,
+) {
+    gizmo_config
+        .config_mut::<DefaultGizmoConfigGroup>()
+        .0
+        .line
+        .width = 3.0;
+    let s = &surface.mesh;
+    let mesh_centre = s.vertices().map(|v| s.position(v).as_vec3()).sum::<Vec3>()
+        / s.vertex_count().max(1) as f32;
+    let placed = places(&options, surface.size);
+    let centre = placed
+        .iter()
+        .map(|(p, ..)| p.transform_point(mesh_centre))
+        .sum::<Vec3>()
+        / placed.len() as f32;
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9000.0,
+            shadow_maps_enabled: false,
+            ..default()
+        },
+        Transform::from_xyz(2.0, 3.0, 2.5).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 400.0,
+        ..default()
+    });
+    // The compare scene looks at its two copies from the front, a little to
+    // the left of their middle so the panel does not hide the first.
+    let orbit = if options.compare {
+        Orbit {
+            yaw: 0.0,
+            pitch: 0.6,
+            distance: 2.3 * surface.size,
+            target: centre - Vec3::X * 0.2 * surface.size,
+            idle: 10.0,
+        }
+    } else {
+        Orbit {
+            yaw: 2.3,
+            pitch: 0.25,
+            distance: 1.05 * surface.size,
+            target: centre,
+            idle: 10.0,
+        }
+    };
+    commands.spawn((Camera3d::default(), orbit_transform(&orbit), orbit));
+}
+
+/// Where the copies sit: one at the origin, or two side by side. A
+/// generated mesh (`bell:14`, …) has its up along +z and is turned to stand
+/// on Bevy's +y; a file is shown as it is.
+fn places(options: &Options, size: f32) -> Vec<(Transform, &'static str, bool)> {
+    let turn = if std::path::Path::new(&options.mesh).exists() {
+        Quat::IDENTITY
+    } else {
+        Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+    };
+    let at = |x: f32| Transform::from_translation(Vec3::X * x).with_rotation(turn);
+    if options.compare {
+        let d = 0.55 * size;
+        vec![(at(-d), "Delaunay", false), (at(d), "subdivision", true)]
+    } else {
+        vec![(at(0.0), "", false)]
+    }
+}
+
+/// Spawns the cuttable copies (and their scalpels) with the panel's settings.
+fn spawn_copies(
+    mut commands: Commands,
+    surface: Res<Surface>,
+    options: Res<Options>,
+    panel: Res<Panel>,
+    assets: Res<AssetServer>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let s = &surface.mesh;
+    let is_spot = options.mesh.ends_with("spot_triangulated.obj");
+    let material = materials.add(if is_spot && s.has_uvs() {
+        StandardMaterial {
+            base_color_texture: Some(assets.load("spot/spot_texture.png")),
+            perceptual_roughness: 0.6,
+            ..default()
+        }
+    } else {
+        StandardMaterial {
+            base_color: Color::srgb(0.93, 0.72, 0.64),
+            perceptual_roughness: 0.6,
+            double_sided: true,
+            cull_mode: None,
+            ..default()
+        }
+    });
+    let mesh = meshes.add(bevy_mesh_from_surface(s));
+    for (place, label, subdivision) in places(&options, surface.size) {
+        let cutter = if subdivision || panel.subdivision {
+            CutterChoice::Subdivision
+        } else {
+            CutterChoice::Delaunay
+        };
+        commands.spawn((
+            Mesh3d(mesh.clone()),
+            MeshMaterial3d(material.clone()),
+            place,
+            CuttableSurface {
+                cutter,
+                eps_edge: panel.eps_edge,
+                eps_entry: panel.eps_entry,
+                eps_exit: panel.eps_exit,
+                opening: options.opening,
+                ..default()
+            },
+            Copy { place, label },
+        ));
+        // The scalpel starts far away; it follows the cursor (or the script).
+        commands.spawn((
+            Scalpel {
+                length: 0.12 * surface.size,
+            },
+            Blade { place },
+            Transform::from_translation(Vec3::Y * 10.0 * surface.size),
+        ));
+    }
+}
+
+/// Reset: the copies and scalpels are replaced by fresh ones with the
+/// panel's settings.
+fn reset_when_asked(
+    mut commands: Commands,
+    mut panel: ResMut<Panel>,
+    copies: Query<Entity, With<Copy>>,
+    blades: Query<Entity, With<Blade>>,
+) {
+    if !panel.reset {
+        return;
+    }
+    panel.reset = false;
+    for e in copies.iter().chain(blades.iter()) {
+        commands.entity(e).despawn();
+    }
+    commands.run_system_cached(spawn_copies);
+}
+
+fn orbit_transform(o: &Orbit) -> Transform {
+    let dir = Vec3::new(
+        o.yaw.sin() * o.pitch.cos(),
+        o.pitch.sin(),
+        o.yaw.cos() * o.pitch.cos(),
+    );
+    Transform::from_translation(o.target + dir * o.distance).looking_at(o.target, Vec3::Y)
+}
+
+fn orbit_camera(
+    time: Res<Time>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    motion: Res<AccumulatedMouseMotion>,
+    scroll: Res<AccumulatedMouseScroll>,
+    options: Res<Options>,
+    panel: Res<Panel>,
+    mut cameras: Query<(&mut Orbit, &mut Transform)>,
+) {
+    for (mut o, mut t) in &mut cameras {
+        if !panel.pointer_over {
+            if buttons.pressed(MouseButton::Right) && motion.delta != Vec2::ZERO {
+                o.yaw -= motion.delta.x * 0.008;
+                o.pitch = (o.pitch + motion.delta.y * 0.008).clamp(-1.4, 1.4);
+                o.idle = 0.0;
+            }
+            if scroll.delta.y != 0.0 {
+                o.distance = (o.distance * (1.0 - 0.1 * scroll.delta.y)).max(0.05);
+                o.idle = 0.0;
+            }
+        }
+        if buttons.pressed(MouseButton::Left) {
+            o.idle = 0.0;
+        }
+        o.idle += time.delta_secs();
+        // Turn slowly when left alone (not while taking a scripted picture).
+        if o.idle > 3.0 && options.screenshot.is_none() && options.script.is_none() {
+            o.yaw += 0.25 * time.delta_secs();
+        }
+        *t = orbit_transform(&o);
+    }
+}
+
+/// Places a blade from `head` to `tip`.
+fn place(t: &mut Transform, scalpel: &mut Scalpel, head: Vec3, tip: Vec3) {
+    let d = tip - head;
+    scalpel.length = d.length().max(1e-6);
+    *t = Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(
+        Vec3::NEG_Y,
+        d.normalize_or(Vec3::NEG_Y),
+    ));
+}
+
+/// The blade stands on the surface point under the cursor along its normal:
+/// its tip just above the surface, or (left button held) pushed in. In the
+/// compare scene both copies' scalpels follow the same point of the mesh.
+#[allow(clippy::too_many_arguments)]
+fn follow_cursor(
+    options: Res<Options>,
+    surface: Res<Surface>,
+    panel: Res<Panel>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    windows: Query<&Window>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    copies: Query<&Copy>,
+    mut ray_cast: MeshRayCast,
+    mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
+) {
+    if options.script.is_some() || panel.pointer_over {
+        return;
+    }
+    let (Ok(window), Ok((camera, cam))) = (windows.single(), cameras.single()) else {
+        return;
+    };
+    let Some(cursor) = window.cursor_position() else {
+        return;
+    };
+    let Ok(ray) = camera.viewport_to_world(cam, cursor) else {
+        return;
+    };
+    let hit = ray_cast
+        .cast_ray(ray, &MeshRayCastSettings::default())
+        .iter()
+        .find_map(|(e, h)| copies.get(*e).ok().map(|c| (c.place, h.point, h.normal)));
+    let Some((hit_copy, point, normal)) = hit else {
+        return;
+    };
+    // The point and normal in the mesh's own coordinates.
+    let local = hit_copy.compute_affine().inverse().transform_point3(point);
+    let normal = (hit_copy.rotation.inverse() * normal).normalize_or(Vec3::Y);
+    let size = surface.size;
+    for (mut t, mut scalpel, blade) in &mut scalpels {
+        let depth = if buttons.pressed(MouseButton::Left) {
+            -0.02 * size
+        } else {
+            0.02 * size
+        };
+        let tip = local + normal * depth;
+        let to_world = |p: Vec3| blade.place.transform_point(p);
+        place(
+            &mut t,
+            &mut scalpel,
+            to_world(tip + normal * 0.12 * size),
+            to_world(tip),
+        );
+    }
+}
+
+/// Plays the script: one blade sample per frame, in the mesh's coordinates.
+fn play_script(
+    mut script: ResMut<Script>,
+    surface: Res<Surface>,
+    mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
+) {
+    if script.done() {
+        return;
+    }
+    let sample = script.samples[script.next];
+    script.next += 1;
+    for (mut t, mut scalpel, blade) in &mut scalpels {
+        match sample {
+            Some((head, tip)) => place(
+                &mut t,
+                &mut scalpel,
+                blade.place.transform_point(head),
+                blade.place.transform_point(tip),
+            ),
+            None => t.translation = Vec3::Y * 10.0 * surface.size,
+        }
+    }
+}
+
+/// Records the first scalpel's blade (in the mesh's coordinates) while the
+/// left button is held, one stroke per press.
+fn record(
+    mut panel: ResMut<Panel>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    scalpels: Query<(&GlobalTransform, &Scalpel, &Blade)>,
+) {
+    if !panel.recording || panel.pointer_over {
+        return;
+    }
+    let Some((g, s, b)) = scalpels.iter().next() else {
+        return;
+    };
+    if buttons.just_pressed(MouseButton::Left) {
+        panel.recorded.push(Vec::new());
+    }
+    if buttons.pressed(MouseButton::Left) {
+        let to_mesh = b.place.compute_affine().inverse();
+        let head = to_mesh
+            .transform_point3(g.transform_point(Vec3::ZERO))
+            .as_dvec3();
+        let tip = to_mesh
+            .transform_point3(g.transform_point(Vec3::NEG_Y * s.length))
+            .as_dvec3();
+        if let Some(stroke) = panel.recorded.last_mut() {
+            stroke.push((head, tip));
+        }
+    }
+}
+
+/// Draws the incisions (the cut meshes' boundary edges), the wireframe when
+/// asked, and the scalpels.
+fn draw_incisions(
+    mut gizmos: Gizmos,
+    panel: Res<Panel>,
+    surfaces: Query<(&SurfaceCutState, &GlobalTransform)>,
+    scalpels: Query<(&GlobalTransform, &Scalpel)>,
+) {
+    for (state, g) in &surfaces {
+        let m = state.mesh();
+        let p = |v| g.transform_point(state.to_local(m.position(v)).as_vec3());
+        for e in m.edges() {
+            let [a, b] = m.edge_vertices(e);
+            if m.is_boundary_edge(e) {
+                gizmos.line(p(a), p(b), Color::srgb(0.45, 0.0, 0.02));
+            } else if panel.wireframe {
+                gizmos.line(p(a), p(b), Color::srgba(0.1, 0.1, 0.12, 0.6));
+            }
+        }
+    }
+    for (g, s) in &scalpels {
+        gizmos.line(
+            g.transform_point(Vec3::ZERO),
+            g.transform_point(Vec3::NEG_Y * s.length),
+            Color::srgb(0.85, 0.88, 0.92),
+        );
+    }
+}
+
+/// A bar chart of a histogram.
+fn histogram(ui: &mut egui::Ui, counts: &[usize], color: egui::Color32) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(220.0, 60.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(30));
+    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f32;
+    let w = rect.width() / counts.len().max(1) as f32;
+    for (i, &c) in counts.iter().enumerate() {
+        // Square-root scale: the many untouched triangles do not hide the few.
+        let h = (c as f32 / top).sqrt() * rect.height();
+        let x = rect.left() + i as f32 * w;
+        painter.rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(x + 1.0, rect.bottom() - h),
+                egui::pos2(x + w - 1.0, rect.bottom()),
+            ),
+            0.0,
+            color,
+        );
+    }
+}
+
+fn panel(
+    mut contexts: EguiContexts,
+    mut panel: ResMut<Panel>,
+    mut script: ResMut<Script>,
+    options: Res<Options>,
+    surfaces: Query<(&SurfaceCutState, &Copy)>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let panel = &mut *panel;
+    egui::Window::new(options.name)
+        .default_pos(egui::pos2(8.0, 8.0))
+        .resizable(false)
+        .show(ctx, |ui| {
+            let mut copies: Vec<_> = surfaces.iter().collect();
+            copies.sort_by(|a, b| a.1.place.translation.x.total_cmp(&b.1.place.translation.x));
+            for (state, copy) in copies {
+                let q = metrics::quality(state.mesh());
+                if !copy.label.is_empty() {
+                    ui.strong(copy.label);
+                }
+                ui.label(format!(
+                    "{} triangles, angles {:.1}°–{:.1}°",
+                    q.triangles, q.min_angle_deg, q.max_angle_deg
+                ));
+                let h = AngleHistogram::of(state.mesh(), 30);
+                ui.label("smallest angle per triangle, 0°–60°:");
+                histogram(
+                    ui,
+                    &h.min_angle[..10.min(h.min_angle.len())],
+                    egui::Color32::from_rgb(192, 57, 43),
+                );
+            }
+            ui.separator();
+            ui.add(egui::Slider::new(&mut panel.eps_edge, 0.0..=0.6).text("eps_edge (h̄)"));
+            ui.add(egui::Slider::new(&mut panel.eps_entry, 0.0..=0.5).text("eps_entry (h̄)"));
+            ui.add(egui::Slider::new(&mut panel.eps_exit, 0.0..=0.5).text("eps_exit (h̄)"));
+            if !options.compare {
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut panel.subdivision, false, "Delaunay");
+                    ui.radio_value(&mut panel.subdivision, true, "subdivision");
+                });
+            }
+            ui.checkbox(&mut panel.wireframe, "wireframe");
+            if ui.button("Reset (applies the settings)").clicked() {
+                panel.reset = true;
+            }
+            ui.separator();
+            ui.horizontal(|ui| {
+                let label = if panel.recording {
+                    "Stop recording"
+                } else {
+                    "Record"
+                };
+                if ui.button(label).clicked() {
+                    if !panel.recording {
+                        panel.recorded.clear();
+                    }
+                    panel.recording = !panel.recording;
+                }
+                if ui.button("Replay").clicked() && !panel.recorded.is_empty() {
+                    let t = Trajectory::blades(panel.recorded.clone());
+                    *script = script_from(&t);
+                    panel.recording = false;
+                    panel.reset = true;
+                }
+                if ui.button("Save").clicked() && !panel.recorded.is_empty() {
+                    let t = Trajectory::blades(panel.recorded.clone());
+                    let path = format!("{}_recorded.json", options.name);
+                    panel.message = match std::fs::write(&path, t.to_json()) {
+                        Ok(()) => format!("saved {path}"),
+                        Err(e) => format!("cannot write {path}: {e}"),
+                    };
+                }
+            });
+            let strokes = panel.recorded.len();
+            ui.label(format!("{strokes} recorded strokes"));
+            if !panel.message.is_empty() {
+                ui.label(&panel.message);
+            }
+        });
+    panel.pointer_over = ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input();
+    Ok(())
+}
+
+/// Saves one screenshot once the script has played and `--settle` seconds
+/// have passed (debug builds need a few seconds to compile shaders; earlier
+/// frames are black), then exits once the file exists.
+fn screenshot_when_settled(
+    mut commands: Commands,
+    time: Res<Time<Real>>,
+    options: Res<Options>,
+    script: Res<Script>,
+    mut requested: Local<Option<Duration>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let Some(path) = &options.screenshot else {
+        return;
+    };
+    if !script.done() {
+        return;
+    }
+    let now = time.elapsed();
+    match *requested {
+        None if now.as_secs_f32() >= options.settle => {
+            commands
+                .spawn(Screenshot::primary_window())
+                .observe(save_to_disk(path.clone()));
+            *requested = Some(now);
+        }
+        Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
+            if !path.exists() {
+                error!("{}: the screenshot was not saved", options.name);
+                exit.write(AppExit::error());
+            } else {
+                exit.write(AppExit::Success);
+            }
+        }
+        _ => {}
+    }
+}
