@@ -17,7 +17,8 @@
 //! (`cut_2d_recorded.json`, a point trajectory for `replay`) and plays it
 //! back; the scalpel ignores the mouse over the panel. `--script FILE` plays a
 //! point trajectory (the format of the `replay` example, in the mesh's own
-//! coordinates) instead of the mouse, one sample a frame; `--screenshot PATH`
+//! coordinates) instead of the mouse, one sample a frame (`--repeat`: over
+//! and over, a soak test); `--screenshot PATH`
 //! saves a picture once the script has played (or the scene has settled) and
 //! exits.
 
@@ -39,6 +40,7 @@ struct Options {
     mesh: String,
     script: Option<Vec<Vec<Vec2>>>,
     screenshot: Option<PathBuf>,
+    repeat: bool,
 }
 
 /// Where the scripted playback is: stroke, sample, and lifted frames left.
@@ -119,6 +121,7 @@ fn parse() -> Result<Options, String> {
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
+            "--repeat" => o.repeat = true,
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -130,7 +133,7 @@ fn main() -> AppExit {
         Ok(o) => o,
         Err(e) => {
             eprintln!(
-                "cut_2d: {e}\nusage: cut_2d [--mesh SPEC|FILE] [--script FILE] [--screenshot OUT.png]"
+                "cut_2d: {e}\nusage: cut_2d [--mesh SPEC|FILE] [--script FILE [--repeat]] [--screenshot OUT.png]"
             );
             std::process::exit(2);
         }
@@ -248,6 +251,10 @@ fn drive_scalpel(
     };
     let (at, down) = if let Some(script) = &options.script {
         let pb = &mut *playback;
+        if options.repeat && pb.stroke >= script.len() {
+            // `--repeat`: over and over, on the mesh as cut so far.
+            *pb = Playback::default();
+        }
         match script.get(pb.stroke) {
             None => {
                 pb.done_at.get_or_insert(time.elapsed());

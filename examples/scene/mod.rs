@@ -16,7 +16,8 @@
 //! Arguments: `--mesh PATH|SPEC` another `.obj`/`.gltf`/`.glb` file or a
 //! generator spec; `--script FILE` plays a blade trajectory (the `"segment"`
 //! format of `replay`, in the mesh's coordinates, one sample per frame)
-//! instead of the mouse; `--screenshot PATH` saves a picture once the script
+//! instead of the mouse (`--repeat` plays it over and over, cutting the mesh
+//! as cut so far: a soak test); `--screenshot PATH` saves a picture once the script
 //! has played and the scene has rendered (waiting `--settle SECONDS`, 4 by
 //! default, for the shaders) and exits.
 
@@ -58,6 +59,7 @@ struct Options {
     settle: f32,
     compare: bool,
     opening: f64,
+    repeat: bool,
 }
 
 /// Blade samples to play, one per frame; `None` between strokes (the scalpel
@@ -127,12 +129,14 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
         settle: 4.0,
         compare: spec.compare,
         opening: spec.opening,
+        repeat: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
             "--mesh" => o.mesh = it.next().ok_or("--mesh needs a path or spec")?,
             "--script" => o.script = Some(it.next().ok_or("--script needs a path")?.into()),
+            "--repeat" => o.repeat = true,
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
@@ -167,7 +171,7 @@ pub fn run(spec: SceneSpec) -> AppExit {
         Ok(o) => o,
         Err(e) => {
             eprintln!(
-                "{}: {e}\nusage: {} [--mesh PATH|SPEC] [--script FILE] [--screenshot OUT.png] [--settle SECONDS]",
+                "{}: {e}\nusage: {} [--mesh PATH|SPEC] [--script FILE [--repeat]] [--screenshot OUT.png] [--settle SECONDS]",
                 spec.name, spec.name
             );
             std::process::exit(2);
@@ -521,9 +525,14 @@ fn follow_cursor(
 /// Plays the script: one blade sample per frame, in the mesh's coordinates.
 fn play_script(
     mut script: ResMut<Script>,
+    options: Res<Options>,
     surface: Res<Surface>,
     mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
 ) {
+    if script.done() && options.repeat && !script.samples.is_empty() {
+        // `--repeat`: over and over, on the mesh as cut so far (a soak test).
+        script.next = 0;
+    }
     if script.done() {
         return;
     }
