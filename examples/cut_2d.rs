@@ -65,6 +65,8 @@ struct Panel {
     eps_entry: f64,
     eps_exit: f64,
     subdivision: bool,
+    /// Draw the interior edges (the triangulation), not only the boundary.
+    wireframe: bool,
     recording: bool,
     recorded: Vec<Vec<Vec2>>,
     pointer_over: bool,
@@ -80,6 +82,7 @@ impl Default for Panel {
             eps_entry: d.eps_entry,
             eps_exit: d.eps_exit,
             subdivision: false,
+            wireframe: true,
             recording: false,
             recorded: Vec::new(),
             pointer_over: false,
@@ -302,7 +305,7 @@ fn drive_scalpel(
     blade.translation = at.extend(if down { 0.25 } else { 1.0 });
 }
 
-fn draw_mesh(mut gizmos: Gizmos, surfaces: Query<&SurfaceCutState>) {
+fn draw_mesh(mut gizmos: Gizmos, panel: Res<Panel>, surfaces: Query<&SurfaceCutState>) {
     for state in &surfaces {
         let m = state.mesh();
         let place = |v| state.to_local(m.position(v)).as_vec3() + Vec3::Z * 0.01;
@@ -310,6 +313,8 @@ fn draw_mesh(mut gizmos: Gizmos, surfaces: Query<&SurfaceCutState>) {
             let [a, b] = m.edge_vertices(e);
             let (color, lift) = if m.is_boundary_edge(e) {
                 (Color::srgb(0.1, 0.1, 0.12), 0.02)
+            } else if !panel.wireframe {
+                continue;
             } else {
                 (Color::srgb(0.55, 0.58, 0.65), 0.0)
             };
