@@ -459,6 +459,7 @@ fn panel(
                 ui.radio_value(&mut panel.subdivision, false, "Delaunay");
                 ui.radio_value(&mut panel.subdivision, true, "subdivision");
             });
+            ui.checkbox(&mut panel.wireframe, "wireframe");
             if ui.button("Reset (applies the settings)").clicked() {
                 panel.reset = true;
             }
