@@ -502,3 +502,45 @@ fn the_subdivision_baseline_ends_its_cut_when_the_blade_is_pulled_out() {
     assert!(sub.incisions()[0].finished);
     assert!(sub.cut_tip().is_none());
 }
+
+/// The blade strokes of the fuzzing that found
+/// `regression_an_entry_fix_up_at_a_node_in_one_triangle_rechecks_its_second_split`:
+/// three wandering strokes of a blade of random tilt and length.
+fn wandering_strokes(seed: u64) -> Vec<Vec<Blade>> {
+    let mut rng = SplitMix64(seed);
+    let mut strokes = Vec::new();
+    for _ in 0..3 {
+        let mut at = DVec3::new(
+            rng.range(-1.3, 1.3),
+            rng.range(-1.3, 1.3),
+            rng.range(-0.3, 0.8),
+        );
+        let mut heading = DVec2::from_angle(rng.range(0.0, 6.3));
+        let tilt = DVec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        )
+        .normalize_or(DVec3::Z);
+        let len = rng.range(0.2, 2.0);
+        let mut stroke = Vec::new();
+        for _ in 0..150 {
+            heading = heading.rotate(DVec2::from_angle(rng.range(-0.4, 0.4)));
+            let step = rng.range(0.0, 0.06);
+            at += heading.extend(rng.range(-0.3, 0.3)) * step;
+            stroke.push(Blade::new(at + tilt * len, at));
+        }
+        strokes.push(stroke);
+    }
+    strokes
+}
+
+#[test]
+fn regression_an_entry_fix_up_at_a_node_in_one_triangle_rechecks_its_second_split() {
+    // Found by fuzzing (seed 190 on fold:24x8): the dent's node had both its
+    // boundary edges in one triangle, so the first split of the entry fix-up
+    // changed the triangle the second split had been checked against, and
+    // the second split panicked.
+    let mut c = SurfaceCutter::new(generate::folded_sheet(24, 8), CutParams::default());
+    play(&mut c, &wandering_strokes(190));
+}

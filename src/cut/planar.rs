@@ -425,7 +425,21 @@ impl DelaunayCutter {
             report.push(CutEvent::Refused(Refusal::FixUpDeferred));
             return;
         }
+        let c1 = self.mesh.origin(bi);
         let x1 = self.mesh.split_edge(bi.edge(), x);
+        // When both boundary edges belong to one triangle, the first split
+        // changed the triangle the second was checked against: check again,
+        // and take the first back if the second would now invert a triangle.
+        let bo = self.mesh.vertex_halfedge(a);
+        if self.mesh.can_split_edge(bo.edge(), x).is_err() {
+            if let Some(h) = self.mesh.find_halfedge(x1, c1)
+                && self.mesh.can_collapse(h).is_ok()
+            {
+                self.mesh.collapse(h);
+            }
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            return;
+        }
         let x2 = self.mesh.split_edge(bo.edge(), x);
         report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
         let here = self.pos2(a);
