@@ -14,8 +14,9 @@
 //! - the **kernel**, [`mesh`] and [`geom`]: a half-edge surface mesh with
 //!   checked topological operations, exact predicates, loaders, generators,
 //!   metrics and SVG pictures (no Bevy);
-//! - the **algorithm**, `cut` (the issues after the foundation): the Delaunay
-//!   cutter of the paper and the subdivision baseline (no Bevy);
+//! - the **algorithm**, [`cut`]: the Delaunay cutter of the paper in the
+//!   plane (a point scalpel) and on curved surfaces (a line scalpel), and the
+//!   subdivision baseline (no Bevy);
 //! - the **Bevy layer**, [`plugin`]: conversion between Bevy meshes and the
 //!   kernel, and the plugin.
 //!

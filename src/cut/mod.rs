@@ -1,6 +1,9 @@
-//! The cutting algorithm (no `bevy` here): the Delaunay cutter of §5.2 and the
-//! subdivision baseline of Figure 5.16, driven by plain calls
-//! ([`Cutter::move_scalpel`], [`Cutter::lift`]) that each return a
+//! The cutting algorithm (no `bevy` here): the Delaunay cutter in the plane
+//! with a point scalpel (§5.2, [`DelaunayCutter`]), the Delaunay cutter on
+//! surfaces with a line scalpel (§5.3.1, [`SurfaceCutter`]), and the
+//! subdivision baseline of Figure 5.16 ([`SubdivisionCutter`], with either
+//! scalpel), driven by plain calls ([`Cutter::move_scalpel`],
+//! [`BladeCutter::move_blade`], and their `lift`) that each return a
 //! [`StepReport`] of what happened.
 
 mod params;
