@@ -153,6 +153,24 @@ fn a_scalpel_dragged_across_a_flat_grid_cuts_it() {
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     state.mesh().validate().unwrap();
     assert_eq!(state.mesh().face_count(), triangle_count(&after));
+    // The state names the incision: one, finished, along the path.
+    let incisions = state.incisions();
+    assert_eq!(incisions.len(), 1);
+    assert!(incisions[0].finished);
+    let realized: Vec<Vec3> = incisions[0]
+        .realized
+        .iter()
+        .map(|&p| state.to_local(p).as_vec3())
+        .collect();
+    assert!(realized.len() >= 3, "entry, a split, exit: {realized:?}");
+    assert!(
+        realized.iter().all(|p| (p.z + 2.5).abs() < 0.05),
+        "{realized:?}"
+    );
+    let (lo, hi) = realized.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+        (lo.min(p.x), hi.max(p.x))
+    });
+    assert!(lo < 0.05 && hi > 4.95, "across the grid: {lo}..{hi}");
 }
 
 #[test]

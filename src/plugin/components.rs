@@ -1,8 +1,8 @@
 //! The plugin's components.
 
 use crate::cut::{
-    Blade, BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter,
-    ThresholdScale,
+    Blade, BladeCutter, CutParams, Cutter, DelaunayCutter, IncisionRecord, SubdivisionCutter,
+    SurfaceCutter, ThresholdScale,
 };
 use crate::mesh::SurfaceMesh;
 use bevy::asset::Handle;
@@ -242,6 +242,17 @@ impl SurfaceCutState {
         match &self.engine {
             SurfaceEngine::Planar(_) => None,
             SurfaceEngine::Surface(c) => Some(&**c),
+        }
+    }
+
+    /// The incisions made in this surface so far, in the cutter's frame (map
+    /// a point with [`SurfaceCutState::to_local`]): for each, the realized
+    /// incision (entry, split points, exit) and the scalpel's path inside the
+    /// mesh. A training game scores a cut from these.
+    pub fn incisions(&self) -> &[IncisionRecord] {
+        match &self.engine {
+            SurfaceEngine::Planar(c) => c.incisions(),
+            SurfaceEngine::Surface(c) => c.incisions(),
         }
     }
 
