@@ -19,8 +19,9 @@
 //! point trajectory (the format of the `replay` example, in the mesh's own
 //! coordinates) instead of the mouse, one sample a frame (`--repeat`: over
 //! and over, a soak test); `--screenshot PATH`
-//! saves a picture once the script has played (or the scene has settled) and
-//! exits.
+//! saves a picture once the script has played (or the scene has settled),
+//! writes where the incisions are in it (`PATH` with extension `.cut.json`,
+//! for `screenshot_check --along`) and exits.
 
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
@@ -34,6 +35,9 @@ use bevy_incision::prelude::*;
 use std::f32::consts::FRAC_PI_2;
 use std::path::PathBuf;
 use std::time::Duration;
+
+#[path = "scene/cut_pixels.rs"]
+mod cut_pixels;
 
 #[derive(Resource, Clone, Default)]
 struct Options {
@@ -345,11 +349,15 @@ fn report(
 /// With `--screenshot`: waits for the script and at least 8 s (the shaders of a
 /// debug build take seconds to compile; earlier frames are black), saves a
 /// picture, and exits once it is written.
+#[allow(clippy::too_many_arguments)]
 fn screenshot_when_done(
     mut commands: Commands,
     options: Res<Options>,
     playback: Res<Playback>,
     time: Res<Time<Real>>,
+    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    windows: Query<&Window, With<bevy::window::PrimaryWindow>>,
+    surfaces: Query<(&SurfaceCutState, &GlobalTransform)>,
     mut requested: Local<Option<Duration>>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -370,6 +378,15 @@ fn screenshot_when_done(
                 .spawn(Screenshot::primary_window())
                 .observe(save_to_disk(path.clone()));
             *requested = Some(now);
+            // Where the incisions are in the picture, for `screenshot_check --along`.
+            if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {
+                let size = UVec2::new(window.physical_width(), window.physical_height());
+                let lines =
+                    cut_pixels::incisions_in_pixels(camera, at, window.scale_factor(), &surfaces);
+                if let Err(e) = cut_pixels::write_cut_file(path, size, &lines) {
+                    error!("cut_2d: cannot write where the cut is: {e}");
+                }
+            }
         }
         Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
             exit.write(if path.exists() {

@@ -19,7 +19,8 @@
 //! instead of the mouse (`--repeat` plays it over and over, cutting the mesh
 //! as cut so far: a soak test); `--screenshot PATH` saves a picture once the script
 //! has played and the scene has rendered (waiting `--settle SECONDS`, 4 by
-//! default, for the shaders) and exits.
+//! default, for the shaders), writes where the incisions are in it (`PATH`
+//! with extension `.cut.json`, for `screenshot_check --along`) and exits.
 
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::picking::mesh_picking::ray_cast::{MeshRayCast, MeshRayCastSettings};
@@ -36,6 +37,8 @@ use bevy_incision::prelude::*;
 use glam::DVec3;
 use std::path::PathBuf;
 use std::time::Duration;
+
+pub mod cut_pixels;
 
 /// What distinguishes one scene from another.
 pub struct SceneSpec {
@@ -718,12 +721,17 @@ fn panel(
 
 /// Saves one screenshot once the script has played and `--settle` seconds
 /// have passed (debug builds need a few seconds to compile shaders; earlier
-/// frames are black), then exits once the file exists.
+/// frames are black), writes where the incisions are in it
+/// ([`cut_pixels`]), then exits once the file exists.
+#[allow(clippy::too_many_arguments)]
 fn screenshot_when_settled(
     mut commands: Commands,
     time: Res<Time<Real>>,
     options: Res<Options>,
     script: Res<Script>,
+    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    windows: Query<&Window, With<bevy::window::PrimaryWindow>>,
+    surfaces: Query<(&SurfaceCutState, &GlobalTransform)>,
     mut requested: Local<Option<Duration>>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -740,6 +748,14 @@ fn screenshot_when_settled(
                 .spawn(Screenshot::primary_window())
                 .observe(save_to_disk(path.clone()));
             *requested = Some(now);
+            if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {
+                let size = UVec2::new(window.physical_width(), window.physical_height());
+                let lines =
+                    cut_pixels::incisions_in_pixels(camera, at, window.scale_factor(), &surfaces);
+                if let Err(e) = cut_pixels::write_cut_file(path, size, &lines) {
+                    error!("{}: cannot write where the cut is: {e}", options.name);
+                }
+            }
         }
         Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
             if !path.exists() {
