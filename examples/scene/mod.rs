@@ -751,7 +751,7 @@ fn screenshot_when_settled(
             if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {
                 let size = UVec2::new(window.physical_width(), window.physical_height());
                 let lines =
-                    cut_pixels::incisions_in_pixels(camera, at, window.scale_factor(), &surfaces);
+                    cut_pixels::incisions_in_pixels(camera, at, window.scale_factor(), surfaces);
                 if let Err(e) = cut_pixels::write_cut_file(path, size, &lines) {
                     error!("{}: cannot write where the cut is: {e}", options.name);
                 }
