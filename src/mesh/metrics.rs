@@ -43,6 +43,31 @@ pub fn quality(mesh: &SurfaceMesh) -> MeshQuality {
     }
 }
 
+/// The smallest triangle angle of `mesh`, in degrees (∞ for an empty mesh):
+/// [`quality`]'s `min_angle_deg` at a third of the cost, one angle per
+/// triangle (the one opposite its shortest edge), for figures reported every
+/// frame.
+pub fn smallest_angle_deg(mesh: &SurfaceMesh) -> f64 {
+    let mut lo = f64::INFINITY;
+    for f in mesh.faces() {
+        let [a, b, c] = mesh.face_positions(f);
+        let (ab, bc, ca) = (
+            a.distance_squared(b),
+            b.distance_squared(c),
+            c.distance_squared(a),
+        );
+        let angle = if ab <= bc && ab <= ca {
+            crate::geom::angle_at(c, a, b)
+        } else if bc <= ca {
+            crate::geom::angle_at(a, b, c)
+        } else {
+            crate::geom::angle_at(b, c, a)
+        };
+        lo = lo.min(angle);
+    }
+    lo.to_degrees()
+}
+
 /// The mean length h̄ of the live edges: the paper's unit for `eps_edge`,
 /// `eps_entry` and `eps_exit` (§5.4).
 pub fn mean_edge_length(mesh: &SurfaceMesh) -> f64 {

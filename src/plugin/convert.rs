@@ -128,16 +128,22 @@ pub fn write_opened_surface_into(
         }
         p + inward.normalize_or_zero() * opening
     };
-    let mut normals: HashMap<VertexId, DVec3> = HashMap::with_capacity(surface.vertex_count());
+    // Arrays indexed by the kernel's vertex handles (no hashing on this path:
+    // it runs for every frame that changes a surface).
+    let cap = surface.vertex_capacity();
+    let mut normals = vec![DVec3::ZERO; cap];
     for f in surface.faces() {
         let [a, b, c] = surface.face_positions(f).map(&place);
         let n = (b - a).cross(c - a);
         for v in surface.face_vertices(f) {
-            *normals.entry(v).or_default() += n;
+            normals[v.index()] += n;
         }
     }
-    let mut slot: HashMap<(VertexId, [u64; 2]), u32> =
-        HashMap::with_capacity(surface.vertex_count());
+    // A vertex's first texture coordinate and its slot; a vertex on a
+    // texture seam has more than one, and those few go in `seam_slot`.
+    const NONE: u32 = u32::MAX;
+    let mut first: Vec<([u64; 2], u32)> = vec![([0; 2], NONE); cap];
+    let mut seam_slot: HashMap<(VertexId, [u64; 2]), u32> = HashMap::new();
     let mut positions: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
     let mut out_normals: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
     let mut uvs: Vec<[f32; 2]> = Vec::with_capacity(surface.vertex_count());
@@ -146,19 +152,25 @@ pub fn write_opened_surface_into(
         for h in surface.face_halfedges(f) {
             let v = surface.origin(h);
             let uv = surface.corner_uv(h);
-            let key = (v, [uv.x.to_bits(), uv.y.to_bits()]);
-            let i = *slot.entry(key).or_insert_with(|| {
+            let key = [uv.x.to_bits(), uv.y.to_bits()];
+            let mut push = || {
                 let p = place(opened(v));
-                let n = normals
-                    .get(&v)
-                    .copied()
-                    .unwrap_or(DVec3::Z)
-                    .normalize_or(DVec3::Z);
+                let n = normals[v.index()].normalize_or(DVec3::Z);
                 positions.push(p.as_vec3().to_array());
                 out_normals.push(n.as_vec3().to_array());
                 uvs.push(uv.as_vec2().to_array());
                 (positions.len() - 1) as u32
-            });
+            };
+            let (first_key, first_slot) = &mut first[v.index()];
+            let i = if *first_slot == NONE {
+                *first_key = key;
+                *first_slot = push();
+                *first_slot
+            } else if *first_key == key {
+                *first_slot
+            } else {
+                *seam_slot.entry((v, key)).or_insert_with(push)
+            };
             indices.push(i);
         }
     }

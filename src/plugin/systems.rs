@@ -308,11 +308,10 @@ pub(crate) fn regenerate(
             state.opening,
             |v| state.rim.contains(&v),
         );
-        let q = metrics::quality(state.mesh());
         remeshed.write(SurfaceRemeshed {
             surface,
-            triangles: q.triangles,
-            min_angle_deg: q.min_angle_deg,
+            triangles: state.mesh().face_count(),
+            min_angle_deg: metrics::smallest_angle_deg(state.mesh()),
         });
         state.dirty = false;
     }
