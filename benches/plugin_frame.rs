@@ -1,0 +1,173 @@
+//! One frame of the plugin while a scalpel cuts: a scalpel step through
+//! `IncisionSystems::{Sweep, Remesh, Regenerate}` on a headless app, on
+//! Gaussian bells of about 1,000, 100,000 and 1,000,000 triangles, beside the
+//! same step of the surface cutter alone (`surface_step`, the baseline run
+//! here too). The cutter's step is local; `Regenerate` writes the whole Bevy
+//! mesh of a surface that changed, so the frame grows with the mesh. These
+//! figures measure by how much.
+//!
+//! ```text
+//! cargo bench --bench plugin_frame
+//! ```
+//!
+//! A vertical blade enters from the bell's left side at y = 0.3 and is
+//! dragged in to x = −0.5 (not timed); then each timed frame moves it a
+//! quarter of h̄ along the cut and runs `app.update()`.
+
+use bevy::asset::AssetPlugin;
+use bevy::mesh::MeshPlugin;
+use bevy::prelude::*;
+use bevy_incision::cut::{Blade, CutParams, SurfaceCutter};
+use bevy_incision::mesh::generate::bell;
+use bevy_incision::plugin::convert::bevy_mesh_from_surface;
+use bevy_incision::prelude::*;
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use glam::DVec3;
+use std::f32::consts::FRAC_PI_2;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+const Y: f64 = 0.3;
+
+/// A cut in progress through the plugin: the app, its scalpel, where the
+/// blade is and how far a step moves it.
+struct Cut {
+    app: App,
+    scalpel: Entity,
+    x: f64,
+    step: f64,
+}
+
+impl Cut {
+    fn new(n: usize) -> Self {
+        let mesh = bell(n);
+        let h = SurfaceCutter::new(mesh.clone(), CutParams::default()).mean_edge_length();
+        let mut app = App::new();
+        app.add_plugins((
+            MinimalPlugins,
+            AssetPlugin::default(),
+            MeshPlugin,
+            IncisionPlugin::default(),
+        ));
+        let handle = app
+            .world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(bevy_mesh_from_surface(&mesh));
+        app.world_mut()
+            .spawn((Mesh3d(handle), CuttableSurface::default()));
+        // The blade, from its origin to -Y * length, turned to point down -Z.
+        let scalpel = app
+            .world_mut()
+            .spawn((
+                Scalpel { length: 2.5 },
+                Transform::from_xyz(-1.1, Y as f32, 2.0)
+                    .with_rotation(Quat::from_rotation_x(FRAC_PI_2)),
+            ))
+            .id();
+        app.update();
+        let mut cut = Cut {
+            app,
+            scalpel,
+            x: -1.1,
+            step: 0.5 * h,
+        };
+        while cut.x < -0.5 {
+            cut.advance();
+        }
+        cut.step = 0.25 * h;
+        cut
+    }
+
+    fn advance(&mut self) {
+        self.x += self.step;
+        self.app
+            .world_mut()
+            .get_mut::<Transform>(self.scalpel)
+            .unwrap()
+            .translation
+            .x = self.x as f32;
+        self.app.update();
+    }
+}
+
+fn blade(x: f64) -> Blade {
+    Blade::new(DVec3::new(x, Y, 2.0), DVec3::new(x, Y, -0.5))
+}
+
+/// The surface cutter alone, in the same cut: the baseline.
+struct Alone {
+    cutter: SurfaceCutter,
+    x: f64,
+    step: f64,
+}
+
+impl Alone {
+    fn new(n: usize) -> Self {
+        let mut cutter = SurfaceCutter::new(bell(n), CutParams::default());
+        let h = cutter.mean_edge_length();
+        let mut x = -1.1;
+        cutter.move_blade(blade(x));
+        while x < -0.5 {
+            x += 0.5 * h;
+            cutter.move_blade(blade(x));
+        }
+        Alone {
+            cutter,
+            x,
+            step: 0.25 * h,
+        }
+    }
+}
+
+fn bench_plugin_frames(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plugin_frame");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    for n in [22usize, 224, 707] {
+        let faces = bell(n).face_count();
+        let name = format!("bell:{n} ({faces} triangles)");
+        // One cut goes on across samples (making one takes seconds on the
+        // largest bell); a new one is made when the blade reaches x = 0.5.
+        let mut cut: Option<Cut> = None;
+        group.bench_function(BenchmarkId::new("plugin frame", &name), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let c = match &mut cut {
+                        Some(c) if c.x + c.step < 0.5 => c,
+                        _ => cut.insert(Cut::new(n)),
+                    };
+                    let t0 = Instant::now();
+                    c.advance();
+                    total += t0.elapsed();
+                }
+                total
+            })
+        });
+        drop(cut);
+        // The baseline beside it: the same steps by the surface cutter alone.
+        let mut alone: Option<Alone> = None;
+        group.bench_function(BenchmarkId::new("cutter step", &name), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let a = match &mut alone {
+                        Some(a) if a.x + a.step < 0.5 => a,
+                        _ => alone.insert(Alone::new(n)),
+                    };
+                    a.x += a.step;
+                    let t0 = Instant::now();
+                    black_box(a.cutter.move_blade(blade(a.x)));
+                    total += t0.elapsed();
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_plugin_frames);
+criterion_main!(benches);
