@@ -142,7 +142,13 @@ fn grid_triangles_are_right_isosceles() {
 #[test]
 fn the_smallest_angle_alone_agrees_with_the_quality_summary() {
     let spot = load(SPOT).expect("spot loads");
-    for m in [grid(4, 3), bell(14), random(300, 5), folded_sheet(12, 4), spot] {
+    for m in [
+        grid(4, 3),
+        bell(14),
+        random(300, 5),
+        folded_sheet(12, 4),
+        spot,
+    ] {
         let q = metrics::quality(&m);
         let lo = metrics::smallest_angle_deg(&m);
         assert!(
