@@ -23,7 +23,7 @@ pub use surface::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
 
 use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::orient2d;
-use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh};
+use crate::mesh::{FaceId, FaceLog, HalfEdgeId, SurfaceMesh};
 
 use glam::DVec2;
 
@@ -44,6 +44,10 @@ pub trait Cutter {
     fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
         find_entry(self.mesh(), from, to, |_| false).is_some()
     }
+    /// The faces made, changed or freed since the last call, for a copy of
+    /// the mesh kept in step elsewhere (the plugin's rendered mesh): the
+    /// first call starts the record and returns nothing.
+    fn take_mirror_changes(&mut self) -> Vec<FaceId>;
 }
 
 /// A cutter driven by a line scalpel ([`Blade`], §5.3) on any surface: the
@@ -64,6 +68,10 @@ pub trait BladeCutter {
     /// last: an incision is in progress, or its exit's forbidden edges are not
     /// cleared yet.
     fn holds_contact(&self) -> bool;
+    /// The faces made, changed or freed since the last call, for a copy of
+    /// the mesh kept in step elsewhere (the plugin's rendered mesh): the
+    /// first call starts the record and returns nothing.
+    fn take_mirror_changes(&mut self) -> Vec<FaceId>;
 }
 
 impl BladeCutter for SurfaceCutter {
@@ -84,6 +92,9 @@ impl BladeCutter for SurfaceCutter {
     }
     fn holds_contact(&self) -> bool {
         self.active_node().is_some() || !self.forbidden_edges().is_empty()
+    }
+    fn take_mirror_changes(&mut self) -> Vec<FaceId> {
+        SurfaceCutter::take_mirror_changes(self)
     }
 }
 
@@ -106,6 +117,17 @@ impl BladeCutter for SubdivisionCutter {
     fn holds_contact(&self) -> bool {
         self.cut_tip().is_some()
     }
+    fn take_mirror_changes(&mut self) -> Vec<FaceId> {
+        Cutter::take_mirror_changes(self)
+    }
+}
+
+/// What every cutter answers for [`Cutter::take_mirror_changes`].
+pub(crate) fn mirror_changes(mesh: &mut SurfaceMesh) -> Vec<FaceId> {
+    if !mesh.tracks_changed_faces(FaceLog::Mirror) {
+        mesh.track_changed_faces(FaceLog::Mirror, true);
+    }
+    mesh.take_changed_faces(FaceLog::Mirror)
 }
 
 /// Where a scalpel moving from `q` to `p` enters the mesh: the first boundary
@@ -197,7 +219,7 @@ pub(crate) struct EntryIndex {
 impl EntryIndex {
     /// Builds the index and turns on the mesh's change log.
     pub(crate) fn new(mesh: &mut SurfaceMesh, margin: f64) -> Self {
-        mesh.track_changed_faces(true);
+        mesh.track_changed_faces(FaceLog::Spatial, true);
         let mut bvh = mesh.face_bvh(margin);
         bvh.reserve(4096);
         Self { bvh }
@@ -216,14 +238,14 @@ impl EntryIndex {
     /// Applies the log if it has grown past [`LOG_LIMIT`] (called after each
     /// step, so the log stays bounded however long an incision lasts).
     pub(crate) fn sync_if_long(&mut self, mesh: &mut SurfaceMesh) {
-        if mesh.changed_faces_len() > LOG_LIMIT {
+        if mesh.changed_faces_len(FaceLog::Spatial) > LOG_LIMIT {
             self.sync(mesh);
         }
     }
 
     /// Applies the faces changed since the last call.
     pub(crate) fn sync(&mut self, mesh: &mut SurfaceMesh) {
-        for f in mesh.take_changed_faces() {
+        for f in mesh.take_changed_faces(FaceLog::Spatial) {
             if mesh.is_face_alive(f) {
                 self.bvh.update(f.0, mesh.face_aabb(f));
             } else {

@@ -713,6 +713,10 @@ impl Cutter for DelaunayCutter {
         &self.mesh
     }
 
+    fn take_mirror_changes(&mut self) -> Vec<crate::mesh::FaceId> {
+        super::mirror_changes(&mut self.mesh)
+    }
+
     fn incisions(&self) -> &[IncisionRecord] {
         &self.incisions
     }

@@ -476,6 +476,10 @@ impl Cutter for SubdivisionCutter {
         &self.mesh
     }
 
+    fn take_mirror_changes(&mut self) -> Vec<crate::mesh::FaceId> {
+        super::mirror_changes(&mut self.mesh)
+    }
+
     fn incisions(&self) -> &[IncisionRecord] {
         &self.incisions
     }

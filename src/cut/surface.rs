@@ -338,6 +338,11 @@ impl SurfaceCutter {
         &self.mesh
     }
 
+    /// See [`super::BladeCutter::take_mirror_changes`].
+    pub fn take_mirror_changes(&mut self) -> Vec<crate::mesh::FaceId> {
+        super::mirror_changes(&mut self.mesh)
+    }
+
     /// The incisions made so far.
     pub fn incisions(&self) -> &[IncisionRecord] {
         &self.incisions

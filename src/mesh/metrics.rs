@@ -48,24 +48,28 @@ pub fn quality(mesh: &SurfaceMesh) -> MeshQuality {
 /// triangle (the one opposite its shortest edge), for figures reported every
 /// frame.
 pub fn smallest_angle_deg(mesh: &SurfaceMesh) -> f64 {
-    let mut lo = f64::INFINITY;
-    for f in mesh.faces() {
-        let [a, b, c] = mesh.face_positions(f);
-        let (ab, bc, ca) = (
-            a.distance_squared(b),
-            b.distance_squared(c),
-            c.distance_squared(a),
-        );
-        let angle = if ab <= bc && ab <= ca {
-            crate::geom::angle_at(c, a, b)
-        } else if bc <= ca {
-            crate::geom::angle_at(a, b, c)
-        } else {
-            crate::geom::angle_at(b, c, a)
-        };
-        lo = lo.min(angle);
+    mesh.faces()
+        .map(|f| face_smallest_angle(mesh, f))
+        .fold(f64::INFINITY, f64::min)
+        .to_degrees()
+}
+
+/// The smallest angle of triangle `f`, in radians: the one opposite its
+/// shortest edge.
+pub fn face_smallest_angle(mesh: &SurfaceMesh, f: crate::mesh::FaceId) -> f64 {
+    let [a, b, c] = mesh.face_positions(f);
+    let (ab, bc, ca) = (
+        a.distance_squared(b),
+        b.distance_squared(c),
+        c.distance_squared(a),
+    );
+    if ab <= bc && ab <= ca {
+        crate::geom::angle_at(c, a, b)
+    } else if bc <= ca {
+        crate::geom::angle_at(a, b, c)
+    } else {
+        crate::geom::angle_at(b, c, a)
     }
-    lo.to_degrees()
 }
 
 /// The mean length h̄ of the live edges: the paper's unit for `eps_edge`,

@@ -120,9 +120,21 @@ pub struct SurfaceMesh {
     live_edges: usize,
     live_faces: usize,
     has_uvs: bool,
-    /// Faces made, changed or freed since the last [`SurfaceMesh::take_changed_faces`]
-    /// (when tracking is on).
-    changed: Option<Vec<FaceId>>,
+    /// For each [`FaceLog`] that is on, the faces made, changed or freed
+    /// since its last [`SurfaceMesh::take_changed_faces`].
+    changed: [Option<Vec<FaceId>>; 2],
+}
+
+/// A record of the faces that operations make, change or free, kept for one
+/// reader of the mesh, so that it can keep something of its own in step
+/// without rebuilding it. Each reader has its own log; a face is recorded in
+/// every log that is on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FaceLog {
+    /// For a spatial index over the faces (the cutters' entry index).
+    Spatial = 0,
+    /// For a copy of the mesh kept elsewhere (the plugin's rendered mesh).
+    Mirror = 1,
 }
 
 impl SurfaceMesh {
@@ -224,14 +236,14 @@ impl SurfaceMesh {
     pub fn set_position(&mut self, v: VertexId, p: DVec3) {
         self.vertices[v.index()].position = p;
         let start = self.vertices[v.index()].halfedge;
-        if let Some(log) = &mut self.changed
-            && start != INVALID_HALFEDGE
-        {
+        if self.changed.iter().any(Option::is_some) && start != INVALID_HALFEDGE {
             // The faces around v, without borrowing the whole mesh.
             let mut h = start;
             for _ in 0..self.halfedges.len() {
                 if let Some(f) = self.halfedges[h.index()].face {
-                    log.push(f);
+                    for log in self.changed.iter_mut().flatten() {
+                        log.push(f);
+                    }
                 }
                 h = self.halfedges[h.index()].prev.twin();
                 if h == start {
@@ -241,23 +253,37 @@ impl SurfaceMesh {
         }
     }
 
-    /// Starts (or stops) recording which faces operations make, change or
-    /// free, for keeping a spatial index in step without rebuilding it.
-    pub fn track_changed_faces(&mut self, on: bool) {
-        self.changed = on.then(Vec::new);
+    /// Starts (or stops) recording in `log` which faces operations make,
+    /// change or free (moving a vertex changes the faces around it, and so
+    /// does setting a corner's texture coordinate). Starting empties the log.
+    pub fn track_changed_faces(&mut self, log: FaceLog, on: bool) {
+        self.changed[log as usize] = on.then(Vec::new);
     }
 
-    /// How many faces the change log holds.
-    pub fn changed_faces_len(&self) -> usize {
-        self.changed.as_ref().map_or(0, Vec::len)
+    /// Whether `log` is recording.
+    pub fn tracks_changed_faces(&self, log: FaceLog) -> bool {
+        self.changed[log as usize].is_some()
     }
 
-    /// The faces made, changed or freed since the last call (possibly with
-    /// repeats; a freed face is no longer alive). Empty when not tracking.
-    pub fn take_changed_faces(&mut self) -> Vec<FaceId> {
-        match &mut self.changed {
+    /// How many faces `log` holds.
+    pub fn changed_faces_len(&self, log: FaceLog) -> usize {
+        self.changed[log as usize].as_ref().map_or(0, Vec::len)
+    }
+
+    /// The faces recorded in `log` since its last call (possibly with
+    /// repeats; a freed face is no longer alive, and its slot may have been
+    /// used again since). Empty when `log` is not recording.
+    pub fn take_changed_faces(&mut self, log: FaceLog) -> Vec<FaceId> {
+        match &mut self.changed[log as usize] {
             Some(log) => std::mem::take(log),
             None => Vec::new(),
+        }
+    }
+
+    /// Records `f` in every log that is on.
+    pub(crate) fn log_face(&mut self, f: FaceId) {
+        for log in self.changed.iter_mut().flatten() {
+            log.push(f);
         }
     }
 
@@ -388,6 +414,9 @@ impl SurfaceMesh {
     /// Sets the texture coordinate of the corner at `origin(h)` in `face(h)`.
     pub fn set_corner_uv(&mut self, h: HalfEdgeId, uv: DVec2) {
         self.halfedges[h.index()].uv = uv;
+        if let Some(f) = self.halfedges[h.index()].face {
+            self.log_face(f);
+        }
     }
 
     /// The two endpoints of edge `e` (origin and target of its first half-edge).
@@ -559,7 +588,9 @@ impl SurfaceMesh {
 
     /// Squeezes out dead slots, renumbering the live elements in their current
     /// order. Returns the maps from old to new handles (`None` for dead
-    /// slots). A global rebuild: call it between cuts, never during one.
+    /// slots). A global rebuild: call it between cuts, never during one. The
+    /// face logs are emptied, since every handle they held is renumbered: a
+    /// reader keeping something in step must rebuild it.
     pub fn compact(&mut self) -> Compaction {
         let mut vmap = vec![None; self.vertices.len()];
         let mut emap = vec![None; self.edges.len()];
@@ -635,7 +666,7 @@ impl SurfaceMesh {
         self.free_vertices.clear();
         self.free_edges.clear();
         self.free_faces.clear();
-        if let Some(log) = &mut self.changed {
+        for log in self.changed.iter_mut().flatten() {
             log.clear();
         }
         Compaction {
@@ -727,9 +758,7 @@ impl SurfaceMesh {
 
     fn free_face(&mut self, f: FaceId) {
         debug_assert!(self.faces[f.index()].alive);
-        if let Some(log) = &mut self.changed {
-            log.push(f);
-        }
+        self.log_face(f);
         self.faces[f.index()].alive = false;
         self.free_faces.push(f);
         self.live_faces -= 1;
@@ -757,9 +786,7 @@ impl SurfaceMesh {
             self.set_face(h, Some(f));
         }
         self.faces[f.index()].halfedge = hs[0];
-        if let Some(log) = &mut self.changed {
-            log.push(f);
-        }
+        self.log_face(f);
     }
 
     /// Points `v` at `candidate` (an outgoing half-edge), then moves it to the

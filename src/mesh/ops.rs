@@ -487,11 +487,11 @@ impl SurfaceMesh {
             self.corner_uv(t)
         };
         let ring_u: Vec<HalfEdgeId> = self.outgoing(u).collect();
-        if self.changed.is_some() {
+        if self.changed.iter().any(Option::is_some) {
             // Every face around u gets v's position in place of u's.
             let faces: Vec<FaceId> = ring_u.iter().filter_map(|&x| self.face(x)).collect();
-            if let Some(log) = &mut self.changed {
-                log.extend(faces);
+            for f in faces {
+                self.log_face(f);
             }
         }
         let mut anchors: Vec<(VertexId, HalfEdgeId)> = Vec::new();
@@ -680,6 +680,16 @@ impl SurfaceMesh {
                 ring.splice(i..=i, with);
             }
             edges.push([e, ne]);
+        }
+        // The faces around the path change corners (a duplicated node takes
+        // its fan) and their nodes join the boundary: a reader of the face
+        // logs that draws the mesh must see them, though none moves.
+        let faces: Vec<FaceId> = rings
+            .iter()
+            .flat_map(|(_, ring)| ring.iter().filter_map(|&h| self.face(h)))
+            .collect();
+        for f in faces {
+            self.log_face(f);
         }
         let mut duplicated = Vec::new();
         for (v, ring) in rings {

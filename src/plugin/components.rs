@@ -150,6 +150,8 @@ pub struct SurfaceCutState {
     /// surface's own boundary, which it leaves alone.
     pub(crate) opening: f64,
     pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
+    /// Where the kernel mesh is in the mesh asset's buffers, once written.
+    pub(crate) mirror: Option<super::mirror::Mirror>,
 }
 
 impl SurfaceCutState {
@@ -204,6 +206,7 @@ impl SurfaceCutState {
             dirty: false,
             opening: 0.0,
             rim: Default::default(),
+            mirror: None,
         };
         let mesh = state.mesh();
         let opening = surface.opening * crate::mesh::metrics::mean_edge_length(mesh);
@@ -221,6 +224,15 @@ impl SurfaceCutState {
         match &self.engine {
             SurfaceEngine::Planar(c) => c.mesh(),
             SurfaceEngine::Surface(c) => c.mesh(),
+        }
+    }
+
+    /// The faces changed since the last call (see
+    /// [`Cutter::take_mirror_changes`]).
+    pub(crate) fn take_mirror_changes(&mut self) -> Vec<crate::mesh::FaceId> {
+        match &mut self.engine {
+            SurfaceEngine::Planar(c) => c.take_mirror_changes(),
+            SurfaceEngine::Surface(c) => c.take_mirror_changes(),
         }
     }
 

@@ -1,12 +1,13 @@
 //! Conversion between Bevy [`Mesh`] assets and the kernel's [`SurfaceMesh`]:
-//! the only file that knows both.
+//! the only file besides `mirror` (which keeps a rendered mesh in step with
+//! a cut) that knows both.
 
 use super::components::PlaneFrame;
+use super::mirror::{Look, Mirror};
 use crate::mesh::{BuildOptions, MeshError, SurfaceMesh, TriangleSoup, VertexId};
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues};
 use glam::{DVec2, DVec3};
-use std::collections::HashMap;
 
 /// Builds a kernel mesh from a Bevy triangle-list mesh: positions, indices (or
 /// implicit ones) and `ATTRIBUTE_UV_0` if present. Vertices that a renderer
@@ -107,6 +108,11 @@ pub fn write_mapped_surface_into(
 /// for which `keep` is false is moved that far toward the inside of its fan
 /// of triangles, in the rendered mesh only. A visual aid that makes a cut
 /// visible as a gap; the kernel mesh is unchanged.
+///
+/// Vertex attributes other than positions, normals and texture coordinates
+/// are dropped (their lengths would no longer match). Panics if the mesh's
+/// data has been moved to the render world (as Bevy's own setters do); the
+/// plugin itself never calls it on such a mesh.
 pub fn write_opened_surface_into(
     surface: &SurfaceMesh,
     mesh: &mut Mesh,
@@ -114,70 +120,14 @@ pub fn write_opened_surface_into(
     opening: f64,
     keep: impl Fn(VertexId) -> bool,
 ) {
-    let opened = |v: VertexId| -> DVec3 {
-        let p = surface.position(v);
-        if opening == 0.0 || !surface.is_boundary_vertex(v) || keep(v) {
-            return p;
-        }
-        let mut inward = DVec3::ZERO;
-        for h in surface.outgoing(v) {
-            if surface.face(h).is_some() {
-                let [a, b] = [surface.target(h), surface.target(surface.next(h))];
-                inward += (surface.position(a) + surface.position(b)) * 0.5 - p;
-            }
-        }
-        p + inward.normalize_or_zero() * opening
+    let look = Look {
+        place,
+        opening,
+        keep,
     };
-    // Arrays indexed by the kernel's vertex handles (no hashing on this path:
-    // it runs for every frame that changes a surface).
-    let cap = surface.vertex_capacity();
-    let mut normals = vec![DVec3::ZERO; cap];
-    for f in surface.faces() {
-        let [a, b, c] = surface.face_positions(f).map(&place);
-        let n = (b - a).cross(c - a);
-        for v in surface.face_vertices(f) {
-            normals[v.index()] += n;
-        }
-    }
-    // A vertex's first texture coordinate and its slot; a vertex on a
-    // texture seam has more than one, and those few go in `seam_slot`.
-    const NONE: u32 = u32::MAX;
-    let mut first: Vec<([u64; 2], u32)> = vec![([0; 2], NONE); cap];
-    let mut seam_slot: HashMap<(VertexId, [u64; 2]), u32> = HashMap::new();
-    let mut positions: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
-    let mut out_normals: Vec<[f32; 3]> = Vec::with_capacity(surface.vertex_count());
-    let mut uvs: Vec<[f32; 2]> = Vec::with_capacity(surface.vertex_count());
-    let mut indices: Vec<u32> = Vec::with_capacity(surface.face_count() * 3);
-    for f in surface.faces() {
-        for h in surface.face_halfedges(f) {
-            let v = surface.origin(h);
-            let uv = surface.corner_uv(h);
-            let key = [uv.x.to_bits(), uv.y.to_bits()];
-            let mut push = || {
-                let p = place(opened(v));
-                let n = normals[v.index()].normalize_or(DVec3::Z);
-                positions.push(p.as_vec3().to_array());
-                out_normals.push(n.as_vec3().to_array());
-                uvs.push(uv.as_vec2().to_array());
-                (positions.len() - 1) as u32
-            };
-            let (first_key, first_slot) = &mut first[v.index()];
-            let i = if *first_slot == NONE {
-                *first_key = key;
-                *first_slot = push();
-                *first_slot
-            } else if *first_key == key {
-                *first_slot
-            } else {
-                *seam_slot.entry((v, key)).or_insert_with(push)
-            };
-            indices.push(i);
-        }
-    }
-    mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
-    mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, out_normals);
-    mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, uvs);
-    mesh.insert_indices(Indices::U32(indices));
+    Mirror::build(surface, mesh, &look).expect(
+        "bevy_incision: write_opened_surface_into needs a mesh whose data is in the main world",
+    );
 }
 
 /// How far (relative to the mesh's size) a vertex may lie off the plane of a

@@ -20,6 +20,7 @@
 mod components;
 pub mod convert;
 mod messages;
+mod mirror;
 mod systems;
 
 pub use components::{
@@ -43,8 +44,10 @@ pub enum IncisionSystems {
     /// started or finished ([`IncisionStarted`], [`IncisionFinished`]).
     Remesh,
     /// Writes the cut surfaces back into their `Mesh` assets (positions,
-    /// normals, texture coordinates, indices), only for surfaces that changed,
-    /// and reports [`SurfaceRemeshed`].
+    /// normals, texture coordinates, indices), only for surfaces that changed
+    /// and, after the first time, only the triangles and vertices the cut
+    /// changed (other vertex attributes of the mesh are dropped then), and
+    /// reports [`SurfaceRemeshed`].
     Regenerate,
 }
 

@@ -3,13 +3,13 @@
 use super::components::{
     CuttableSurface, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
 };
-use super::convert::{Flatten, flatten, surface_from_bevy_mesh, write_opened_surface_into};
+use super::convert::{Flatten, flatten, surface_from_bevy_mesh};
 use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
 };
+use super::mirror::{Look, Mirror};
 use crate::cut::{Blade, StepReport};
-use crate::mesh::metrics;
-use bevy::asset::Assets;
+use bevy::asset::{Assets, RenderAssetUsages};
 use bevy::ecs::entity::Entity;
 use bevy::ecs::lifecycle::RemovedComponents;
 use bevy::ecs::message::MessageWriter;
@@ -49,9 +49,12 @@ pub(crate) fn init_surfaces(
     mut rejected: MessageWriter<CutRejected>,
 ) {
     for (e, surface, mesh3d) in &surfaces {
-        let Some(mesh) = meshes.get(&mesh3d.0).cloned() else {
+        let Some(mut mesh) = meshes.get(&mesh3d.0).cloned() else {
             continue;
         };
+        // The plugin's own copy stays readable in the main world, where
+        // Regenerate writes the cut into it.
+        mesh.asset_usage |= RenderAssetUsages::MAIN_WORLD;
         let reject = |reason: RejectReason,
                       commands: &mut Commands,
                       rejected: &mut MessageWriter<CutRejected>| {
@@ -287,7 +290,9 @@ fn move_blade(
     Some(report)
 }
 
-/// Writes changed surfaces back into their mesh assets.
+/// Writes changed surfaces back into their mesh assets: whole the first
+/// time, then only the triangles and vertices the cut changed (see
+/// [`Mirror`]).
 pub(crate) fn regenerate(
     mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
     mut meshes: ResMut<Assets<Mesh>>,
@@ -300,19 +305,42 @@ pub(crate) fn regenerate(
         let Some(mut mesh) = meshes.get_mut(&state.mesh) else {
             continue;
         };
+        let changed = state.take_mirror_changes();
+        let state = &mut *state;
+        state.dirty = false;
         let frame = state.frame;
-        write_opened_surface_into(
-            state.mesh(),
-            &mut mesh,
-            |p| frame.to_local(p),
-            state.opening,
-            |v| state.rim.contains(&v),
-        );
+        let rim = &state.rim;
+        let look = Look {
+            place: |p| frame.to_local(p),
+            opening: state.opening,
+            keep: |v| rim.contains(&v),
+        };
+        let kernel = match &state.engine {
+            SurfaceEngine::Planar(c) => c.mesh(),
+            SurfaceEngine::Surface(c) => c.mesh(),
+        };
+        let written = match &mut state.mirror {
+            Some(mirror) => mirror.update(kernel, &mut mesh, changed, &look),
+            None => Mirror::build(kernel, &mut mesh, &look).map(|m| {
+                state.mirror = Some(m);
+            }),
+        };
+        if let Err(err) = written {
+            warn!(
+                "bevy_incision: cannot write the cut of entity {surface} into its mesh: {err}; \
+                 keep the mesh in the main world (RenderAssetUsages::default())"
+            );
+            state.mirror = None;
+            continue;
+        }
+        let min_angle_deg = state
+            .mirror
+            .as_ref()
+            .map_or(f64::INFINITY, Mirror::smallest_angle_deg);
         remeshed.write(SurfaceRemeshed {
             surface,
-            triangles: state.mesh().face_count(),
-            min_angle_deg: metrics::smallest_angle_deg(state.mesh()),
+            triangles: kernel.face_count(),
+            min_angle_deg,
         });
-        state.dirty = false;
     }
 }
