@@ -2,9 +2,9 @@
 //! `IncisionSystems::{Sweep, Remesh, Regenerate}` on a headless app, on
 //! Gaussian bells of about 1,000, 100,000 and 1,000,000 triangles, beside the
 //! same step of the surface cutter alone (`surface_step`, the baseline run
-//! here too). The cutter's step is local; `Regenerate` writes the whole Bevy
-//! mesh of a surface that changed, so the frame grows with the mesh. These
-//! figures measure by how much.
+//! here too). The cutter's step is local, and so is `Regenerate` after its
+//! first write of a surface (it rewrites only the triangles a step changed);
+//! these figures show whether the frame still grows with the mesh.
 //!
 //! ```text
 //! cargo bench --bench plugin_frame
