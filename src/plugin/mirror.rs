@@ -462,17 +462,22 @@ mod tests {
         let mut out: Vec<_> = ix
             .chunks_exact(3)
             .map(|tri| {
-                let mut c = [0, 1, 2].map(|k| {
+                triangle([0, 1, 2].map(|k| {
                     let i = tri[k] as usize;
                     ((p[i].map(f32::to_bits), t[i].map(f32::to_bits)), n[i])
-                });
-                let k = (0..3).min_by_key(|&k| c[k].0).unwrap();
-                c.rotate_left(k);
-                (c.map(|x| x.0), c.map(|x| x.1))
+                }))
             })
             .collect();
         out.sort_by_key(|a| a.0);
         out
+    }
+
+    /// One triangle's corners and normals, rotated to start at its smallest
+    /// corner.
+    fn triangle(mut c: [(Corner, [f32; 3]); 3]) -> ([Corner; 3], [[f32; 3]; 3]) {
+        let k = (0..3).min_by_key(|&k| c[k].0).unwrap();
+        c.rotate_left(k);
+        (c.map(|x| x.0), c.map(|x| x.1))
     }
 
     /// The same, worked out from the kernel mesh alone (opening 0, no
@@ -488,7 +493,7 @@ mod tests {
         let mut out: Vec<_> = surface
             .faces()
             .map(|f| {
-                let mut c = surface.face_halfedges(f).map(|h| {
+                triangle(surface.face_halfedges(f).map(|h| {
                     let v = surface.origin(h);
                     let p = surface.position(v).as_vec3().to_array();
                     let t = surface.corner_uv(h).as_vec2().to_array();
@@ -497,10 +502,7 @@ mod tests {
                         .as_vec3()
                         .to_array();
                     ((p.map(f32::to_bits), t.map(f32::to_bits)), n)
-                });
-                let k = (0..3).min_by_key(|&k| c[k].0).unwrap();
-                c.rotate_left(k);
-                (c.map(|x| x.0), c.map(|x| x.1))
+                }))
             })
             .collect();
         out.sort_by_key(|a| a.0);
