@@ -126,7 +126,17 @@ fn a_blade_tilted_close_to_the_surface_is_cut_into_d_max_sub_moves() {
     let original = bell();
     let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
     let run = play(&mut c, &[tilted_across_the_ridge(60)]);
-    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    // The blade crosses the surface on both flanks of the ridge, so it cuts
+    // in two places (§5.3.2): from the boundary along the −y flank, and from
+    // where its tip goes under the surface on the +y flank.
+    assert!(run.count(|e| matches!(e, CutEvent::Entered { .. })) >= 2);
+    let flank = &c.incisions()[0].realized;
+    assert!(
+        flank[0].x <= -0.99 && flank.last().unwrap().x >= 0.99,
+        "{flank:?}"
+    );
+    assert!(flank.iter().all(|p| p.y <= 0.0), "{flank:?}");
+    assert!(c.incisions()[1].realized[0].y > 0.0);
     assert!(
         run.reports
             .iter()
@@ -239,7 +249,7 @@ fn a_second_stroke_crosses_the_first_over_the_top_of_the_bell() {
 }
 
 #[test]
-fn on_the_folded_sheet_only_the_leg_the_blade_meets_first_is_cut() {
+fn on_the_folded_sheet_a_blade_cuts_each_leg_it_reaches() {
     // The blade's tip stays between the two legs (z = 0.5 above, z = 0 below).
     let original = generate::folded_sheet(24, 8);
     let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
@@ -258,19 +268,21 @@ fn on_the_folded_sheet_only_the_leg_the_blade_meets_first_is_cut() {
         }
     }
     // A blade long enough to reach the lower leg, pushed in from above
-    // through the upper leg: one incision, in the upper leg (one at a time).
+    // through the upper leg and on through the lower one: an incision in
+    // each (§5.3.2), the first in the upper leg.
     let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
     let run = play(
         &mut c,
         &[puncture_stroke((0.3, 0.3), (0.6, 0.7), 0.8, -0.1)],
     );
-    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 1);
-    let rec = &c.incisions()[0];
-    assert!(
-        rec.realized.iter().all(|p| (p.z - 0.5).abs() < 1e-9),
-        "{:?}",
-        rec.realized
-    );
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Entered { .. })), 2);
+    for (rec, z) in c.incisions().iter().zip([0.5, 0.0]) {
+        assert!(
+            rec.realized.iter().all(|p| (p.z - z).abs() < 1e-9),
+            "{:?}",
+            rec.realized
+        );
+    }
     let dev = deviation_over_h(&original, &c);
     assert!(dev <= 0.1, "max_surface_deviation_over_h = {dev}");
 }

@@ -6,20 +6,25 @@
 //! [`BladeCutter::move_blade`], and their `lift`) that each return a
 //! [`StepReport`] of what happened.
 
+mod incision;
 mod params;
 mod planar;
+pub(crate) mod remesh;
 mod replay;
 mod report;
 mod subdivision;
 mod surface;
 pub mod trajectory;
 
+pub use incision::{IncisionId, IncisionRecord, ScalpelId};
 pub use params::{CutParams, ThresholdScale};
-pub use planar::{DelaunayCutter, IncisionRecord, Phase};
+pub use planar::{DelaunayCutter, Phase};
 pub use replay::{ReplayStats, replay, replay_blade};
 pub use report::{CutEvent, Refusal, StepReport};
 pub use subdivision::SubdivisionCutter;
-pub use surface::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
+pub use surface::{
+    ActiveIncision, Blade, PathPoint, SurfaceCutter, SurfacePhase, active_nodes_touch,
+};
 
 use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::orient2d;
@@ -68,6 +73,24 @@ pub trait BladeCutter {
     /// last: an incision is in progress, or its exit's forbidden edges are not
     /// cleared yet.
     fn holds_contact(&self) -> bool;
+    /// Whether the cutter follows several scalpels at once, each with its own
+    /// incisions ([`BladeCutter::move_blade_of`]). The surface cutter does;
+    /// the subdivision baseline follows one.
+    fn several_scalpels(&self) -> bool {
+        false
+    }
+    /// Moves `scalpel`'s blade to `blade`. A cutter of one scalpel moves its
+    /// only blade.
+    fn move_blade_of(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
+        let _ = scalpel;
+        self.move_blade(blade)
+    }
+    /// Lifts `scalpel`: its incisions end. A cutter of one scalpel lifts its
+    /// only blade.
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        let _ = scalpel;
+        self.lift()
+    }
     /// The faces made, changed or freed since the last call, for a copy of
     /// the mesh kept in step elsewhere (the plugin's rendered mesh): the
     /// first call starts the record and returns nothing.
@@ -91,7 +114,16 @@ impl BladeCutter for SurfaceCutter {
         SurfaceCutter::enters(self, from, to)
     }
     fn holds_contact(&self) -> bool {
-        self.active_node().is_some() || !self.forbidden_edges().is_empty()
+        self.holds_contact_of(ScalpelId::DEFAULT)
+    }
+    fn several_scalpels(&self) -> bool {
+        true
+    }
+    fn move_blade_of(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
+        SurfaceCutter::move_blade_of(self, scalpel, blade)
+    }
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        SurfaceCutter::lift_scalpel(self, scalpel)
     }
     fn take_mirror_changes(&mut self) -> Vec<FaceId> {
         SurfaceCutter::take_mirror_changes(self)
@@ -121,6 +153,19 @@ impl BladeCutter for SubdivisionCutter {
         Cutter::take_mirror_changes(self)
     }
 }
+
+/// With the `validate` feature, checks the mesh after a cutter step: an
+/// invalid mesh is a bug of this crate.
+#[cfg(feature = "validate")]
+pub(crate) fn check_mesh(mesh: &SurfaceMesh) {
+    if let Err(e) = mesh.validate() {
+        panic!("bevy_incision bug: a cutter left an invalid mesh: {e}");
+    }
+}
+
+/// Without the `validate` feature, nothing (no validation on a hot path).
+#[cfg(not(feature = "validate"))]
+pub(crate) fn check_mesh(_: &SurfaceMesh) {}
 
 /// What every cutter answers for [`Cutter::take_mirror_changes`].
 pub(crate) fn mirror_changes(mesh: &mut SurfaceMesh) -> Vec<FaceId> {

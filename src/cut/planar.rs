@@ -29,12 +29,14 @@
 //! scalpel is outside the mesh, entry is found through a bounding-volume
 //! hierarchy over the faces that follows the mesh's changes.
 
+use super::incision::{IncisionRecord, ScalpelId};
+use super::remesh::{self, Plane};
 use super::report::{CutEvent, Refusal, StepReport};
-use super::{CutParams, Cutter, EntryIndex, ThresholdScale, segment_crossing};
+use super::{CutParams, Cutter, EntryIndex, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 
 /// Where the cutter is in its cycle.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,18 +62,6 @@ pub enum Phase {
         /// far end of the cut edges), for the incision split.
         path: Vec<DVec2>,
     },
-}
-
-/// One contact of the scalpel with the mesh.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct IncisionRecord {
-    /// The realized incision: the entry point, each split point, and the exit
-    /// point (or the active node's last position).
-    pub realized: Vec<DVec3>,
-    /// The scalpel path inside the mesh, from the entry point.
-    pub scalpel: Vec<DVec3>,
-    /// Whether the incision has ended.
-    pub finished: bool,
 }
 
 /// The Delaunay cutter for planar meshes (all z = 0) and a point scalpel.
@@ -168,47 +158,13 @@ impl DelaunayCutter {
 
     // ----- thresholds ---------------------------------------------------------
 
-    fn local_length(&self, v: VertexId) -> f64 {
-        let (mut sum, mut n) = (0.0, 0);
-        for h in self.mesh.outgoing(v) {
-            sum += self.mesh.edge_length(h.edge());
-            n += 1;
-        }
-        if n == 0 { self.h_mean } else { sum / n as f64 }
-    }
-
     fn scale_at(&self, v: VertexId) -> f64 {
-        match self.params.scale {
-            ThresholdScale::MeanEdgeLength => self.h_mean,
-            ThresholdScale::Local => self.local_length(v),
-        }
+        remesh::scale_at(&self.mesh, &self.params, self.h_mean, v)
     }
 
     /// Whether node `n`, a neighbour of the active node `a`, is too close.
     fn too_close(&self, a: VertexId, n: VertexId) -> bool {
-        let d = (self.mesh.position(a) - self.mesh.position(n)).length();
-        match self.params.scale {
-            ThresholdScale::MeanEdgeLength => d < self.params.eps_edge * self.h_mean,
-            ThresholdScale::Local => {
-                let Some(h) = self.mesh.find_halfedge(a, n) else {
-                    return false;
-                };
-                let limit = self.params.edge_angle_deg.to_radians();
-                let mut widest: f64 = 0.0;
-                for x in [h, h.twin()] {
-                    if self.mesh.face(x).is_some() {
-                        let o = self.mesh.position(self.mesh.origin(self.mesh.prev(x)));
-                        let (p, q) = (self.mesh.position(a), self.mesh.position(n));
-                        widest = widest.max(geom::angle_at(o, p, q));
-                    }
-                }
-                widest < limit
-            }
-        }
-    }
-
-    fn is_forbidden(&self, e: EdgeId) -> bool {
-        self.forbidden.contains(&e)
+        remesh::too_close(&self.mesh, &self.params, self.h_mean, a, n)
     }
 
     // ----- the step ---------------------------------------------------------
@@ -224,39 +180,27 @@ impl DelaunayCutter {
     }
 
     fn enter(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec2) -> bool {
-        let (u, w) = (self.mesh.origin(h), self.mesh.target(h));
-        let len = self.mesh.edge_length(h.edge());
-        let scale = match self.params.scale {
-            ThresholdScale::MeanEdgeLength => self.h_mean,
-            ThresholdScale::Local => len,
-        };
-        let eps = self.params.eps_entry * scale;
-        let (du, dw) = ((self.pos2(u) - x).length(), (self.pos2(w) - x).length());
-        let through = [self.pos2(u), self.pos2(w)];
-        let (node, snapped) = if du.min(dw) < eps {
-            (if du <= dw { u } else { w }, true)
-        } else if self.mesh.can_split_edge(h.edge(), x.extend(0.0)).is_ok() {
-            (self.mesh.split_edge(h.edge(), x.extend(0.0)), false)
-        } else {
-            report.push(CutEvent::Refused(Refusal::EntryRejected));
+        let through = [
+            self.pos2(self.mesh.origin(h)),
+            self.pos2(self.mesh.target(h)),
+        ];
+        let x3 = x.extend(0.0);
+        let Some(node) =
+            remesh::enter_boundary(report, &mut self.mesh, &self.params, self.h_mean, h, x3)
+        else {
             return false;
         };
         let entry = self.pos2(node);
-        report.push(CutEvent::Entered {
-            node,
-            at: x.extend(0.0),
-            snapped,
-        });
         self.phase = Phase::Dent {
             active: node,
             entry,
             through,
         };
-        self.incisions.push(IncisionRecord {
-            realized: vec![entry.extend(0.0)],
-            scalpel: vec![x.extend(0.0)],
-            finished: false,
-        });
+        self.incisions.push(IncisionRecord::starting(
+            ScalpelId::DEFAULT,
+            entry.extend(0.0),
+            x3,
+        ));
         true
     }
 
@@ -313,57 +257,18 @@ impl DelaunayCutter {
         }
     }
 
-    /// When the move toward `p` is blocked, flips the link edge of the
-    /// triangle that would invert first (the one whose opposite edge's line the
-    /// active node would cross first), so that the active node connects to the
-    /// node beyond it: a thin triangle in front of the node would otherwise
-    /// stop it.
+    /// When the move toward `p` is blocked, clears the way (see
+    /// [`remesh::clear_the_way`]): a thin triangle in front of the node would
+    /// otherwise stop it.
     fn clear_the_way(&mut self, report: &mut StepReport, a: VertexId, p: DVec2) {
-        let pa = self.pos2(a);
-        let mut first: Option<(f64, EdgeId)> = None;
-        for h in self.mesh.outgoing(a) {
-            if self.mesh.face(h).is_none() {
-                continue;
-            }
-            let l = self.mesh.next(h);
-            let (x, y) = (
-                self.pos2(self.mesh.origin(l)),
-                self.pos2(self.mesh.target(l)),
-            );
-            let (o0, o1) = (orient2d(x, y, pa), orient2d(x, y, p));
-            if o1 > 0.0 || o0 <= 0.0 {
-                continue;
-            }
-            let t = o0 / (o0 - o1);
-            if first.is_none_or(|(ft, _)| t < ft) {
-                first = Some((t, l.edge()));
-            }
-        }
-        let Some((_, e)) = first else { return };
-        // The link edge itself, or else one of the two spokes to its ends (when
-        // an end is a reflex corner of the quadrilateral, taking it out of the
-        // fan removes the blocking triangle).
-        let h = e.halfedge();
-        let spokes = [self.mesh.origin(h), self.mesh.target(h)]
-            .map(|x| self.mesh.find_halfedge(a, x).map(|s| s.edge()));
-        for cand in std::iter::once(Some(e)).chain(spokes).flatten() {
-            if !self.is_forbidden(cand) && self.mesh.can_flip(cand).is_ok() {
-                self.mesh.flip(cand);
-                report.push(CutEvent::Flips(1));
-                return;
-            }
-        }
+        let forbidden = &self.forbidden;
+        remesh::clear_the_way(report, &mut self.mesh, a, p, &Plane, |_, e| {
+            !forbidden.contains(&e)
+        });
     }
 
     fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
-        // The spokes of the active node and the edges opposite it.
-        let mut seeds: Vec<EdgeId> = Vec::with_capacity(16);
-        for h in self.mesh.outgoing(a) {
-            seeds.push(h.edge());
-            if self.mesh.face(h).is_some() {
-                seeds.push(self.mesh.next(h).edge());
-            }
-        }
+        let seeds = remesh::star_edges(&self.mesh, a);
         let forbidden = &self.forbidden;
         let r = legalize(&mut self.mesh, seeds, |_, e| forbidden.contains(&e));
         if r.flips > 0 {
@@ -416,32 +321,9 @@ impl DelaunayCutter {
     /// Figure 5.6: nodes are added at the entry point and the dent becomes an
     /// incision.
     fn entry_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: DVec2) {
-        let bo = self.mesh.vertex_halfedge(a);
-        let bi = self.mesh.prev(bo);
-        let x = entry.extend(0.0);
-        if self.mesh.can_split_edge(bi.edge(), x).is_err()
-            || self.mesh.can_split_edge(bo.edge(), x).is_err()
-        {
-            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        if remesh::fix_up_dent(report, &mut self.mesh, a, entry.extend(0.0)).is_none() {
             return;
         }
-        let c1 = self.mesh.origin(bi);
-        let x1 = self.mesh.split_edge(bi.edge(), x);
-        // When both boundary edges belong to one triangle, the first split
-        // changed the triangle the second was checked against: check again,
-        // and take the first back if the second would now invert a triangle.
-        let bo = self.mesh.vertex_halfedge(a);
-        if self.mesh.can_split_edge(bo.edge(), x).is_err() {
-            if let Some(h) = self.mesh.find_halfedge(x1, c1)
-                && self.mesh.can_collapse(h).is_ok()
-            {
-                self.mesh.collapse(h);
-            }
-            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
-            return;
-        }
-        let x2 = self.mesh.split_edge(bo.edge(), x);
-        report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
         let here = self.pos2(a);
         let mut path: Vec<DVec2> = self.record().scalpel.iter().map(|p| p.truncate()).collect();
         path[0] = entry;
@@ -454,25 +336,12 @@ impl DelaunayCutter {
 
     /// Figure 5.5: the incision split. Returns whether a split was made.
     fn incision_split(&mut self, report: &mut StepReport, a: VertexId) -> bool {
-        let m = &self.mesh;
-        let bo = m.vertex_halfedge(a); // a→c2, boundary
-        let bi = m.prev(bo); // c1→a, boundary
-        let (tw1, tw2) = (bi.twin(), bo.twin()); // a→c1 in f1, c2→a in f2
-        let (Some(f1), Some(f2)) = (m.face(tw1), m.face(tw2)) else {
+        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
             return false;
         };
-        if f1 == f2 {
-            return false;
-        }
-        let (c1, c2) = (m.origin(bi), m.target(bo));
-        let o1 = m.origin(m.prev(tw1));
-        let o2 = m.origin(m.prev(tw2));
-        if o1 == o2 || o1 == c2 || o2 == c1 {
-            return false;
-        }
         let pa = self.pos2(a);
-        let c = (self.pos2(c1) + self.pos2(c2)) * 0.5;
-        let (p1, p2) = (self.pos2(o1), self.pos2(o2));
+        let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
+        let (p1, p2) = (self.pos2(quad.o1), self.pos2(quad.o2));
         if geom::is_delaunay_edge_2d(pa, c, p1, p2) {
             return false;
         }
@@ -492,21 +361,14 @@ impl DelaunayCutter {
         };
         let normal = (c - pa).perp().normalize_or_zero();
         let delta = self.params.split_dilation * self.h_mean;
-        let (x1, x2) = (
+        let dilated = [
             (x + normal * delta).extend(0.0),
             (x - normal * delta).extend(0.0),
-        );
-        if self.mesh.can_split_edge(bi.edge(), x1).is_err()
-            || self.mesh.can_split_edge(bo.edge(), x2).is_err()
+        ];
+        if remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, x.extend(0.0)).is_none()
         {
             return false;
         }
-        let n1 = self.mesh.split_edge(bi.edge(), x1);
-        let n2 = self.mesh.split_edge(bo.edge(), x2);
-        report.push(CutEvent::IncisionSplit {
-            nodes: [n1, n2],
-            at: x.extend(0.0),
-        });
         if let Phase::Incising { path, .. } = &mut self.phase {
             let mut rest = vec![x];
             rest.extend_from_slice(&path[seg + 1..]);
@@ -525,92 +387,21 @@ impl DelaunayCutter {
         let pa = self.pos2(a);
         let reach = self.params.eps_exit * self.scale_at(a);
         let ray_end = pa + d * reach;
-        let mut best: Option<(f64, HalfEdgeId, DVec2)> = None;
-        for h in self.mesh.outgoing(a) {
-            if self.mesh.face(h).is_none() {
-                continue;
-            }
-            let l = self.mesh.next(h);
-            if !self.mesh.is_boundary_edge(l.edge()) || self.is_forbidden(l.edge()) {
-                continue;
-            }
-            let (u, w) = (
-                self.pos2(self.mesh.origin(l)),
-                self.pos2(self.mesh.target(l)),
-            );
-            if let Some((t, y)) = segment_crossing(pa, ray_end, u, w)
-                && best.is_none_or(|(bt, _, _)| t < bt)
-            {
-                best = Some((t, l, y));
-            }
-        }
-        let Some((_, l, y)) = best else { return };
-        // A node at the exit point: an end of the edge if the point is close to
-        // it, otherwise a new one.
-        let (u, w) = (self.mesh.origin(l), self.mesh.target(l));
-        let snap = 0.5 * reach;
-        let z = if (self.pos2(u) - y).length() < snap {
-            u
-        } else if (self.pos2(w) - y).length() < snap {
-            w
-        } else if self.mesh.can_split_edge(l.edge(), y.extend(0.0)).is_ok() {
-            self.mesh.split_edge(l.edge(), y.extend(0.0))
-        } else {
-            report.push(CutEvent::Refused(Refusal::ExitDeferred));
+        let Some((l, y)) =
+            remesh::exit_crossing(&self.mesh, a, &Plane, pa, ray_end, &self.forbidden)
+        else {
             return;
         };
-        let Some(az) = self.mesh.find_halfedge(a, z) else {
-            report.push(CutEvent::Refused(Refusal::ExitDeferred));
+        let Some((z, forbidden)) = remesh::exit_through(report, &mut self.mesh, a, l, y, reach)
+        else {
             return;
         };
-        if self.mesh.can_dissect(az.edge()).is_err() {
-            report.push(CutEvent::Refused(Refusal::ExitDeferred));
-            return;
-        }
-        report.push(CutEvent::ExitPredicted {
-            node: z,
-            at: self.mesh.position(z),
-        });
-        let cut = self.mesh.dissect(az.edge());
-        let opened: Vec<EdgeId> = cut.edges.iter().flatten().copied().collect();
-        report.push(CutEvent::Dissected {
-            edges: opened.clone(),
-        });
-        // Contract the short edges from the active node's copies to the exit
-        // node's copies; the exit node keeps its place on the boundary.
-        let pz = self.mesh.position(z);
-        let mut contracted = 0;
-        let mut exit_nodes: Vec<VertexId> = Vec::new();
-        for e in opened {
-            if !self.mesh.is_edge_alive(e) {
-                continue;
-            }
-            let h = e.halfedge();
-            let toward_exit = if self.mesh.position(self.mesh.target(h)) == pz {
-                h
-            } else {
-                h.twin()
-            };
-            exit_nodes.push(self.mesh.target(toward_exit));
-            if self.mesh.can_collapse(toward_exit).is_ok() {
-                self.mesh.collapse(toward_exit);
-                contracted += 1;
-            }
-        }
-        if contracted > 0 {
-            report.push(CutEvent::Contracted(contracted));
-        }
-        self.forbidden = exit_nodes
-            .iter()
-            .filter(|&&v| self.mesh.is_vertex_alive(v))
-            .flat_map(|&v| self.mesh.outgoing(v).map(|h| h.edge()).collect::<Vec<_>>())
-            .filter(|&e| self.mesh.is_boundary_edge(e))
-            .collect();
+        self.forbidden = forbidden;
         self.forbidden_at = Some(self.pos2(z));
         let at = self.pos2(z);
         let rec = self.record();
         rec.realized.push(at.extend(0.0));
-        rec.scalpel.push(y.extend(0.0));
+        rec.scalpel.push(y);
         rec.finished = true;
         self.phase = Phase::Outside;
         report.push(CutEvent::Finished);
@@ -635,15 +426,9 @@ impl DelaunayCutter {
         }
     }
 
-    #[cfg(feature = "validate")]
     fn check(&self) {
-        if let Err(e) = self.mesh.validate() {
-            panic!("bevy_incision bug: the cutter left an invalid mesh: {e}");
-        }
+        super::check_mesh(&self.mesh);
     }
-
-    #[cfg(not(feature = "validate"))]
-    fn check(&self) {}
 }
 
 impl Cutter for DelaunayCutter {

@@ -99,6 +99,9 @@ pub enum Refusal {
     ExitDeferred,
     /// A move sample is not finite.
     NotFinite,
+    /// An entry into an edge or triangle that is already active (incident
+    /// with the active node of another incision) was refused (§5.3.2).
+    AlreadyActive,
 }
 
 /// The report of one scalpel call.

@@ -17,7 +17,7 @@
 //! its cut ends at the last crossing when the blade is pulled out.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::{Blade, Cutter, EntryIndex, IncisionRecord, line_crossing};
+use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
 use crate::geom::bvh::Aabb;
 use crate::geom::sweep::sweep_edge;
 use crate::geom::{orient2d, segment_triangle_intersection};
@@ -137,11 +137,11 @@ impl SubdivisionCutter {
             snapped: at != x,
         });
         self.last = Some(node);
-        self.incisions.push(IncisionRecord {
-            realized: vec![at.extend(0.0)],
-            scalpel: vec![x.extend(0.0)],
-            finished: false,
-        });
+        self.incisions.push(IncisionRecord::starting(
+            ScalpelId::DEFAULT,
+            at.extend(0.0),
+            x.extend(0.0),
+        ));
         true
     }
 
@@ -318,11 +318,8 @@ impl SubdivisionCutter {
             snapped: at != x,
         });
         self.last = Some(node);
-        self.incisions.push(IncisionRecord {
-            realized: vec![at],
-            scalpel: vec![x],
-            finished: false,
-        });
+        self.incisions
+            .push(IncisionRecord::starting(ScalpelId::DEFAULT, at, x));
         Some(time)
     }
 

@@ -1,0 +1,66 @@
+//! Incisions: what every cutter records of a cut (§5.2.2, §5.3.2), and who
+//! made it.
+//!
+//! A cut is made of **incisions**. In the plane one scalpel makes one
+//! incision at a time; on a surface a line scalpel may meet the surface in
+//! several places at once, and several scalpels may cut one surface (§5.3.2),
+//! so each incision says which scalpel owns it.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Which scalpel a cutter call is for. A cutter driven by one scalpel uses
+/// [`ScalpelId::DEFAULT`] (what [`super::BladeCutter::move_blade`] and
+/// [`super::Cutter::move_scalpel`] do); the plugin gives each scalpel entity
+/// its own.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+pub struct ScalpelId(pub u64);
+
+impl ScalpelId {
+    /// The scalpel of a cutter driven by one scalpel.
+    pub const DEFAULT: ScalpelId = ScalpelId(0);
+}
+
+/// An incision's number in its cutter: its index in
+/// [`super::BladeCutter::incisions`], in the order the incisions started.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+pub struct IncisionId(pub u32);
+
+impl IncisionId {
+    /// The index of the incision's record.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// One incision: from one entry (or branch) of a scalpel to its exit, its
+/// withdrawal, its annihilation or the scalpel being lifted.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IncisionRecord {
+    /// The realized incision: the entry point, each split point, and the exit
+    /// point (or the active node's last position).
+    pub realized: Vec<DVec3>,
+    /// The scalpel path inside the mesh, from the entry point.
+    pub scalpel: Vec<DVec3>,
+    /// Whether the incision has ended.
+    pub finished: bool,
+    /// The scalpel that made it.
+    pub owner: ScalpelId,
+}
+
+impl IncisionRecord {
+    /// A record that starts at `entry` (where the incision's first node is)
+    /// with the scalpel at `at`.
+    pub(crate) fn starting(owner: ScalpelId, entry: DVec3, at: DVec3) -> Self {
+        Self {
+            realized: vec![entry],
+            scalpel: vec![at],
+            finished: false,
+            owner,
+        }
+    }
+}

@@ -1,0 +1,407 @@
+//! Remeshing around an active node (§5.2.2, §5.3.1): one implementation of
+//! each mechanism, used by the planar cutter ([`super::DelaunayCutter`]) and
+//! the surface cutter ([`super::SurfaceCutter`]) alike.
+//!
+//! Every 2D decision is taken in a [`Chart`]: the plane itself for the planar
+//! cutter ([`Plane`]), the tangent plane of the active node on a surface. In
+//! the plane the chart is the identity, so the exact predicates see the
+//! mesh's own coordinates.
+
+use super::report::{CutEvent, Refusal, StepReport};
+use super::{CutParams, ThresholdScale, segment_crossing};
+use crate::geom::{self, orient2d};
+use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId};
+use glam::{DVec2, DVec3};
+
+/// A 2D frame in which the planar rules are applied.
+pub(crate) trait Chart {
+    /// The chart coordinates of `x`.
+    fn p2(&self, x: DVec3) -> DVec2;
+    /// The point of the edge `u3 w3` (seen in the chart as `u w`) whose chart
+    /// coordinates are `y`.
+    fn on_edge(&self, y: DVec2, u: DVec2, w: DVec2, u3: DVec3, w3: DVec3) -> DVec3;
+}
+
+/// The chart of a planar mesh (all z = 0): its own x and y.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plane;
+
+impl Chart for Plane {
+    fn p2(&self, x: DVec3) -> DVec2 {
+        x.truncate()
+    }
+
+    fn on_edge(&self, y: DVec2, _: DVec2, _: DVec2, _: DVec3, _: DVec3) -> DVec3 {
+        y.extend(0.0)
+    }
+}
+
+// ----- thresholds (§5.4) ------------------------------------------------------
+
+/// The length the thresholds at node `v` are fractions of: h̄, or with
+/// [`ThresholdScale::Local`] the mean length of the edges at `v`.
+pub(crate) fn scale_at(mesh: &SurfaceMesh, params: &CutParams, h_mean: f64, v: VertexId) -> f64 {
+    match params.scale {
+        ThresholdScale::MeanEdgeLength => h_mean,
+        ThresholdScale::Local => {
+            let (mut sum, mut n) = (0.0, 0);
+            for h in mesh.outgoing(v) {
+                sum += mesh.edge_length(h.edge());
+                n += 1;
+            }
+            if n == 0 { h_mean } else { sum / n as f64 }
+        }
+    }
+}
+
+/// Whether node `n`, a neighbour of the active node `a`, is too close: nearer
+/// than `eps_edge`, or (scale-independent, §5.5) with both angles opposite
+/// the edge `an` below `edge_angle_deg`.
+pub(crate) fn too_close(
+    mesh: &SurfaceMesh,
+    params: &CutParams,
+    h_mean: f64,
+    a: VertexId,
+    n: VertexId,
+) -> bool {
+    let d = (mesh.position(a) - mesh.position(n)).length();
+    match params.scale {
+        ThresholdScale::MeanEdgeLength => d < params.eps_edge * h_mean,
+        ThresholdScale::Local => {
+            let Some(h) = mesh.find_halfedge(a, n) else {
+                return false;
+            };
+            let limit = params.edge_angle_deg.to_radians();
+            let mut widest: f64 = 0.0;
+            for x in [h, h.twin()] {
+                if mesh.face(x).is_some() {
+                    let o = mesh.position(mesh.origin(mesh.prev(x)));
+                    let (p, q) = (mesh.position(a), mesh.position(n));
+                    widest = widest.max(geom::angle_at(o, p, q));
+                }
+            }
+            widest < limit
+        }
+    }
+}
+
+// ----- flips ----------------------------------------------------------------
+
+/// The spokes of node `a` and the edges opposite it in its triangles: where
+/// the Delaunay flips around an active node start.
+pub(crate) fn star_edges(mesh: &SurfaceMesh, a: VertexId) -> Vec<EdgeId> {
+    let mut edges: Vec<EdgeId> = Vec::with_capacity(16);
+    for h in mesh.outgoing(a) {
+        edges.push(h.edge());
+        if mesh.face(h).is_some() {
+            edges.push(mesh.next(h).edge());
+        }
+    }
+    edges
+}
+
+/// Step-size control's helper: when the move of the active node `a` toward
+/// `p` (chart coordinates) is blocked, flips the link edge of the triangle
+/// that would invert first (the one whose opposite edge's line the node would
+/// cross first), so that `a` connects to the node beyond it; when an end of
+/// that edge is a reflex corner of the quadrilateral, one of the two spokes
+/// to its ends instead. Only edges `may_flip` allows are flipped.
+pub(crate) fn clear_the_way(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    a: VertexId,
+    p: DVec2,
+    chart: &impl Chart,
+    may_flip: impl Fn(&SurfaceMesh, EdgeId) -> bool,
+) {
+    let pa = chart.p2(mesh.position(a));
+    let mut first: Option<(f64, EdgeId)> = None;
+    for h in mesh.outgoing(a) {
+        if mesh.face(h).is_none() {
+            continue;
+        }
+        let l = mesh.next(h);
+        let x = chart.p2(mesh.position(mesh.origin(l)));
+        let y = chart.p2(mesh.position(mesh.target(l)));
+        let (o0, o1) = (orient2d(x, y, pa), orient2d(x, y, p));
+        if o1 > 0.0 || o0 <= 0.0 {
+            continue;
+        }
+        let t = o0 / (o0 - o1);
+        if first.is_none_or(|(ft, _)| t < ft) {
+            first = Some((t, l.edge()));
+        }
+    }
+    let Some((_, e)) = first else { return };
+    let h = e.halfedge();
+    let spokes =
+        [mesh.origin(h), mesh.target(h)].map(|x| mesh.find_halfedge(a, x).map(|s| s.edge()));
+    for cand in std::iter::once(Some(e)).chain(spokes).flatten() {
+        if mesh.can_flip(cand).is_ok() && may_flip(mesh, cand) {
+            mesh.flip(cand);
+            report.push(CutEvent::Flips(1));
+            return;
+        }
+    }
+}
+
+// ----- entry (Figure 5.6) ---------------------------------------------------------
+
+/// The first case of Figure 5.12, as in 2D: the scalpel crosses boundary
+/// half-edge `h` at `x`. An end of the edge within `eps_entry` becomes the
+/// active node, or a node is inserted at `x`. Reports `Entered` (or
+/// `EntryRejected`) and returns the active node.
+pub(crate) fn enter_boundary(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    params: &CutParams,
+    h_mean: f64,
+    h: HalfEdgeId,
+    x: DVec3,
+) -> Option<VertexId> {
+    let (u, w) = (mesh.origin(h), mesh.target(h));
+    let scale = match params.scale {
+        ThresholdScale::MeanEdgeLength => h_mean,
+        ThresholdScale::Local => mesh.edge_length(h.edge()),
+    };
+    let eps = params.eps_entry * scale;
+    let (du, dw) = (
+        (mesh.position(u) - x).length(),
+        (mesh.position(w) - x).length(),
+    );
+    let (node, snapped) = if du.min(dw) < eps {
+        (if du <= dw { u } else { w }, true)
+    } else if mesh.can_split_edge(h.edge(), x).is_ok() {
+        (mesh.split_edge(h.edge(), x), false)
+    } else {
+        report.push(CutEvent::Refused(Refusal::EntryRejected));
+        return None;
+    };
+    report.push(CutEvent::Entered {
+        node,
+        at: x,
+        snapped,
+    });
+    Some(node)
+}
+
+/// Figure 5.6, the entry fix-up: nodes are added at the entry point `x` in
+/// both boundary edges of the active node `a`, and the dent becomes an
+/// incision. Returns the two nodes, or reports `FixUpDeferred` (the mesh as
+/// it was) when a split would invert a triangle.
+pub(crate) fn fix_up_dent(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    a: VertexId,
+    x: DVec3,
+) -> Option<[VertexId; 2]> {
+    let bo = mesh.vertex_halfedge(a);
+    let bi = mesh.prev(bo);
+    if mesh.can_split_edge(bi.edge(), x).is_err() || mesh.can_split_edge(bo.edge(), x).is_err() {
+        report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        return None;
+    }
+    let c1 = mesh.origin(bi);
+    let x1 = mesh.split_edge(bi.edge(), x);
+    // When both boundary edges belong to one triangle, the first split
+    // changed the triangle the second was checked against: check again, and
+    // take the first back if the second would now invert a triangle.
+    let bo = mesh.vertex_halfedge(a);
+    if mesh.can_split_edge(bo.edge(), x).is_err() {
+        if let Some(h) = mesh.find_halfedge(x1, c1)
+            && mesh.can_collapse(h).is_ok()
+        {
+            mesh.collapse(h);
+        }
+        report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        return None;
+    }
+    let x2 = mesh.split_edge(bo.edge(), x);
+    report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
+    Some([x1, x2])
+}
+
+// ----- the incision split (Figure 5.5) ----------------------------------------------
+
+/// The quadrilateral `a o1 c o2` of the incision split at active node `a`:
+/// the cut edges `c1→a` (`bi`) and `a→c2` (`bo`), and the nodes `o1`, `o2`
+/// opposite them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CutQuad {
+    pub bi: HalfEdgeId,
+    pub bo: HalfEdgeId,
+    pub c1: VertexId,
+    pub c2: VertexId,
+    pub o1: VertexId,
+    pub o2: VertexId,
+}
+
+/// The quadrilateral of the incision split at `a`, when `a` is on the
+/// boundary with a triangle on each cut edge, two different triangles with
+/// four different corners.
+pub(crate) fn cut_quad(mesh: &SurfaceMesh, a: VertexId) -> Option<CutQuad> {
+    let bo = mesh.vertex_halfedge(a); // a→c2, boundary
+    if mesh.face(bo).is_some() {
+        return None;
+    }
+    let bi = mesh.prev(bo); // c1→a, boundary
+    let (tw1, tw2) = (bi.twin(), bo.twin()); // a→c1 in f1, c2→a in f2
+    let (f1, f2) = (mesh.face(tw1)?, mesh.face(tw2)?);
+    if f1 == f2 {
+        return None;
+    }
+    let (c1, c2) = (mesh.origin(bi), mesh.target(bo));
+    let o1 = mesh.origin(mesh.prev(tw1));
+    let o2 = mesh.origin(mesh.prev(tw2));
+    if o1 == o2 || o1 == c2 || o2 == c1 {
+        return None;
+    }
+    Some(CutQuad {
+        bi,
+        bo,
+        c1,
+        c2,
+        o1,
+        o2,
+    })
+}
+
+/// Figure 5.5: inserts the nodes c1′ at `x1` in the cut edge `bi` and c2′ at
+/// `x2` in `bo` (the split point `at`, dilated to either side), reporting
+/// the split; `None` (nothing changed) when a split would invert a triangle.
+pub(crate) fn split_cut_edges(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    quad: &CutQuad,
+    [x1, x2]: [DVec3; 2],
+    at: DVec3,
+) -> Option<[VertexId; 2]> {
+    if mesh.can_split_edge(quad.bi.edge(), x1).is_err()
+        || mesh.can_split_edge(quad.bo.edge(), x2).is_err()
+    {
+        return None;
+    }
+    let n1 = mesh.split_edge(quad.bi.edge(), x1);
+    let n2 = mesh.split_edge(quad.bo.edge(), x2);
+    report.push(CutEvent::IncisionSplit {
+        nodes: [n1, n2],
+        at,
+    });
+    Some([n1, n2])
+}
+
+// ----- exit (Figure 5.7) ----------------------------------------------------------
+
+/// Exit prediction, Figure 5.7a: the first boundary edge opposite the active
+/// node `a` (not a forbidden one) that the extrapolated movement from `pa` to
+/// `ray_end` (chart coordinates) crosses, and the point where it does.
+pub(crate) fn exit_crossing(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    chart: &impl Chart,
+    pa: DVec2,
+    ray_end: DVec2,
+    forbidden: &[EdgeId],
+) -> Option<(HalfEdgeId, DVec3)> {
+    let mut best: Option<(f64, HalfEdgeId, DVec3)> = None;
+    for h in mesh.outgoing(a) {
+        if mesh.face(h).is_none() {
+            continue;
+        }
+        let l = mesh.next(h);
+        if !mesh.is_boundary_edge(l.edge()) || forbidden.contains(&l.edge()) {
+            continue;
+        }
+        let (u3, w3) = (mesh.position(mesh.origin(l)), mesh.position(mesh.target(l)));
+        let (u, w) = (chart.p2(u3), chart.p2(w3));
+        if let Some((t, y)) = segment_crossing(pa, ray_end, u, w)
+            && best.is_none_or(|(bt, _, _)| t < bt)
+        {
+            best = Some((t, l, chart.on_edge(y, u, w, u3, w3)));
+        }
+    }
+    best.map(|(_, l, y)| (l, y))
+}
+
+/// Figure 5.7b–d: a node at the exit point `y` of boundary edge `l` (an end
+/// of the edge within half of `reach`, or a new one), the edge from the
+/// active node `a` to it dissected, and the short edges left contracted
+/// toward the exit node. Returns the exit node and the forbidden edges (the
+/// boundary edges at the exit nodes, and at a copy of the active node that
+/// could not be contracted), or reports `ExitDeferred`.
+pub(crate) fn exit_through(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    a: VertexId,
+    l: HalfEdgeId,
+    y: DVec3,
+    reach: f64,
+) -> Option<(VertexId, Vec<EdgeId>)> {
+    let (u, w) = (mesh.origin(l), mesh.target(l));
+    let snap = 0.5 * reach;
+    let z = if (mesh.position(u) - y).length() < snap {
+        u
+    } else if (mesh.position(w) - y).length() < snap {
+        w
+    } else if mesh.can_split_edge(l.edge(), y).is_ok() {
+        mesh.split_edge(l.edge(), y)
+    } else {
+        report.push(CutEvent::Refused(Refusal::ExitDeferred));
+        return None;
+    };
+    let Some(az) = mesh.find_halfedge(a, z) else {
+        report.push(CutEvent::Refused(Refusal::ExitDeferred));
+        return None;
+    };
+    if mesh.can_dissect(az.edge()).is_err() {
+        report.push(CutEvent::Refused(Refusal::ExitDeferred));
+        return None;
+    }
+    report.push(CutEvent::ExitPredicted {
+        node: z,
+        at: mesh.position(z),
+    });
+    let cut = mesh.dissect(az.edge());
+    let opened: Vec<EdgeId> = cut.edges.iter().flatten().copied().collect();
+    report.push(CutEvent::Dissected {
+        edges: opened.clone(),
+    });
+    // Contract the short edges from the active node's copies to the exit
+    // node's copies; the exit node keeps its place on the boundary.
+    let pz = mesh.position(z);
+    let mut contracted = 0;
+    let mut exit_nodes: Vec<VertexId> = Vec::new();
+    for e in opened {
+        if !mesh.is_edge_alive(e) {
+            continue;
+        }
+        let h = e.halfedge();
+        let toward_exit = if mesh.position(mesh.target(h)) == pz {
+            h
+        } else {
+            h.twin()
+        };
+        exit_nodes.push(mesh.target(toward_exit));
+        if mesh.can_collapse(toward_exit).is_ok() {
+            mesh.collapse(toward_exit);
+            contracted += 1;
+        } else {
+            // The copy of the active node stays, on the boundary next to the
+            // scalpel: its edges are forbidden too, or the scalpel would
+            // enter again at once through them.
+            exit_nodes.push(mesh.origin(toward_exit));
+        }
+    }
+    if contracted > 0 {
+        report.push(CutEvent::Contracted(contracted));
+    }
+    let mut forbidden: Vec<EdgeId> = Vec::new();
+    for &v in exit_nodes.iter().filter(|&&v| mesh.is_vertex_alive(v)) {
+        for h in mesh.outgoing(v) {
+            if mesh.is_boundary_edge(h.edge()) && !forbidden.contains(&h.edge()) {
+                forbidden.push(h.edge());
+            }
+        }
+    }
+    Some((z, forbidden))
+}

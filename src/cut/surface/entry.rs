@@ -1,0 +1,417 @@
+//! Entry (Figure 5.12): through a boundary edge, as in 2D (Figure 5.6), or
+//! with the tip through the surface (§5.3.2), and the entry fix-ups that turn
+//! either into an incision. Also the entries that only a line scalpel makes:
+//! a sweep that meets the surface away from the scalpel's incisions, and a
+//! blade that is already through the surface at its first sample.
+
+use super::{PathPoint, SurfaceCutter, SurfacePhase};
+use crate::cut::incision::IncisionRecord;
+use crate::cut::remesh;
+use crate::cut::report::{CutEvent, Refusal, StepReport};
+use crate::geom::bvh::Aabb;
+use crate::geom::segment_triangle_intersection;
+use crate::geom::sweep::{SweepOutcome, sweep_edge};
+use crate::mesh::{FaceId, HalfEdgeId, VertexId};
+use glam::DVec3;
+
+use super::Blade;
+
+/// How the blade first touches the mesh during a move.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Contact {
+    /// The sweep crosses boundary half-edge `h` (its face is `None`) at `at`.
+    Boundary { h: HalfEdgeId, at: DVec3 },
+    /// The tip pierces face `face` at `at` (barycentric `w`).
+    Tip {
+        face: FaceId,
+        at: DVec3,
+        w: [f64; 3],
+    },
+}
+
+impl Contact {
+    fn at(&self) -> DVec3 {
+        match *self {
+            Contact::Boundary { at, .. } | Contact::Tip { at, .. } => at,
+        }
+    }
+
+    /// Whether `self` at `time` comes before `other` at `other_time`: earlier,
+    /// or at the same time a boundary contact before a tip contact.
+    fn before(&self, time: f64, other: &Contact, other_time: f64) -> bool {
+        time < other_time
+            || (time == other_time
+                && matches!(self, Contact::Boundary { .. })
+                && matches!(other, Contact::Tip { .. }))
+    }
+}
+
+/// How far from every active node a contact must be to start an incision of
+/// its own, in h̄: nearer, it is the blade meeting the surface where an
+/// incision already cuts it.
+const ELSEWHERE: f64 = 2.0;
+
+impl SurfaceCutter {
+    /// The first contact of the blade's sweep from `from` to `to` with the
+    /// mesh, and its time in the move (0 at `from`, 1 at `to`). Ties go to the
+    /// boundary edge.
+    pub(super) fn first_contact(&self, from: Blade, to: Blade) -> Option<(Contact, f64)> {
+        let mut best: Option<(Contact, f64)> = None;
+        self.each_contact(from, to, |c, time| {
+            if best.is_none_or(|(bc, bt)| c.before(time, &bc, bt)) {
+                best = Some((c, time));
+            }
+        });
+        best
+    }
+
+    /// Every contact of the sweep from `from` to `to` with the mesh (the
+    /// tip's path through a triangle; the sweep across a boundary edge,
+    /// inward, at its first such time), in the order of the entry index.
+    fn each_contact(&self, from: Blade, to: Blade, mut found: impl FnMut(Contact, f64)) {
+        let bbox = Aabb::around(&[from.head, from.tip, to.head, to.tip]);
+        let mesh = &self.mesh;
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let mut faces: Vec<FaceId> = Vec::new();
+        self.index.bvh().query(bbox, |f| faces.push(FaceId(f)));
+        for f in faces {
+            if !mesh.is_face_alive(f) {
+                continue;
+            }
+            let [pa, pb, pc] = mesh.face_positions(f);
+            if let Some(hit) = segment_triangle_intersection(from.tip, to.tip, pa, pb, pc) {
+                let [wa, wb, wc] = hit.barycentric;
+                found(
+                    Contact::Tip {
+                        face: f,
+                        at: pa * wa + pb * wb + pc * wc,
+                        w: hit.barycentric,
+                    },
+                    hit.t,
+                );
+            }
+            for g in mesh.face_halfedges(f) {
+                let h = g.twin();
+                if mesh.face(h).is_some() || forbidden.contains(&h.edge()) {
+                    continue;
+                }
+                let (a, b) = (mesh.position(mesh.origin(g)), mesh.position(mesh.target(g)));
+                let SweepOutcome::Hits(hits) =
+                    sweep_edge(from.head, from.tip, to.head, to.tip, a, b)
+                else {
+                    continue;
+                };
+                let inward = mesh.face_normal(f).cross(b - a);
+                for hit in hits {
+                    let v = (to.head - from.head) * hit.lambda
+                        + (to.tip - from.tip) * (1.0 - hit.lambda);
+                    if v.dot(inward) > 0.0 {
+                        let at = a * hit.mu + b * (1.0 - hit.mu);
+                        found(Contact::Boundary { h, at }, hit.time());
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether `p` is within [`ELSEWHERE`] h̄ of an active node, or of an
+    /// exit of the scalpel being moved whose forbidden edges it still holds:
+    /// where an incision cuts, or has just cut, the surface.
+    fn near_an_incision(&self, p: DVec3, also: &[DVec3]) -> bool {
+        let r = ELSEWHERE * self.h_mean;
+        let exits = self.scalpels[self.sc].exits.iter().map(|(at, _)| *at);
+        let actives = self.active.iter().filter_map(|i| i.phase.active_node());
+        exits
+            .chain(actives.map(|a| self.mesh.position(a)))
+            .chain(also.iter().copied())
+            .any(|x| (x - p).length() < r)
+    }
+
+    /// Where the active nodes of the scalpel being moved are.
+    pub(super) fn my_active_points(&self) -> Vec<DVec3> {
+        self.mine()
+            .into_iter()
+            .filter_map(|k| self.active[k].phase.active_node())
+            .map(|a| self.mesh.position(a))
+            .collect()
+    }
+
+    /// Every contact of the sweep from `from` to `to`, first first (ties: a
+    /// boundary edge before a tip; then in the order of the entry index).
+    pub(super) fn contacts(&self, from: Blade, to: Blade) -> Vec<(Contact, f64)> {
+        let mut found: Vec<(Contact, f64)> = Vec::new();
+        self.each_contact(from, to, |c, time| found.push((c, time)));
+        found.sort_by(|(a, ta), (b, tb)| {
+            if a.before(*ta, b, *tb) {
+                std::cmp::Ordering::Less
+            } else if b.before(*tb, a, *ta) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        found
+    }
+
+    /// Starts an incision at each of `contacts` whose time `when` accepts
+    /// and that is away from every incision in progress (and from the points
+    /// `also`), in order.
+    pub(super) fn enter_each(
+        &mut self,
+        report: &mut StepReport,
+        contacts: &[(Contact, f64)],
+        also: &[DVec3],
+        when: impl Fn(f64) -> bool,
+    ) {
+        for &(contact, time) in contacts {
+            if !when(time) {
+                break;
+            }
+            if self.near_an_incision(contact.at(), also) || !self.contact_alive(contact) {
+                continue;
+            }
+            self.enter(report, contact);
+        }
+    }
+
+    /// §5.3.2: the sub-move from `from` to `to` of a scalpel that cuts already
+    /// meets the surface away from every incision in progress (a blade
+    /// through both legs of a fold, one reached later than the other): each
+    /// such contact, in the order of their times, starts an incision of its
+    /// own. `before` are where the scalpel's active nodes were when the
+    /// sub-move began (an incision withdrawn in it is not met again).
+    pub(super) fn enter_elsewhere(
+        &mut self,
+        report: &mut StepReport,
+        from: Blade,
+        to: Blade,
+        before: &[DVec3],
+    ) {
+        self.index.sync(&mut self.mesh);
+        let found = self.contacts(from, to);
+        self.enter_each(report, &found, before, |_| true);
+    }
+
+    /// A blade that is already through the surface at its first sample (a
+    /// tracked hand that jumps, a script that places it inside): wherever it
+    /// meets the surface, in order from its head, an incision starts as a tip
+    /// entry would start it.
+    pub(super) fn start_inside(&mut self, report: &mut StepReport, blade: Blade) {
+        self.index.sync(&mut self.mesh);
+        let mut hits: Vec<(f64, Contact)> = Vec::new();
+        self.index
+            .bvh()
+            .query(Aabb::around(&[blade.head, blade.tip]), |f| {
+                let f = FaceId(f);
+                if !self.mesh.is_face_alive(f) {
+                    return;
+                }
+                let [pa, pb, pc] = self.mesh.face_positions(f);
+                if let Some(hit) = segment_triangle_intersection(blade.head, blade.tip, pa, pb, pc)
+                {
+                    let [wa, wb, wc] = hit.barycentric;
+                    let at = pa * wa + pb * wb + pc * wc;
+                    hits.push((
+                        hit.t,
+                        Contact::Tip {
+                            face: f,
+                            at,
+                            w: hit.barycentric,
+                        },
+                    ));
+                }
+            });
+        hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let contacts: Vec<(Contact, f64)> = hits.into_iter().map(|(t, c)| (c, t)).collect();
+        self.enter_each(report, &contacts, &[], |_| true);
+    }
+
+    /// Whether the element a contact names still exists (an earlier entry in
+    /// the same step may have split it).
+    fn contact_alive(&self, contact: Contact) -> bool {
+        match contact {
+            Contact::Boundary { h, .. } => {
+                self.mesh.is_halfedge_alive(h) && self.mesh.face(h).is_none()
+            }
+            Contact::Tip { face, .. } => self.mesh.is_face_alive(face),
+        }
+    }
+
+    /// Starts an incision at `contact`, unless its edge or triangle is active
+    /// already (§5.3.2). Returns whether it did.
+    pub(super) fn enter(&mut self, report: &mut StepReport, contact: Contact) -> bool {
+        let active = self.active_nodes();
+        let touches = match contact {
+            Contact::Boundary { h, .. } => self.edge_touches_active(h.edge(), &active),
+            Contact::Tip { face, .. } => self.face_touches_active(face, &active),
+        };
+        if touches {
+            report.push(CutEvent::Refused(Refusal::AlreadyActive));
+            return false;
+        }
+        match contact {
+            Contact::Boundary { h, at } => self.enter_boundary(report, h, at),
+            Contact::Tip { face, at, w } => self.enter_tip(report, face, at, w),
+        }
+    }
+
+    /// Figure 5.6 on a surface: the first case of Figure 5.12.
+    fn enter_boundary(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec3) -> bool {
+        let Some(node) =
+            remesh::enter_boundary(report, &mut self.mesh, &self.params, self.h_mean, h, x)
+        else {
+            return false;
+        };
+        let entry = PathPoint {
+            at: self.mesh.position(node),
+            uv: self.mesh.vertex_uv(node),
+        };
+        let record = IncisionRecord::starting(Default::default(), entry.at, x);
+        self.start_incision(
+            SurfacePhase::Dent {
+                active: node,
+                entry,
+            },
+            record,
+        );
+        true
+    }
+
+    /// §5.3.2, the second case of Figure 5.12: the tip enters through the
+    /// surface. The active node is an interior node within `eps_entry` of the
+    /// entry point if there is one, else a node on the edge the tip landed on,
+    /// else a node inserted in the pierced triangle.
+    fn enter_tip(&mut self, report: &mut StepReport, f: FaceId, x: DVec3, w: [f64; 3]) -> bool {
+        let corners = self.mesh.face_vertices(f);
+        let uv = self.uv_in(f, w);
+        let eps = self.params.eps_entry * self.h_mean;
+        let snap = corners
+            .iter()
+            .copied()
+            .filter(|&v| !self.mesh.is_boundary_vertex(v))
+            .map(|v| ((self.mesh.position(v) - x).length(), v))
+            .filter(|(d, _)| *d < eps)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let active = self.active_nodes();
+        let (node, snapped) = if let Some((_, v)) = snap {
+            if self.node_touches_active(v, &active) {
+                report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                return false;
+            }
+            (v, true)
+        } else if self.mesh.can_insert_in_face(f, x).is_ok() && w.iter().all(|&c| c > 1e-9) {
+            (self.mesh.insert_in_face(f, x), false)
+        } else {
+            // On (or next to) an edge: split the interior edge opposite the
+            // smallest weight.
+            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+            let h = self.mesh.face_halfedges(f)[(k + 1) % 3];
+            if self.mesh.is_boundary_edge(h.edge())
+                || self.mesh.can_split_edge(h.edge(), x).is_err()
+            {
+                report.push(CutEvent::Refused(Refusal::EntryRejected));
+                return false;
+            }
+            if self.edge_touches_active(h.edge(), &active) {
+                report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                return false;
+            }
+            (self.mesh.split_edge(h.edge(), x), false)
+        };
+        if self.mesh.is_boundary_vertex(node) {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return false;
+        }
+        report.push(CutEvent::Entered {
+            node,
+            at: x,
+            snapped,
+        });
+        let entry = PathPoint { at: x, uv };
+        self.start_incision(
+            SurfacePhase::Puncture {
+                active: node,
+                entry,
+                entry_node: None,
+                path: vec![entry],
+            },
+            IncisionRecord::starting(Default::default(), x, x),
+        );
+        true
+    }
+
+    /// Figure 5.6: nodes are added at the entry point and the dent becomes an
+    /// incision.
+    pub(super) fn entry_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: PathPoint) {
+        let Some([x1, x2]) = remesh::fix_up_dent(report, &mut self.mesh, a, entry.at) else {
+            return;
+        };
+        self.set_vertex_uv(x1, entry.uv);
+        self.set_vertex_uv(x2, entry.uv);
+        let here = PathPoint {
+            at: self.mesh.position(a),
+            uv: self.mesh.vertex_uv(a),
+        };
+        self.inc_mut().phase = SurfacePhase::Incising {
+            active: a,
+            path: vec![entry, here],
+        };
+        self.legalize_around(report, a);
+    }
+
+    /// §5.3.2: once the active node is `eps_entry` from the entry point, a node
+    /// is inserted there, joined to the active node by a constrained edge.
+    pub(super) fn puncture_fix_up(
+        &mut self,
+        report: &mut StepReport,
+        a: VertexId,
+        entry: PathPoint,
+    ) {
+        let Some((f, w, y)) = self.locate_in_star(a, entry.at) else {
+            return;
+        };
+        let hs = self.mesh.face_halfedges(f);
+        let small = 1e-6;
+        // The node goes at the entry point itself (on the surface before
+        // cutting) when the triangle allows, else at the nearest point of the
+        // active node's star.
+        let at = if self.mesh.can_insert_in_face(f, entry.at).is_ok() {
+            entry.at
+        } else {
+            y
+        };
+        let e = if w.iter().all(|&c| c > small) && self.mesh.can_insert_in_face(f, at).is_ok() {
+            self.mesh.insert_in_face(f, at)
+        } else {
+            // On an edge of the triangle: split it (a spoke of `a`, or the
+            // edge opposite `a`; both give a node joined to `a`).
+            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+            let h = hs[(k + 1) % 3];
+            let [p, q] = self.mesh.edge_vertices(h.edge());
+            if (p == a || q == a) && (y - self.mesh.position(a)).length() < small * self.h_mean {
+                // y is at `a` itself: too close to place a node yet.
+                return;
+            }
+            let active = self.active_nodes();
+            if self.mesh.can_split_edge(h.edge(), y).is_err()
+                || self.edge_touches_other_active(h.edge(), a, &active)
+            {
+                report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+                return;
+            }
+            self.mesh.split_edge(h.edge(), y)
+        };
+        self.set_vertex_uv(e, entry.uv);
+        let Some(ea) = self.mesh.find_halfedge(e, a) else {
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            return;
+        };
+        self.mesh.lock_edge(ea.edge());
+        report.push(CutEvent::EntryFixUp { nodes: [e, e] });
+        if let SurfacePhase::Puncture { entry_node, .. } = &mut self.inc_mut().phase {
+            *entry_node = Some(e);
+        }
+        self.legalize_around(report, a);
+    }
+}

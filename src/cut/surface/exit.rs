@@ -1,0 +1,76 @@
+//! How an incision ends: exit prediction at the boundary (Figure 5.7, taken
+//! in the tangent plane), or the contact ending where the active node is
+//! (the blade withdrawn or lifted).
+
+use super::chart::TangentChart;
+use super::{SurfaceCutter, SurfacePhase};
+use crate::cut::remesh::{self, Chart};
+use crate::cut::report::{CutEvent, StepReport};
+use crate::mesh::VertexId;
+use glam::{DVec2, DVec3};
+
+impl SurfaceCutter {
+    /// Figure 5.7 on a surface: exit prediction (in the tangent plane),
+    /// dissection and contraction.
+    pub(super) fn predict_exit(&mut self, report: &mut StepReport, a: VertexId, dir: DVec3) {
+        let chart = TangentChart::at(&self.mesh, a);
+        let d = chart.p2(chart.o + dir).normalize_or_zero();
+        if d == DVec2::ZERO {
+            return;
+        }
+        let pa = chart.p2(self.mesh.position(a));
+        let reach = self.params.eps_exit * self.scale_at(a);
+        let ray_end = pa + d * reach;
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let Some((l, y)) = remesh::exit_crossing(&self.mesh, a, &chart, pa, ray_end, forbidden)
+        else {
+            return;
+        };
+        let Some((z, forbidden)) = remesh::exit_through(report, &mut self.mesh, a, l, y, reach)
+        else {
+            return;
+        };
+        let pz = self.mesh.position(z);
+        self.scalpels[self.sc].add_exit(pz, forbidden);
+        let rec = self.record();
+        rec.realized.push(pz);
+        rec.scalpel.push(y);
+        rec.finished = true;
+        self.inc_mut().phase = SurfacePhase::Outside;
+        report.push(CutEvent::Finished);
+    }
+
+    /// The incision being worked on ends where its active node is: a dent or
+    /// a puncture not yet fixed up stays as it is, an incision ends at the
+    /// active node.
+    pub(super) fn end_contact(&mut self, report: &mut StepReport) {
+        match std::mem::replace(&mut self.inc_mut().phase, SurfacePhase::Outside) {
+            SurfacePhase::Outside => {}
+            SurfacePhase::Dent { active, .. } => {
+                report.push(CutEvent::DentLeft { node: active });
+                self.record().finished = true;
+                report.push(CutEvent::Finished);
+            }
+            SurfacePhase::Puncture {
+                active, entry_node, ..
+            } => {
+                if let Some(e) = entry_node
+                    && let Some(h) = self.mesh.find_halfedge(active, e)
+                {
+                    self.mesh.unlock_edge(h.edge());
+                }
+                report.push(CutEvent::DentLeft { node: active });
+                self.record().finished = true;
+                report.push(CutEvent::Finished);
+            }
+            SurfacePhase::Incising { active, .. } => {
+                self.inc_mut().pinned = None;
+                let at = self.mesh.position(active);
+                let rec = self.record();
+                rec.realized.push(at);
+                rec.finished = true;
+                report.push(CutEvent::Finished);
+            }
+        }
+    }
+}

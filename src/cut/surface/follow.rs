@@ -1,0 +1,276 @@
+//! A sub-move (§5.3.1): the new blade is intersected with the active
+//! triangles, and the active node is moved there with step-size control;
+//! when the blade no longer meets the surface around it, the incision is
+//! withdrawn.
+
+use super::chart::{TangentChart, vertex_normal};
+use super::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
+use crate::cut::remesh::{self, Chart};
+use crate::cut::report::{CutEvent, Refusal, StepReport};
+use crate::geom::{self, orient2d, segment_triangle_intersection};
+use crate::mesh::{FaceId, HalfEdgeId, VertexId};
+use glam::DVec3;
+
+/// Where the blade meets the surface around the active node.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Target {
+    pub(super) at: DVec3,
+    /// The triangle it lies in and its barycentric coordinates, when it is on
+    /// the mesh (not in the tangent plane beyond its boundary).
+    pub(super) face: Option<(FaceId, [f64; 3])>,
+}
+
+impl SurfaceCutter {
+    /// One sub-move of the incision being worked on, to blade `to`: the
+    /// active node follows the blade, then the active triangles are remeshed.
+    pub(super) fn follow(&mut self, report: &mut StepReport, to: Blade) {
+        let Some(a) = self.cur_active() else { return };
+        let Some(target) = self.blade_meets_surface(a, to) else {
+            report.push(CutEvent::Withdrawn);
+            self.end_contact(report);
+            return;
+        };
+        if let SurfacePhase::Dent { entry, .. } = self.inc().phase
+            && target.face.is_none()
+        {
+            // Beyond the boundary while denting: moved back out the way it came.
+            let chart = TangentChart::at(&self.mesh, a);
+            if (chart.p2(target.at) - chart.p2(entry.at)).length()
+                < (chart.p2(self.mesh.position(a)) - chart.p2(entry.at)).length()
+            {
+                self.end_contact(report);
+                return;
+            }
+        }
+        let cur = self.mesh.position(a);
+        let dir = target.at - cur;
+        self.drive(report, a, target);
+        if self.inc().phase != SurfacePhase::Outside {
+            let rec = self.record();
+            if rec.scalpel.last() != Some(&target.at) {
+                rec.scalpel.push(target.at);
+            }
+        }
+        if let Some(a) = self.cur_active() {
+            self.remesh(report, a, dir);
+        }
+    }
+
+    /// §5.3.1: where `blade` meets the active triangles (the faces at `a`),
+    /// else the triangles next to them, else (beyond the boundary) the
+    /// tangent plane at `a`; `None` once the blade is out of the surface.
+    fn blade_meets_surface(&self, a: VertexId, blade: Blade) -> Option<Target> {
+        let pa = self.mesh.position(a);
+        let nearest = |faces: &mut dyn Iterator<Item = FaceId>| -> Option<Target> {
+            let mut best: Option<(f64, Target)> = None;
+            for f in faces {
+                let [x, y, z] = self.mesh.face_positions(f);
+                if let Some(hit) = segment_triangle_intersection(blade.head, blade.tip, x, y, z) {
+                    let [wa, wb, wc] = hit.barycentric;
+                    let at = x * wa + y * wb + z * wc;
+                    let d = (at - pa).length();
+                    if best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((
+                            d,
+                            Target {
+                                at,
+                                face: Some((f, hit.barycentric)),
+                            },
+                        ));
+                    }
+                }
+            }
+            best.map(|(_, t)| t)
+        };
+        if let Some(t) = nearest(&mut self.mesh.vertex_faces(a)) {
+            return Some(t);
+        }
+        let mut ring: Vec<FaceId> = Vec::with_capacity(24);
+        for n in self.mesh.neighbours(a) {
+            for f in self.mesh.vertex_faces(n) {
+                if !ring.contains(&f) {
+                    ring.push(f);
+                }
+            }
+        }
+        if let Some(t) = nearest(&mut ring.into_iter()) {
+            return Some(t);
+        }
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let near_boundary = matches!(self.inc().phase, SurfacePhase::Dent { .. })
+            || self.mesh.outgoing(a).any(|h: HalfEdgeId| {
+                self.mesh.face(h).is_some() && {
+                    let l = self.mesh.next(h).edge();
+                    self.mesh.is_boundary_edge(l) && !forbidden.contains(&l)
+                }
+            });
+        let n = vertex_normal(&self.mesh, a).normalize_or_zero();
+        let (sh, st) = ((blade.head - pa).dot(n), (blade.tip - pa).dot(n));
+        if sh * st < 0.0 {
+            let at = blade.head + (blade.tip - blade.head) * (sh / (sh - st));
+            let d = (at - pa).length();
+            // Beyond the boundary (for the exit), or through the active node
+            // itself, where rounding can make every triangle test miss.
+            if (near_boundary && d < 2.0 * self.h_mean) || d < 0.1 * self.h_mean {
+                return Some(Target { at, face: None });
+            }
+        }
+        None
+    }
+
+    /// The face of `a`'s star nearest `x`, with the barycentric coordinates of
+    /// the nearest point.
+    pub(super) fn locate_in_star(
+        &self,
+        a: VertexId,
+        x: DVec3,
+    ) -> Option<(FaceId, [f64; 3], DVec3)> {
+        let mut best: Option<(f64, FaceId, [f64; 3], DVec3)> = None;
+        for f in self.mesh.vertex_faces(a) {
+            let [p, q, r] = self.mesh.face_positions(f);
+            let (y, w) = geom::closest_point_on_triangle(x, p, q, r);
+            let d = (y - x).length();
+            if best.is_none_or(|(bd, ..)| d < bd) {
+                best = Some((d, f, w, y));
+            }
+        }
+        best.map(|(_, f, w, y)| (f, w, y))
+    }
+
+    /// The incision passed through node `a` (snapped onto it), which stays
+    /// where it is: a new active node is put at `target` in `a`'s star and the
+    /// edge to it is dissected, so the incision goes on from `a`. Returns
+    /// whether it was done (otherwise `a` moves on as usual).
+    fn continue_from_pinned(
+        &mut self,
+        report: &mut StepReport,
+        a: VertexId,
+        target: Target,
+    ) -> bool {
+        let Some((f, w)) = target.face else {
+            return false;
+        };
+        if !self.mesh.is_face_alive(f) || !self.mesh.vertex_faces(a).any(|g| g == f) {
+            return false;
+        }
+        if (target.at - self.mesh.position(a)).length() < self.params.min_submove * self.h_mean {
+            self.inc_mut().pinned = Some(a);
+            return true;
+        }
+        let uv = self.uv_in(f, w);
+        if !w.iter().all(|&c| c > 1e-6) || self.mesh.can_insert_in_face(f, target.at).is_err() {
+            return false;
+        }
+        let n = self.mesh.insert_in_face(f, target.at);
+        self.set_vertex_uv(n, uv);
+        let Some(an) = self.mesh.find_halfedge(a, n) else {
+            return false;
+        };
+        if self.mesh.can_dissect(an.edge()).is_err() {
+            return false;
+        }
+        let opened = self.mesh.dissect(an.edge());
+        report.push(CutEvent::Dissected {
+            edges: opened.edges.iter().flatten().copied().collect(),
+        });
+        let from = PathPoint {
+            at: self.mesh.position(a),
+            uv: self.mesh.vertex_uv(a),
+        };
+        self.record().realized.push(from.at);
+        self.inc_mut().phase = SurfacePhase::Incising {
+            active: n,
+            path: vec![from, PathPoint { at: target.at, uv }],
+        };
+        true
+    }
+
+    /// Whether moving `a` to `p` keeps its triangles valid, in 3D and seen in
+    /// the tangent plane at `a`.
+    fn can_move(&self, a: VertexId, p: DVec3, chart: &TangentChart) -> bool {
+        if !self.mesh.can_move_vertex(a, p) {
+            return false;
+        }
+        let p2 = chart.p2(p);
+        self.mesh.outgoing(a).all(|h| {
+            if self.mesh.face(h).is_none() {
+                return true;
+            }
+            let l = self.mesh.next(h);
+            let x = chart.p2(self.mesh.position(self.mesh.origin(l)));
+            let y = chart.p2(self.mesh.position(self.mesh.target(l)));
+            orient2d(p2, x, y) > 0.0
+        })
+    }
+
+    /// Moves the active node toward `target` with step-size control.
+    fn drive(&mut self, report: &mut StepReport, a: VertexId, target: Target) {
+        let cur = self.mesh.position(a);
+        if cur == target.at {
+            return;
+        }
+        if self.inc_mut().pinned.take() == Some(a) && self.continue_from_pinned(report, a, target) {
+            return;
+        }
+        let chart = TangentChart::at(&self.mesh, a);
+        if !self.can_move(a, target.at, &chart) {
+            self.clear_the_way(report, a, target.at, &chart);
+        }
+        let chart = TangentChart::at(&self.mesh, a);
+        let old_uv = self.mesh.vertex_uv(a);
+        let new_uv = match target.face {
+            Some((f, w))
+                if self.mesh.is_face_alive(f) && self.mesh.vertex_faces(a).any(|g| g == f) =>
+            {
+                Some(self.uv_in(f, w))
+            }
+            _ => None,
+        };
+        let mut t = 1.0;
+        for _ in 0..13 {
+            let x = cur.lerp(target.at, t);
+            if self.can_move(a, x, &chart) {
+                self.mesh.set_position(a, x);
+                if let Some(uv) = new_uv
+                    && !self.mesh.is_seam_vertex(a)
+                {
+                    self.set_vertex_uv(a, old_uv.lerp(uv, t));
+                }
+                let uv = self.mesh.vertex_uv(a);
+                if let Some(path) = self.path_mut() {
+                    path.push(PathPoint { at: x, uv });
+                }
+                return;
+            }
+            t *= 0.5;
+        }
+        if let SurfacePhase::Dent { entry, .. } = self.inc().phase
+            && cur != entry.at
+        {
+            // A dent that cannot deepen is fixed up early (as in 2D).
+            self.entry_fix_up(report, a, entry);
+            return;
+        }
+        report.push(CutEvent::Refused(Refusal::StepLimited));
+    }
+
+    /// As in 2D ([`remesh::clear_the_way`]), with flips that keep the shape of
+    /// the surface and the restrictions of §5.3.2.
+    fn clear_the_way(
+        &mut self,
+        report: &mut StepReport,
+        a: VertexId,
+        p: DVec3,
+        chart: &TangentChart,
+    ) {
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let reference = &self.reference;
+        let limit = self.params.flip_deviation * self.h_mean;
+        let active = self.active_nodes();
+        remesh::clear_the_way(report, &mut self.mesh, a, chart.p2(p), chart, |m, e| {
+            !forbidden.contains(&e)
+                && reference.flip_keeps_shape(m, e, limit)
+                && !super::restrictions::separates_active(m, e, &active)
+        });
+    }
+}

@@ -1,0 +1,206 @@
+//! Remeshing around an active node on a surface (§5.3.1): the 2D actions of
+//! §5.2.2 ([`crate::cut::remesh`]) with the criteria unfolded into the
+//! tangent plane, and kept close to the surface before cutting.
+
+use super::chart::vertex_normal;
+use super::restrictions::separates_active;
+use super::{PathPoint, SurfaceCutter, SurfacePhase};
+use crate::cut::remesh;
+use crate::cut::report::{CutEvent, StepReport};
+use crate::mesh::VertexId;
+use crate::mesh::delaunay::legalize;
+use glam::DVec3;
+
+impl SurfaceCutter {
+    /// The remeshing after a sub-move of active node `a` by `dir`: flips,
+    /// removal of close nodes, the entry fix-up when due, incision splits and
+    /// exit prediction.
+    pub(super) fn remesh(&mut self, report: &mut StepReport, a: VertexId, dir: DVec3) {
+        self.legalize_around(report, a);
+        self.remove_close_nodes(report, a);
+        let Some(a) = self.cur_active() else { return };
+        match self.inc().phase.clone() {
+            SurfacePhase::Dent { entry, .. } => {
+                let eps = self.params.eps_entry * self.scale_at(a);
+                if (self.mesh.position(a) - entry.at).length() >= eps {
+                    self.entry_fix_up(report, a, entry);
+                }
+            }
+            SurfacePhase::Puncture {
+                entry, entry_node, ..
+            } => match entry_node {
+                None => {
+                    let eps = self.params.eps_entry * self.scale_at(a);
+                    if (self.mesh.position(a) - entry.at).length() >= eps {
+                        self.puncture_fix_up(report, a, entry);
+                    }
+                }
+                Some(e) => self.puncture_split(report, a, e),
+            },
+            _ => {}
+        }
+        if matches!(self.inc().phase, SurfacePhase::Incising { .. }) {
+            for _ in 0..4 {
+                if !self.incision_split(report, a) {
+                    break;
+                }
+                self.legalize_around(report, a);
+            }
+            self.predict_exit(report, a, dir);
+        } else if matches!(self.inc().phase, SurfacePhase::Dent { .. }) {
+            self.predict_exit(report, a, dir);
+        }
+    }
+
+    /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
+    /// that moves the surface more than `flip_deviation` or joins two active
+    /// nodes.
+    pub(super) fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
+        let seeds = remesh::star_edges(&self.mesh, a);
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let reference = &self.reference;
+        let limit = self.params.flip_deviation * self.h_mean;
+        let active = self.active_nodes();
+        let r = legalize(&mut self.mesh, seeds, |m, e| {
+            forbidden.contains(&e)
+                || !reference.flip_keeps_shape(m, e, limit)
+                || separates_active(m, e, &active)
+        });
+        let flips = r.flips + self.improve_shape_around(a, &active);
+        if flips > 0 {
+            report.push(CutEvent::Flips(flips));
+        }
+    }
+
+    /// On a curved surface the edges at the active node are chords of the
+    /// surface; a spoke or link edge whose midpoint is more than
+    /// `flip_deviation` off the surface before cutting is flipped when the
+    /// other diagonal lies closer to it (our addition to §5.3.1, which keeps
+    /// the dragged triangles on the surface). Returns the flips made.
+    fn improve_shape_around(&mut self, a: VertexId, active: &[VertexId]) -> usize {
+        let limit = self.params.flip_deviation * self.h_mean;
+        let mut flips = 0;
+        for _ in 0..2 {
+            let candidates = remesh::star_edges(&self.mesh, a);
+            let mut any = false;
+            for e in candidates {
+                if !self.mesh.is_edge_alive(e)
+                    || self.mesh.is_boundary_edge(e)
+                    || self.scalpels[self.sc].forbidden.contains(&e)
+                    || separates_active(&self.mesh, e, active)
+                {
+                    continue;
+                }
+                let [p, q] = self.mesh.edge_vertices(e);
+                let mid = (self.mesh.position(p) + self.mesh.position(q)) * 0.5;
+                let now = self.reference.distance(mid);
+                if now <= limit || self.mesh.can_flip(e).is_err() {
+                    continue;
+                }
+                let h = e.halfedge();
+                let c = self.mesh.position(self.mesh.origin(self.mesh.prev(h)));
+                let d = self
+                    .mesh
+                    .position(self.mesh.origin(self.mesh.prev(h.twin())));
+                if self.reference.distance((c + d) * 0.5) < 0.5 * now {
+                    self.mesh.flip(e);
+                    flips += 1;
+                    any = true;
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        flips
+    }
+
+    /// §5.2.2: internal nodes within `eps_edge` of the active node are
+    /// removed by ear flipping. On a curved surface a node that sticks out of
+    /// the plane of its neighbours (a peak of a coarse mesh) would take the
+    /// surface's shape with it; the active node is snapped onto such a node
+    /// instead (the incision passes through it), which keeps the shape. A
+    /// node that separates the active node from another is left (§5.3.2).
+    fn remove_close_nodes(&mut self, report: &mut StepReport, a: VertexId) {
+        let keep = match self.inc().phase {
+            SurfacePhase::Puncture { entry_node, .. } => entry_node,
+            _ => None,
+        };
+        let mut a = a;
+        let mut tried: Vec<VertexId> = Vec::new();
+        for _ in 0..8 {
+            let active = self.active_nodes();
+            let candidate = self.mesh.neighbours(a).find(|&n| {
+                !tried.contains(&n)
+                    && Some(n) != keep
+                    && !self.mesh.is_boundary_vertex(n)
+                    && remesh::too_close(&self.mesh, &self.params, self.h_mean, a, n)
+                    && !self.separates_from_other(n, a, &active)
+            });
+            let Some(n) = candidate else { break };
+            tried.push(n);
+            let at = self.mesh.position(n);
+            if !self.removal_keeps_shape(n) {
+                if let Some(h) = self.mesh.find_halfedge(a, n)
+                    && self.mesh.can_collapse(h).is_ok()
+                {
+                    self.mesh.collapse(h);
+                    self.set_active(n);
+                    if matches!(self.inc().phase, SurfacePhase::Incising { .. }) {
+                        self.inc_mut().pinned = Some(n);
+                    }
+                    report.push(CutEvent::SnappedTo { node: n, at });
+                    a = n;
+                    self.legalize_around(report, a);
+                }
+                continue;
+            }
+            let forbidden = &self.scalpels[self.sc].forbidden;
+            let reference = &self.reference;
+            let limit = self.params.flip_deviation * self.h_mean;
+            if self
+                .mesh
+                .remove_vertex(n, |m, e| {
+                    forbidden.contains(&e)
+                        || !reference.flip_keeps_shape(m, e, limit)
+                        || separates_active(m, e, &active)
+                })
+                .is_ok()
+            {
+                report.push(CutEvent::NodeRemoved { at });
+                self.legalize_around(report, a);
+            }
+        }
+    }
+
+    fn set_active(&mut self, n: VertexId) {
+        match &mut self.inc_mut().phase {
+            SurfacePhase::Outside => {}
+            SurfacePhase::Dent { active, .. }
+            | SurfacePhase::Puncture { active, .. }
+            | SurfacePhase::Incising { active, .. } => *active = n,
+        }
+        let uv = self.mesh.vertex_uv(n);
+        let at = self.mesh.position(n);
+        if let Some(path) = self.path_mut() {
+            path.push(PathPoint { at, uv });
+        }
+    }
+
+    /// Whether node `n` lies within `2 flip_deviation · h̄` of the plane of
+    /// its neighbours (so removing it barely changes the surface).
+    fn removal_keeps_shape(&self, n: VertexId) -> bool {
+        let normal = vertex_normal(&self.mesh, n).normalize_or_zero();
+        let (mut sum, mut k) = (DVec3::ZERO, 0.0);
+        for w in self.mesh.neighbours(n) {
+            sum += self.mesh.position(w);
+            k += 1.0;
+        }
+        if k == 0.0 {
+            return false;
+        }
+        let centre = sum / k;
+        (self.mesh.position(n) - centre).dot(normal).abs()
+            <= 2.0 * self.params.flip_deviation * self.h_mean
+    }
+}

@@ -1,0 +1,193 @@
+//! The incision split on a surface (Figure 5.5, §5.3.1), and the split that
+//! opens a puncture's constrained edge into an incision (§5.3.2).
+
+use super::chart::TangentChart;
+use super::{PathPoint, SurfaceCutter, SurfacePhase};
+use crate::cut::remesh::{self, Chart};
+use crate::cut::report::{CutEvent, StepReport};
+use crate::cut::segment_crossing;
+use crate::geom;
+use crate::mesh::VertexId;
+use crate::mesh::delaunay::is_delaunay;
+use glam::{DVec2, DVec3};
+
+impl SurfaceCutter {
+    /// §5.3.2: the constrained edge from the entry node `e` to the active node
+    /// becomes a real incision when it fails the empty-circle test: a node is
+    /// put on it where the path is closest to the line through the two
+    /// opposite nodes, and the two halves are dissected.
+    pub(super) fn puncture_split(&mut self, report: &mut StepReport, a: VertexId, e: VertexId) {
+        let Some(ha) = self.mesh.find_halfedge(a, e) else {
+            return;
+        };
+        let limit = self.params.flip_deviation * self.h_mean;
+        let legal = is_delaunay(&self.mesh, ha.edge());
+        if legal
+            && match &self.inc().phase {
+                SurfacePhase::Puncture { path, .. } => {
+                    farthest_from_chord(path, self.mesh.position(e), self.mesh.position(a))
+                        .is_none_or(|(d, _)| d <= limit)
+                }
+                _ => true,
+            }
+        {
+            return;
+        }
+        let (Some(_), Some(_)) = (self.mesh.face(ha), self.mesh.face(ha.twin())) else {
+            return;
+        };
+        let o1 = self.mesh.origin(self.mesh.prev(ha));
+        let o2 = self.mesh.origin(self.mesh.prev(ha.twin()));
+        let chart = TangentChart::at(&self.mesh, a);
+        let (p1, p2) = (
+            chart.p2(self.mesh.position(o1)),
+            chart.p2(self.mesh.position(o2)),
+        );
+        let SurfacePhase::Puncture { path, .. } = &self.inc().phase else {
+            return;
+        };
+        let pe = PathPoint {
+            at: self.mesh.position(e),
+            uv: self.mesh.vertex_uv(e),
+        };
+        let pa = PathPoint {
+            at: self.mesh.position(a),
+            uv: self.mesh.vertex_uv(a),
+        };
+        let crossing = if legal {
+            farthest_from_chord(path, pe.at, pa.at).map(|(_, i)| (i, path[i]))
+        } else {
+            path_crossing(&chart, path, p1, p2).or_else(|| {
+                path_crossing(&chart, &[pe, pa], p1, p2)
+                    .map(|(_, x)| (path.len().saturating_sub(2), x))
+            })
+        };
+        let Some((seg, x)) = crossing else {
+            return;
+        };
+        let rest: Vec<PathPoint> = std::iter::once(x)
+            .chain(path.get(seg + 1..).unwrap_or(&[]).iter().copied())
+            .collect();
+        if self.mesh.can_split_edge(ha.edge(), x.at).is_err() {
+            return;
+        }
+        let m = self.mesh.split_edge(ha.edge(), x.at);
+        self.set_vertex_uv(m, x.uv);
+        let (Some(em), Some(ma)) = (self.mesh.find_halfedge(e, m), self.mesh.find_halfedge(m, a))
+        else {
+            return;
+        };
+        let cut = [em.edge(), ma.edge()];
+        if self.mesh.can_dissect_path(&cut).is_err() {
+            return;
+        }
+        let opened = self.mesh.dissect_path(&cut);
+        report.push(CutEvent::IncisionSplit {
+            nodes: [m, opened.duplicated.first().copied().unwrap_or(m)],
+            at: x.at,
+        });
+        report.push(CutEvent::Dissected {
+            edges: opened.edges.iter().flatten().copied().collect(),
+        });
+        let entry_at = pe.at;
+        let rec = self.record();
+        rec.realized = vec![entry_at, x.at];
+        self.inc_mut().phase = SurfacePhase::Incising {
+            active: a,
+            path: rest,
+        };
+        self.legalize_around(report, a);
+    }
+
+    /// Figure 5.5 on a surface: the incision split. Returns whether a split
+    /// was made.
+    pub(super) fn incision_split(&mut self, report: &mut StepReport, a: VertexId) -> bool {
+        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
+            return false;
+        };
+        let m = &self.mesh;
+        let chart = TangentChart::at(m, a);
+        let pa = chart.p2(m.position(a));
+        let c = (chart.p2(m.position(quad.c1)) + chart.p2(m.position(quad.c2))) * 0.5;
+        let (p1, p2) = (chart.p2(m.position(quad.o1)), chart.p2(m.position(quad.o2)));
+        let SurfacePhase::Incising { path, .. } = &self.inc().phase else {
+            return false;
+        };
+        let back = PathPoint {
+            at: (m.position(quad.c1) + m.position(quad.c2)) * 0.5,
+            uv: (m.vertex_uv(quad.c1) + m.vertex_uv(quad.c2)) * 0.5,
+        };
+        let stray = farthest_from_chord(path, back.at, m.position(a));
+        let limit = self.params.flip_deviation * self.h_mean;
+        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
+        if legal && stray.is_none_or(|(d, _)| d <= limit) {
+            return false;
+        }
+        let tip = PathPoint {
+            at: m.position(a),
+            uv: m.vertex_uv(a),
+        };
+        let crossing = if legal {
+            // The path strays from the chord of the cut edges: split where it
+            // strays most, so the incision follows the surface.
+            stray.map(|(_, i)| (i, path[i]))
+        } else {
+            path_crossing(&chart, path, p1, p2)
+                .or_else(|| path_crossing(&chart, &[back, tip], p1, p2).map(|(_, x)| (0, x)))
+        };
+        let Some((seg, x)) = crossing else {
+            return false;
+        };
+        let normal = chart.dir3((c - pa).perp().normalize_or_zero());
+        let delta = self.params.split_dilation * self.h_mean;
+        let dilated = [x.at + normal * delta, x.at - normal * delta];
+        let Some([n1, n2]) = remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, x.at)
+        else {
+            return false;
+        };
+        self.set_vertex_uv(n1, x.uv);
+        self.set_vertex_uv(n2, x.uv);
+        if let Some(path) = self.path_mut() {
+            let mut rest = vec![x];
+            rest.extend_from_slice(&path[(seg + 1).min(path.len())..]);
+            *path = rest;
+        }
+        self.record().realized.push(x.at);
+        true
+    }
+}
+
+/// Where the stored `path`, seen in `chart`, first crosses segment `p1p2`:
+/// the index of the path segment and the point (position and texture
+/// coordinate interpolated along it).
+fn path_crossing(
+    chart: &TangentChart,
+    path: &[PathPoint],
+    p1: DVec2,
+    p2: DVec2,
+) -> Option<(usize, PathPoint)> {
+    for (i, w) in path.windows(2).enumerate() {
+        let (q0, q1) = (chart.p2(w[0].at), chart.p2(w[1].at));
+        if let Some((t, _)) = segment_crossing(q0, q1, p1, p2) {
+            return Some((
+                i,
+                PathPoint {
+                    at: w[0].at.lerp(w[1].at, t),
+                    uv: w[0].uv.lerp(w[1].uv, t),
+                },
+            ));
+        }
+    }
+    None
+}
+
+/// The inner point of `path` farthest from the chord `from`–`to`: its
+/// distance and index (none for a path of fewer than three points).
+fn farthest_from_chord(path: &[PathPoint], from: DVec3, to: DVec3) -> Option<(f64, usize)> {
+    path.iter()
+        .enumerate()
+        .skip(1)
+        .take(path.len().saturating_sub(2))
+        .map(|(i, p)| (geom::point_segment_distance(p.at, from, to).0, i))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}

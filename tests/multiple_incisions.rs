@@ -1,0 +1,344 @@
+//! Several incisions at once (§5.3.2): one blade meeting a folded sheet in
+//! two places, a blade already through the surface at its first sample, two
+//! scalpels on one surface, and the restrictions that keep incisions apart.
+//! After every step the mesh is valid and no edge joins two active nodes
+//! (every triangle is incident with at most one active node).
+
+mod common;
+
+use bevy_incision::cut::{
+    Blade, CutEvent, CutParams, Refusal, ScalpelId, StepReport, SurfaceCutter, active_nodes_touch,
+};
+use bevy_incision::mesh::generate::{self, SplitMix64};
+use common::valid;
+use glam::DVec3;
+
+/// The invariants checked after every step.
+#[track_caller]
+fn check(c: &SurfaceCutter) {
+    valid(c.mesh());
+    assert!(
+        !active_nodes_touch(c.mesh(), &c.active_nodes()),
+        "a triangle is incident with two active nodes: {:?}",
+        c.active_nodes()
+    );
+}
+
+fn vertical(x: f64, y: f64, top: f64, bottom: f64) -> Blade {
+    Blade::new(DVec3::new(x, y, top), DVec3::new(x, y, bottom))
+}
+
+fn count(events: &[CutEvent], f: impl Fn(&CutEvent) -> bool) -> usize {
+    events.iter().filter(|e| f(e)).count()
+}
+
+fn entered(e: &CutEvent) -> bool {
+    matches!(e, CutEvent::Entered { .. })
+}
+
+/// Moves `scalpel` through `blades` and lifts it, checking after each step.
+fn drive(c: &mut SurfaceCutter, scalpel: ScalpelId, blades: &[Blade]) -> Vec<CutEvent> {
+    let mut events = Vec::new();
+    for &b in blades {
+        events.extend(c.move_blade_of(scalpel, b).events);
+        check(c);
+    }
+    events.extend(c.lift_scalpel(scalpel).events);
+    check(c);
+    events
+}
+
+/// The z of every point, when they all lie at one height (within 1e-9).
+fn level(points: &[DVec3]) -> Option<f64> {
+    let z = points.first()?.z;
+    points.iter().all(|p| (p.z - z).abs() < 1e-9).then_some(z)
+}
+
+#[test]
+fn one_vertical_blade_through_both_legs_of_the_fold_cuts_each_leg_along_its_own_path() {
+    // fold:48x16: a leg at z = 0 and a leg at z = 0.5 over 0 < x < 1; a
+    // vertical blade at x = 0.5 reaches through both, swept across the sheet.
+    let mut c = SurfaceCutter::new(generate::folded_sheet(48, 16), CutParams::default());
+    let blades: Vec<Blade> = (0..=140)
+        .map(|i| vertical(0.5, -0.2 + 0.01 * i as f64, 1.0, -0.25))
+        .collect();
+    let events = drive(&mut c, ScalpelId::DEFAULT, &blades);
+    assert_eq!(count(&events, entered), 2, "{events:?}");
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    let mut levels: Vec<f64> = Vec::new();
+    for rec in recs {
+        assert!(rec.finished);
+        let z = level(&rec.realized).expect("each incision lies on one leg");
+        levels.push(z);
+        // Along its own path: near x = 0.5, from one side of the sheet to the other.
+        assert!(
+            rec.realized.iter().all(|p| (p.x - 0.5).abs() < 0.05),
+            "{:?}",
+            rec.realized
+        );
+        let first = rec.realized.first().unwrap();
+        let last = rec.realized.last().unwrap();
+        assert!(first.y < 0.05 && last.y > 0.95, "{first:?} … {last:?}");
+        assert!(
+            rec.realized.len() >= 5,
+            "split along the way: {:?}",
+            rec.realized
+        );
+    }
+    levels.sort_by(f64::total_cmp);
+    assert!(
+        levels[0].abs() < 1e-9 && (levels[1] - 0.5).abs() < 1e-9,
+        "{levels:?}"
+    );
+    // Both legs cut through: the sheet falls into three pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 3);
+}
+
+#[test]
+fn a_blade_swept_in_later_over_the_second_leg_starts_a_second_incision_there() {
+    // The lower leg's edge is reached later than the upper one's: a blade
+    // tilted in the yz-plane, its tip ahead in y, so the tip crosses y = 0 at
+    // the lower leg before its middle crosses it at the upper leg.
+    let mut c = SurfaceCutter::new(generate::folded_sheet(48, 16), CutParams::default());
+    let blades: Vec<Blade> = (0..=150)
+        .map(|i| {
+            let y = -0.4 + 0.01 * i as f64;
+            Blade::new(
+                DVec3::new(0.4, y - 0.6, 1.1),
+                DVec3::new(0.4, y + 0.15, -0.15),
+            )
+        })
+        .collect();
+    let events = drive(&mut c, ScalpelId::DEFAULT, &blades);
+    assert_eq!(count(&events, entered), 2, "{events:?}");
+    let mut levels: Vec<f64> = c
+        .incisions()
+        .iter()
+        .map(|r| level(&r.realized).expect("one leg each"))
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    assert!(
+        levels[0].abs() < 1e-9 && (levels[1] - 0.5).abs() < 1e-9,
+        "{levels:?}"
+    );
+}
+
+#[test]
+fn a_blade_already_through_both_legs_at_its_first_sample_starts_an_incision_in_each() {
+    let mut c = SurfaceCutter::new(generate::folded_sheet(48, 16), CutParams::default());
+    let blades: Vec<Blade> = (0..=40)
+        .map(|i| vertical(0.5, 0.3 + 0.01 * i as f64, 1.0, -0.25))
+        .collect();
+    let first = c.move_blade(blades[0]);
+    check(&c);
+    assert_eq!(count(&first.events, entered), 2, "{:?}", first.events);
+    assert_eq!(c.active_incisions().len(), 2);
+    let mut events = first.events;
+    events.extend(drive(&mut c, ScalpelId::DEFAULT, &blades[1..]));
+    assert_eq!(count(&events, entered), 2);
+    assert_eq!(
+        count(&events, |e| matches!(e, CutEvent::EntryFixUp { .. })),
+        2
+    );
+    let mut levels: Vec<f64> = c
+        .incisions()
+        .iter()
+        .map(|r| level(&r.realized).expect("one leg each"))
+        .collect();
+    levels.sort_by(f64::total_cmp);
+    assert!(
+        levels[0].abs() < 1e-9 && (levels[1] - 0.5).abs() < 1e-9,
+        "{levels:?}"
+    );
+    // Each slit reaches from its entry point toward where the blade was lifted.
+    for rec in c.incisions() {
+        let span = rec.realized.last().unwrap().y - rec.realized[0].y;
+        assert!(span > 0.2, "{:?}", rec.realized);
+    }
+}
+
+#[test]
+fn a_blade_already_through_the_bell_at_its_first_sample_cuts_as_a_tip_entry_would() {
+    let y = 0.13;
+    let drag: Vec<Blade> = (0..=60)
+        .map(|i| vertical(-0.3 + 0.01 * i as f64, y, 2.0, -0.5))
+        .collect();
+    // The same drag, once from a blade placed through the bell and once after
+    // its tip was pushed in from above at the same point.
+    let mut placed = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    let events = drive(&mut placed, ScalpelId::DEFAULT, &drag);
+    assert_eq!(count(&events, entered), 1);
+    assert!(count(&events, |e| matches!(e, CutEvent::IncisionSplit { .. })) >= 1);
+    let mut pushed = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    let mut push: Vec<Blade> = (0..=10)
+        .map(|i| vertical(-0.3, y, 3.0 - 0.1 * i as f64, 1.0 - 0.15 * i as f64))
+        .collect();
+    push.extend_from_slice(&drag);
+    drive(&mut pushed, ScalpelId::DEFAULT, &push);
+    let (a, b) = (&placed.incisions()[0], &pushed.incisions()[0]);
+    assert!(a.finished);
+    assert_eq!(
+        a.realized.len(),
+        b.realized.len(),
+        "{:?} vs {:?}",
+        a.realized,
+        b.realized
+    );
+    for (p, q) in a.realized.iter().zip(&b.realized) {
+        assert!((*p - *q).length() < 0.01, "{p:?} vs {q:?}");
+    }
+    assert!(
+        a.realized.last().unwrap().x - a.realized[0].x > 0.55,
+        "{:?}",
+        a.realized
+    );
+}
+
+/// A stroke of scalpel `k` of two, across the bell along y = `y`.
+fn across_at(y: f64, n: usize) -> Vec<Blade> {
+    (0..=n)
+        .map(|i| vertical(-1.3 + 2.6 * i as f64 / n as f64, y, 2.0, -0.5))
+        .collect()
+}
+
+#[test]
+fn two_scalpels_cut_the_bell_at_once_each_with_its_own_incisions() {
+    let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    let (a, b) = (ScalpelId(1), ScalpelId(2));
+    let (sa, sb) = (across_at(-0.4, 200), across_at(0.45, 200));
+    let mut events = Vec::new();
+    let mut both_active = 0;
+    for (ba, bb) in sa.iter().zip(&sb) {
+        events.extend(c.move_blade_of(a, *ba).events);
+        check(&c);
+        events.extend(c.move_blade_of(b, *bb).events);
+        check(&c);
+        if c.active_incisions().len() == 2 {
+            both_active += 1;
+        }
+    }
+    events.extend(c.lift_scalpel(a).events);
+    events.extend(c.lift_scalpel(b).events);
+    check(&c);
+    assert!(
+        both_active > 100,
+        "the two incisions were cut at once: {both_active} steps"
+    );
+    assert_eq!(count(&events, entered), 2);
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    let owners: Vec<ScalpelId> = recs.iter().map(|r| r.owner).collect();
+    assert!(owners.contains(&a) && owners.contains(&b));
+    for rec in recs {
+        assert!(rec.finished);
+        let y = if rec.owner == a { -0.4 } else { 0.45 };
+        assert!(
+            rec.realized.iter().all(|p| (p.y - y).abs() < 0.1),
+            "{:?}: {:?}",
+            rec.owner,
+            rec.realized
+        );
+    }
+    // Both cut from side to side: three pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 3);
+}
+
+#[test]
+fn an_entry_into_a_triangle_that_is_already_active_is_refused() {
+    let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    let (a, b) = (ScalpelId(1), ScalpelId(2));
+    // Scalpel a pushes its tip into the bell near its foot and holds it there.
+    for i in 0..=10 {
+        let z = 0.4 - 0.06 * i as f64;
+        c.move_blade_of(
+            a,
+            Blade::new(DVec3::new(0.62, 0.31, z + 1.0), DVec3::new(0.62, 0.31, z)),
+        );
+        check(&c);
+    }
+    let active = c.active_node_of(a).expect("a punctured the bell");
+    let at = c.mesh().position(active);
+    // Scalpel b's tip comes down right beside a's active node.
+    let x = at.x + 0.01;
+    let r: StepReport = (0..=10)
+        .map(|i| {
+            let z = at.z + 0.3 - 0.06 * i as f64;
+            let r = c.move_blade_of(
+                b,
+                Blade::new(DVec3::new(x, at.y, z + 1.0), DVec3::new(x, at.y, z)),
+            );
+            check(&c);
+            r
+        })
+        .fold(StepReport::default(), |mut acc, r| {
+            acc.events.extend(r.events);
+            acc
+        });
+    assert!(
+        r.has(|e| *e == CutEvent::Refused(Refusal::AlreadyActive)),
+        "{:?}",
+        r.events
+    );
+    assert!(!r.entered());
+    assert_eq!(c.incisions().len(), 1);
+    assert_eq!(c.active_node_of(b), None);
+}
+
+/// Random wandering blade strokes (vertical-ish, sometimes tilted, reaching
+/// through both legs of a fold).
+fn wander(rng: &mut SplitMix64, steps: usize, lo: DVec3, hi: DVec3, reach: f64) -> Vec<Blade> {
+    let span = hi - lo;
+    let mut at = lo + DVec3::new(rng.next_f64(), -0.1, 0.0) * span;
+    let mut heading = std::f64::consts::FRAC_PI_2 + (rng.next_f64() - 0.5);
+    let tilt = DVec3::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5, 2.0).normalize();
+    let step = span.x.max(span.y) / 80.0 * (0.5 + 2.0 * rng.next_f64());
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        heading += (rng.next_f64() - 0.5) * 0.6;
+        at += DVec3::new(heading.cos(), heading.sin(), 0.0) * step;
+        let tip = DVec3::new(at.x, at.y, lo.z);
+        out.push(Blade::new(tip + tilt * reach, tip));
+    }
+    out
+}
+
+#[test]
+fn random_blades_on_the_fold_and_two_scalpels_on_the_bell_keep_every_restriction() {
+    let mut incisions = 0;
+    for seed in 0..12u64 {
+        let mut rng = SplitMix64(seed);
+        // One scalpel through both legs of the fold.
+        let mut c = SurfaceCutter::new(generate::folded_sheet(24, 8), CutParams::default());
+        for _ in 0..3 {
+            let stroke = wander(
+                &mut rng,
+                90,
+                DVec3::new(0.0, 0.0, -0.2),
+                DVec3::new(1.0, 1.0, 0.7),
+                1.2,
+            );
+            drive(&mut c, ScalpelId::DEFAULT, &stroke);
+        }
+        incisions += c.incisions().len();
+        // Two scalpels at once on the bell.
+        let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+        let lo = DVec3::new(-1.0, -1.0, -0.5);
+        let hi = DVec3::new(1.0, 1.0, 1.5);
+        let (s1, s2) = (
+            wander(&mut rng, 120, lo, hi, 2.5),
+            wander(&mut rng, 120, lo, hi, 2.5),
+        );
+        for (b1, b2) in s1.iter().zip(&s2) {
+            c.move_blade_of(ScalpelId(1), *b1);
+            check(&c);
+            c.move_blade_of(ScalpelId(2), *b2);
+            check(&c);
+        }
+        c.lift_scalpel(ScalpelId(1));
+        c.lift_scalpel(ScalpelId(2));
+        check(&c);
+        incisions += c.incisions().len();
+    }
+    assert!(incisions >= 24, "the strokes cut: {incisions} incisions");
+}
