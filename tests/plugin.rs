@@ -2,7 +2,6 @@
 //! `MeshPlugin` and `IncisionPlugin`.
 
 use bevy::asset::AssetPlugin;
-use bevy::ecs::message::Messages;
 use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings};
 use bevy::mesh::{Indices, MeshPlugin};
 use bevy::prelude::*;
@@ -16,14 +15,42 @@ use glam::{DVec2, DVec3};
 use std::collections::HashMap;
 
 fn app() -> App {
+    app_with(IncisionPlugin::default())
+}
+
+fn app_with(plugin: IncisionPlugin) -> App {
     let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        AssetPlugin::default(),
-        MeshPlugin,
-        IncisionPlugin::default(),
-    ));
+    app.add_plugins((MinimalPlugins, AssetPlugin::default(), MeshPlugin, plugin));
+    // Messages live two frames (fewer when fixed updates run); the tests read
+    // every one that was sent.
+    app.init_resource::<Collected<IncisionStarted>>()
+        .init_resource::<Collected<IncisionFinished>>()
+        .init_resource::<Collected<CutRejected>>()
+        .init_resource::<Collected<SurfaceRemeshed>>()
+        .add_systems(
+            Last,
+            (
+                collect::<IncisionStarted>,
+                collect::<IncisionFinished>,
+                collect::<CutRejected>,
+                collect::<SurfaceRemeshed>,
+            ),
+        );
     app
+}
+
+/// Every message of one kind sent so far and not yet drained.
+#[derive(Resource)]
+struct Collected<M>(Vec<M>);
+
+impl<M> Default for Collected<M> {
+    fn default() -> Self {
+        Self(Vec::new())
+    }
+}
+
+fn collect<M: Message + Clone>(mut reader: MessageReader<M>, mut out: ResMut<Collected<M>>) {
+    out.0.extend(reader.read().cloned());
 }
 
 /// The paper's `grid:5x5` laid in the xz-plane facing +y (as Bevy's planes
@@ -68,10 +95,7 @@ fn move_to(app: &mut App, scalpel: Entity, at: Vec3) {
 }
 
 fn drain<M: Message + Clone>(app: &mut App) -> Vec<M> {
-    app.world_mut()
-        .resource_mut::<Messages<M>>()
-        .drain()
-        .collect()
+    std::mem::take(&mut app.world_mut().resource_mut::<Collected<M>>().0)
 }
 
 /// The points of a stroke across the grid from left to right at height `y`.
@@ -144,8 +168,22 @@ fn a_scalpel_dragged_across_a_flat_grid_cuts_it() {
     );
     let started = drain::<IncisionStarted>(&mut app);
     let finished = drain::<IncisionFinished>(&mut app);
-    assert_eq!(started, vec![IncisionStarted { surface, scalpel }]);
-    assert_eq!(finished, vec![IncisionFinished { surface, scalpel }]);
+    assert_eq!(
+        started,
+        vec![IncisionStarted {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
+    assert_eq!(
+        finished,
+        vec![IncisionFinished {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
     let remeshed = drain::<SurfaceRemeshed>(&mut app);
     assert!(!remeshed.is_empty());
     assert_eq!(remeshed.last().unwrap().triangles, triangle_count(&after));
@@ -245,10 +283,12 @@ fn two_surfaces_and_two_scalpels_each_cut_only_their_own() {
         IncisionStarted {
             surface: sa,
             scalpel: ka,
+            incision: IncisionId(0),
         },
         IncisionStarted {
             surface: sb,
             scalpel: kb,
+            incision: IncisionId(0),
         },
     ];
     expected.sort_by_key(|s| s.surface);
@@ -292,7 +332,11 @@ fn a_scalpel_despawned_mid_cut_ends_its_incision() {
     state.mesh().validate().unwrap();
     assert_eq!(
         drain::<IncisionFinished>(&mut app),
-        vec![IncisionFinished { surface, scalpel }]
+        vec![IncisionFinished {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
     );
 }
 
@@ -419,13 +463,7 @@ fn a_surface_whose_mesh_loads_later_is_cut_once_it_has_loaded() {
 
 #[test]
 fn the_plugin_runs_in_the_schedule_it_is_given() {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        AssetPlugin::default(),
-        MeshPlugin,
-        IncisionPlugin::in_schedule(PostUpdate),
-    ));
+    let mut app = app_with(IncisionPlugin::in_schedule(PostUpdate));
     let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
     let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
     app.update();
@@ -434,7 +472,11 @@ fn the_plugin_runs_in_the_schedule_it_is_given() {
     }
     assert_eq!(
         drain::<IncisionStarted>(&mut app),
-        vec![IncisionStarted { surface, scalpel }]
+        vec![IncisionStarted {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
     );
     assert!(triangle_count(&mesh_of(&app, surface)) > 50);
 }
@@ -491,8 +533,22 @@ fn a_scalpel_dragged_across_the_bell_cuts_it_as_the_surface_cutter_alone_does() 
     let cut = triangles(state.mesh());
     let started = drain::<IncisionStarted>(&mut app);
     let finished = drain::<IncisionFinished>(&mut app);
-    assert_eq!(started, vec![IncisionStarted { surface, scalpel }]);
-    assert_eq!(finished, vec![IncisionFinished { surface, scalpel }]);
+    assert_eq!(
+        started,
+        vec![IncisionStarted {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
+    assert_eq!(
+        finished,
+        vec![IncisionFinished {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
     // The same blades through the surface cutter alone.
     let blade = |t: Transform| {
         let g = GlobalTransform::from(t);
@@ -603,4 +659,130 @@ fn a_visual_opening_parts_the_rendered_cut_and_leaves_the_kernel_mesh_alone() {
     assert!(moved.len() >= 10, "{}", moved.len());
     assert!(moved.len() < a.len() / 4);
     assert!(moved.iter().all(|d| *d < 0.11 * h), "{moved:?}");
+}
+
+/// Spawns the bell and two vertical scalpels of length 2.5 at `a` and `b`.
+fn bell_and_two_scalpels(a: (f64, f64), b: (f64, f64)) -> (App, Entity, Entity, Entity) {
+    use bevy_incision::mesh::generate::bell;
+    let mut app = app();
+    let surface = spawn_surface(&mut app, bevy_mesh_from_surface(&bell(14)), Vec3::ZERO);
+    let mut spawn = |(x, y): (f64, f64)| {
+        app.world_mut()
+            .spawn((Scalpel { length: 2.5 }, vertical_scalpel(x, y)))
+            .id()
+    };
+    let (ka, kb) = (spawn(a), spawn(b));
+    app.update();
+    (app, surface, ka, kb)
+}
+
+fn place(app: &mut App, scalpel: Entity, (x, y): (f64, f64)) {
+    *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = vertical_scalpel(x, y);
+}
+
+fn pull_up(app: &mut App, scalpel: Entity) {
+    let t = app.world().get::<Transform>(scalpel).unwrap().translation;
+    app.world_mut()
+        .get_mut::<Transform>(scalpel)
+        .unwrap()
+        .translation = Vec3::new(t.x, t.y, 6.0);
+}
+
+#[test]
+fn two_scalpels_cut_one_curved_surface_at_once_on_crossing_paths() {
+    // a goes along y = -0.3, b along x = 0.5: b passes the crossing first, a
+    // meets b's incision later, exits into it and enters again beyond it.
+    let (mut app, surface, ka, kb) = bell_and_two_scalpels((-1.3, -0.3), (0.5, -1.3));
+    let (mut started, mut finished, mut rejected) = (Vec::new(), Vec::new(), Vec::new());
+    let mut collect = |app: &mut App| {
+        started.extend(drain::<IncisionStarted>(app));
+        finished.extend(drain::<IncisionFinished>(app));
+        rejected.extend(drain::<CutRejected>(app));
+    };
+    for i in 1..=130 {
+        let s = 0.02 * i as f64;
+        place(&mut app, ka, (-1.3 + s, -0.3));
+        place(&mut app, kb, (0.5, -1.3 + s));
+        app.update();
+        collect(&mut app);
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+    }
+    pull_up(&mut app, ka);
+    pull_up(&mut app, kb);
+    app.update();
+    collect(&mut app);
+    assert!(rejected.is_empty(), "no scalpel is busy: {rejected:?}");
+    let of = |k: Entity| started.iter().filter(|m| m.scalpel == k).count();
+    assert!(of(ka) >= 2, "a crossed b's incision: {started:?}");
+    assert!(of(kb) >= 1, "{started:?}");
+    // Every incision started has finished, announced with its own scalpel.
+    let mut begun: Vec<_> = started.iter().map(|m| (m.scalpel, m.incision)).collect();
+    let mut ended: Vec<_> = finished.iter().map(|m| (m.scalpel, m.incision)).collect();
+    begun.sort();
+    ended.sort();
+    assert_eq!(begun, ended);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    let owners: Vec<_> = state
+        .incisions_by_scalpel()
+        .map(|(k, r)| {
+            assert!(r.finished);
+            k
+        })
+        .collect();
+    assert_eq!(owners.len(), begun.len());
+    for (k, id) in &begun {
+        assert_eq!(owners[id.index()], *k);
+    }
+    // b's incision runs along x = 0.5, a's along y = -0.3.
+    for (k, r) in state.incisions_by_scalpel() {
+        let along = |p: &DVec3| {
+            if k == ka {
+                (p.y + 0.3).abs()
+            } else {
+                (p.x - 0.5).abs()
+            }
+        };
+        assert!(
+            r.realized.iter().all(|p| along(p) < 0.1),
+            "{k}: {:?}",
+            r.realized
+        );
+    }
+    // Both cut from side to side across each other: four pieces.
+    assert_eq!(state.mesh().boundary_loops().len(), 4);
+}
+
+#[test]
+fn a_scalpel_despawned_while_its_incision_is_one_of_several_ends_only_that_one() {
+    let (mut app, surface, ka, kb) = bell_and_two_scalpels((-1.3, -0.4), (-1.3, 0.45));
+    for i in 1..=60 {
+        let x = -1.3 + 0.02 * i as f64;
+        place(&mut app, ka, (x, -0.4));
+        place(&mut app, kb, (x, 0.45));
+        app.update();
+    }
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert_eq!(state.incisions().iter().filter(|r| !r.finished).count(), 2);
+    drain::<IncisionFinished>(&mut app);
+    app.world_mut().despawn(ka);
+    app.update();
+    let finished = drain::<IncisionFinished>(&mut app);
+    assert_eq!(finished.len(), 1, "{finished:?}");
+    assert_eq!(finished[0].scalpel, ka);
+    for i in 61..=130 {
+        place(&mut app, kb, (-1.3 + 0.02 * i as f64, 0.45));
+        app.update();
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+    }
+    pull_up(&mut app, kb);
+    app.update();
+    let finished = drain::<IncisionFinished>(&mut app);
+    assert_eq!(finished.len(), 1, "{finished:?}");
+    assert_eq!(finished[0].scalpel, kb);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    // b cut across; a's incision stopped halfway: two pieces.
+    assert_eq!(state.mesh().boundary_loops().len(), 2);
+    assert!(state.incisions().iter().all(|r| r.finished));
 }

@@ -145,6 +145,10 @@ pub struct SurfaceCutState {
     pub(crate) blade_tracks: Vec<(Entity, Blade)>,
     pub(crate) pending: Vec<(Entity, Probe)>,
     pub(crate) busy_reported: Vec<Entity>,
+    /// The scalpel of each incision (by its index), and the incisions in
+    /// progress.
+    pub(crate) owners: Vec<Entity>,
+    pub(crate) open: Vec<crate::cut::IncisionId>,
     pub(crate) dirty: bool,
     /// The visual opening (an absolute distance) and the vertices of the
     /// surface's own boundary, which it leaves alone.
@@ -203,6 +207,8 @@ impl SurfaceCutState {
             blade_tracks: Vec::new(),
             pending: Vec::new(),
             busy_reported: Vec::new(),
+            owners: Vec::new(),
+            open: Vec::new(),
             dirty: false,
             opening: 0.0,
             rim: Default::default(),
@@ -268,7 +274,15 @@ impl SurfaceCutState {
         }
     }
 
-    /// The scalpel cutting this surface now, if any.
+    /// The scalpel entity that made each incision, beside its record (in the
+    /// order of [`SurfaceCutState::incisions`]).
+    pub fn incisions_by_scalpel(&self) -> impl Iterator<Item = (Entity, &IncisionRecord)> {
+        self.owners.iter().copied().zip(self.incisions())
+    }
+
+    /// The scalpel cutting this surface now, if its cutter follows one at a
+    /// time (`None` while it cuts nothing, and always for a cutter that
+    /// follows several: see [`SurfaceCutState::incisions_by_scalpel`]).
     pub fn contact(&self) -> Option<Entity> {
         self.contact
     }

@@ -1,15 +1,19 @@
 //! The plugin's messages.
 
+use crate::cut::IncisionId;
 use bevy::ecs::entity::Entity;
 use bevy::ecs::message::Message;
 
-/// A scalpel started an incision in a surface.
+/// A scalpel started an incision in a surface. A blade that meets a curved
+/// surface in several places starts one incision in each.
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IncisionStarted {
     /// The surface entity.
     pub surface: Entity,
     /// The scalpel entity.
     pub scalpel: Entity,
+    /// Which incision: its index in [`SurfaceCutState::incisions`](super::SurfaceCutState::incisions).
+    pub incision: IncisionId,
 }
 
 /// An incision ended: the scalpel left the surface, exited through its
@@ -20,6 +24,8 @@ pub struct IncisionFinished {
     pub surface: Entity,
     /// The scalpel entity (it may no longer exist).
     pub scalpel: Entity,
+    /// Which incision: its index in [`SurfaceCutState::incisions`](super::SurfaceCutState::incisions).
+    pub incision: IncisionId,
 }
 
 /// A surface's mesh asset was rewritten after a cut.
@@ -39,8 +45,9 @@ pub enum RejectReason {
     /// The mesh cannot be cut (the message says what is wrong and where: a
     /// non-manifold edge, a NaN coordinate, …). The mesh is left as it was.
     BadMesh(String),
-    /// Another scalpel is already cutting this surface; one incision per
-    /// surface at a time in this version.
+    /// Another scalpel is already cutting this surface, whose cutter follows
+    /// one scalpel at a time (a flat surface, or the subdivision baseline; the
+    /// Delaunay cutter of curved surfaces follows them all).
     Busy {
         /// The scalpel that is cutting.
         cutting: Entity,

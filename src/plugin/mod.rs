@@ -117,4 +117,5 @@ pub mod prelude {
         CutRejected, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
         IncisionStarted, IncisionSystems, RejectReason, Scalpel, SurfaceRemeshed,
     };
+    pub use crate::cut::IncisionId;
 }

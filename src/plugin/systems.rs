@@ -8,7 +8,7 @@ use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
 };
 use super::mirror::{Look, Mirror};
-use crate::cut::{Blade, StepReport};
+use crate::cut::{Blade, IncisionId, ScalpelId, StepReport};
 use bevy::asset::{Assets, RenderAssetUsages};
 use bevy::ecs::entity::Entity;
 use bevy::ecs::lifecycle::RemovedComponents;
@@ -137,22 +137,32 @@ pub(crate) fn sweep(
             });
             pending.push((scalpel, Probe::Point(hit)));
         }
-        if let Some(c) = state.contact
-            && !scalpels.contains(c)
-        {
-            pending.push((c, Probe::Gone));
+        // Scalpels despawned: the one in contact, and any a cutter of several
+        // scalpels follows.
+        let followed = state
+            .contact
+            .into_iter()
+            .chain(state.blade_tracks.iter().map(|t| t.0));
+        for e in followed {
+            if !scalpels.contains(e) && !pending.contains(&(e, Probe::Gone)) {
+                pending.push((e, Probe::Gone));
+            }
         }
         state.pending = pending;
     }
 }
 
-/// Runs the cutters on what the sweep found. A surface is cut by one scalpel
-/// at a time: the first that enters the mesh takes the contact. On a flat
-/// surface it keeps it until its blade leaves the plane (so that after an
-/// exit the cutter still sees it, for the forbidden edges and for entering
-/// again through the far side of an earlier incision); on a curved surface
-/// until the incision has ended and the forbidden edges of its exit are
-/// cleared.
+/// Runs the cutters on what the sweep found. A curved surface cut by the
+/// Delaunay surface cutter follows every scalpel at once, each with its own
+/// incisions (§5.3.2). Other cutters follow one scalpel at a time: the first
+/// that enters the mesh takes the contact. On a flat surface it keeps it
+/// until its blade leaves the plane (so that after an exit the cutter still
+/// sees it, for the forbidden edges and for entering again through the far
+/// side of an earlier incision); on a curved surface until the incision has
+/// ended and the forbidden edges of its exit are cleared.
+///
+/// Each incision that starts or ends is announced with its scalpel and its
+/// number.
 pub(crate) fn remesh(
     mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
     mut started: MessageWriter<IncisionStarted>,
@@ -163,18 +173,39 @@ pub(crate) fn remesh(
         let state = &mut *state;
         let pending = std::mem::take(&mut state.pending);
         for (scalpel, probe) in pending {
+            let before = state.incisions().len();
             let report = match probe {
                 Probe::Gone | Probe::Point(None) => forget(state, scalpel),
                 Probe::Point(Some(p)) => move_point(state, surface, scalpel, p, &mut rejected),
                 Probe::Blade(b) => move_blade(state, surface, scalpel, b, &mut rejected),
             };
             let Some(report) = report else { continue };
-            if report.entered() {
-                started.write(IncisionStarted { surface, scalpel });
+            // Every incision made in this call is this scalpel's, and so is
+            // every incision that ended in it.
+            for k in before..state.incisions().len() {
+                state.owners.push(scalpel);
+                state.open.push(IncisionId(k as u32));
+                started.write(IncisionStarted {
+                    surface,
+                    scalpel,
+                    incision: IncisionId(k as u32),
+                });
             }
-            if report.finished() {
-                finished.write(IncisionFinished { surface, scalpel });
-            }
+            let records = match &state.engine {
+                SurfaceEngine::Planar(c) => c.incisions(),
+                SurfaceEngine::Surface(c) => c.incisions(),
+            };
+            state.open.retain(|&id| {
+                let done = records[id.index()].finished;
+                if done {
+                    finished.write(IncisionFinished {
+                        surface,
+                        scalpel,
+                        incision: id,
+                    });
+                }
+                !done
+            });
             if !report.events.is_empty() || report.active.is_some() {
                 state.dirty = true;
             }
@@ -187,6 +218,11 @@ fn forget(state: &mut SurfaceCutState, scalpel: Entity) -> Option<StepReport> {
     state.tracks.retain(|(e, _)| *e != scalpel);
     state.blade_tracks.retain(|(e, _)| *e != scalpel);
     state.busy_reported.retain(|&e| e != scalpel);
+    if let SurfaceEngine::Surface(c) = &mut state.engine
+        && c.several_scalpels()
+    {
+        return Some(c.lift_scalpel(scalpel_id(scalpel)));
+    }
     if state.contact != Some(scalpel) {
         return None;
     }
@@ -267,6 +303,9 @@ fn move_blade(
         Some(i) => state.blade_tracks[i].1 = b,
         None => state.blade_tracks.push((scalpel, b)),
     }
+    if cutter.several_scalpels() {
+        return Some(cutter.move_blade_of(scalpel_id(scalpel), b));
+    }
     let report = if state.contact == Some(scalpel) {
         cutter.move_blade(b)
     } else {
@@ -288,6 +327,11 @@ fn move_blade(
         state.busy_reported.clear();
     }
     Some(report)
+}
+
+/// The cutter's name for a scalpel entity.
+pub(crate) fn scalpel_id(scalpel: Entity) -> ScalpelId {
+    ScalpelId(scalpel.to_bits())
 }
 
 /// Writes changed surfaces back into their mesh assets: whole the first
