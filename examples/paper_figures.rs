@@ -22,6 +22,12 @@
 //!   (`fig5_19_subdivision.svg`); and a blade 15° from the horizontal
 //!   dragged along the bell's crest (`bell_tilted`).
 //! - The `skin` scene's scripted cut of `assets/spot` (`spot_cut.json`).
+//! - §5.3.2, several incisions: one vertical blade swept across `fold:48x16`
+//!   through both legs of the fold, which cuts each leg along its own path
+//!   (`fold_both_legs.svg`, trajectory `fold_both_legs.json`); and two
+//!   scalpels cutting `bell:14` at once on crossing paths, the second passing
+//!   the crossing later, exiting into the first one's incision and entering
+//!   again beyond it (`bell_two_scalpels.svg`, `bell_two_scalpels.json`).
 //!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
@@ -32,7 +38,7 @@ use bevy_incision::cut::{
     replay_blade,
 };
 use bevy_incision::mesh::SurfaceMesh;
-use bevy_incision::mesh::generate::{bell, grid};
+use bevy_incision::mesh::generate::{bell, folded_sheet, grid};
 use bevy_incision::mesh::metrics::AngleHistogram;
 use bevy_incision::mesh::svg::{Overlay, Projection, Series, SvgOptions, histogram_svg, to_svg};
 use glam::{DVec2, DVec3};
@@ -102,6 +108,33 @@ pub fn bell_tilted_stroke() -> Trajectory {
         })
         .collect();
     Trajectory::blades(vec![stroke])
+}
+
+/// One vertical blade at x = 0.5 swept across `fold:NxM` (along y, from
+/// outside to outside), long enough to reach through both legs.
+pub fn fold_both_legs_stroke() -> Trajectory {
+    let stroke = (0..=140)
+        .map(|i| {
+            let y = -0.2 + 0.01 * i as f64;
+            (DVec3::new(0.5, y, 1.0), DVec3::new(0.5, y, -0.25))
+        })
+        .collect();
+    Trajectory::blades(vec![stroke])
+}
+
+/// Two vertical blades moving at once over bell:14: the first along
+/// y = −0.3, the second along x = 0.5, both from outside to outside; the
+/// second passes their crossing first.
+pub fn bell_two_scalpels_strokes() -> Trajectory {
+    let a = (0..=130)
+        .map(|i| DVec2::new(-1.3 + 0.02 * i as f64, -0.3))
+        .map(|p| (p.extend(2.0), p.extend(-0.5)))
+        .collect();
+    let b = (0..=130)
+        .map(|i| DVec2::new(0.5, -1.3 + 0.02 * i as f64))
+        .map(|p| (p.extend(2.0), p.extend(-0.5)))
+        .collect();
+    Trajectory::several_blades(vec![vec![a], vec![b]])
 }
 
 /// A blade stroke on `assets/spot` for the `skin` scene: on the flank that
@@ -230,6 +263,14 @@ fn main() -> ExitCode {
     let spot_traj = spot_stroke(&spot);
     if traj_dir.is_dir() {
         let _ = std::fs::write(traj_dir.join("spot_cut.json"), spot_traj.to_json());
+        let _ = std::fs::write(
+            traj_dir.join("fold_both_legs.json"),
+            fold_both_legs_stroke().to_json(),
+        );
+        let _ = std::fs::write(
+            traj_dir.join("bell_two_scalpels.json"),
+            bell_two_scalpels_strokes().to_json(),
+        );
     }
     let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
         println!(
@@ -429,11 +470,71 @@ fn main() -> ExitCode {
     let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
     line("skin", "assets/spot", "delaunay", &spot_stats);
 
+    // §5.3.2: one blade through both legs of a fold; two scalpels at once.
+    let several = [
+        (
+            "fold_both_legs",
+            "fold:48x16",
+            folded_sheet(48, 16),
+            fold_both_legs_stroke(),
+            Projection::Oblique {
+                azimuth: -0.9,
+                elevation: 0.35,
+            },
+        ),
+        (
+            "bell_two_scalpels",
+            "bell:14",
+            bell(14),
+            bell_two_scalpels_strokes(),
+            Projection::Top,
+        ),
+    ];
+    let mut several_valid = true;
+    for (name, spec, mesh, t, projection) in several {
+        let mut c = SurfaceCutter::new(mesh, CutParams::default());
+        let stats = replay_blade(&mut c, &t, true, |_, _| {});
+        line(name, spec, "delaunay", &stats);
+        several_valid &= stats.valid;
+        let overlays = match projection {
+            Projection::Top => t
+                .polylines()
+                .into_iter()
+                .map(Overlay::scalpel_path)
+                .collect(),
+            _ => Vec::new(),
+        };
+        let start = stats.start_triangles;
+        write(
+            &format!("{name}.svg"),
+            to_svg(
+                c.mesh(),
+                &SvgOptions {
+                    overlays,
+                    projection,
+                    shade_by_min_angle: true,
+                    caption: Some(format!(
+                        "{spec}: {} incisions by {}, {:+} triangles, min {:.1}°",
+                        stats.incisions,
+                        match t.scalpel_count() {
+                            1 => "one blade".to_string(),
+                            n => format!("{n} scalpels"),
+                        },
+                        stats.end_triangles as i64 - start as i64,
+                        stats.min_angle_deg
+                    )),
+                    width: 420.0,
+                },
+            ),
+        );
+    }
+
     let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19, &sub19]
         .iter()
         .all(|r| r.stats.valid)
         && tilted_stats.valid
-        && spot_stats.valid;
+        && spot_stats.valid
+        && several_valid;
     if all_valid {
         ExitCode::SUCCESS
     } else {

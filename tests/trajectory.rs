@@ -96,3 +96,91 @@ fn replay_reports_growth_quality_and_closeness_to_the_path() {
     assert!(ss.hausdorff_over_h.unwrap() < 1e-9);
     assert!(ss.json_fields().contains("\"valid\": true"));
 }
+
+#[test]
+fn several_scalpels_parse_round_trip_and_play_frame_by_frame() {
+    use bevy_incision::cut::trajectory::Step;
+    let text = r#"{"kind": "segment", "scalpels": [
+        [[[0, 0, 1, 0, 0, -1], [1, 0, 1, 1, 0, -1]]],
+        [[[5, 0, 1, 5, 0, -1]], [[6, 0, 1, 6, 0, -1]]]
+    ]}"#;
+    let t = Trajectory::parse(text).unwrap();
+    assert_eq!(t.scalpel_count(), 2);
+    assert_eq!(t.strokes.len(), 1);
+    assert_eq!(t.others[0].len(), 2);
+    assert_eq!(Trajectory::parse(&t.to_json()).unwrap(), t);
+    // Scalpel 0: move, move, lift; scalpel 1: move, lift, move, lift.
+    let frames = t.frames();
+    assert_eq!(frames.len(), 4);
+    let shape: Vec<Vec<(usize, bool)>> = frames
+        .iter()
+        .map(|f| f.iter().map(|(i, s)| (*i, *s == Step::Lift)).collect())
+        .collect();
+    assert_eq!(
+        shape,
+        vec![
+            vec![(0, false), (1, false)],
+            vec![(0, false), (1, true)],
+            vec![(0, true), (1, false)],
+            vec![(1, true)],
+        ]
+    );
+    // One scalpel: its samples and lifts in order.
+    let one = Trajectory::blades(vec![vec![(DVec3::Z, -DVec3::Z); 3]]);
+    assert_eq!(one.frames().len(), 4);
+    assert!(one.frames().iter().all(|f| f.len() == 1 && f[0].0 == 0));
+    assert!(!one.to_json().contains("scalpels"));
+}
+
+#[test]
+fn a_trajectory_of_several_scalpels_says_what_is_wrong() {
+    let both = r#"{"kind": "segment", "strokes": [], "scalpels": [[]]}"#;
+    assert!(
+        Trajectory::parse(both)
+            .unwrap_err()
+            .to_string()
+            .contains("give one")
+    );
+    let points = r#"{"kind": "point", "scalpels": [[[[0, 0]]], [[[1, 1]]]]}"#;
+    assert!(
+        Trajectory::parse(points)
+            .unwrap_err()
+            .to_string()
+            .contains("segment")
+    );
+    // Strokes are numbered across scalpels.
+    let bad = r#"{"kind": "segment", "scalpels": [[[[0, 0, 1, 0, 0, -1]]], [[[1, 2, 3]]]]}"#;
+    assert!(matches!(
+        Trajectory::parse(bad).unwrap_err(),
+        TrajectoryError::Sample {
+            stroke: 1,
+            sample: 0,
+            ..
+        }
+    ));
+}
+
+#[test]
+fn replaying_two_blades_through_both_legs_of_a_fold_counts_their_incisions() {
+    use bevy_incision::cut::{SurfaceCutter, replay_blade};
+    use bevy_incision::mesh::generate::folded_sheet;
+    // Two vertical blades across the fold at x = 0.3 and x = 0.7, each
+    // through both legs: four incisions.
+    let across = |x: f64| -> Vec<(DVec3, DVec3)> {
+        (0..=140)
+            .map(|i| {
+                let y = -0.2 + 0.01 * i as f64;
+                (DVec3::new(x, y, 1.0), DVec3::new(x, y, -0.25))
+            })
+            .collect()
+    };
+    let t = Trajectory::several_blades(vec![vec![across(0.3)], vec![across(0.7)]]);
+    let mut c = SurfaceCutter::new(folded_sheet(48, 16), CutParams::default());
+    let stats = replay_blade(&mut c, &t, true, |_, _| {});
+    assert!(stats.valid, "{:?}", stats.invalid_reason);
+    assert_eq!(stats.incisions, 4);
+    assert_eq!(stats.steps, 2 * 142);
+    assert!(stats.json_fields().contains("\"incisions\": 4"));
+    // Both legs cut twice, side to side: five pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 5);
+}

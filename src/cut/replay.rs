@@ -1,8 +1,8 @@
 //! Playing a [`Trajectory`] through a cutter and measuring the result: the
 //! figures the `replay` and `paper_figures` examples print.
 
-use super::trajectory::{Sample, Trajectory};
-use super::{Blade, BladeCutter, Cutter, IncisionRecord, StepReport};
+use super::trajectory::{Sample, Step, Trajectory};
+use super::{Blade, BladeCutter, Cutter, IncisionRecord, ScalpelId, StepReport};
 use crate::mesh::SurfaceMesh;
 use crate::mesh::metrics;
 use std::time::Instant;
@@ -28,6 +28,9 @@ pub struct ReplayStats {
     pub max_surface_deviation_over_h: f64,
     /// Scalpel calls made (moves and lifts).
     pub steps: usize,
+    /// How many incisions the run made (every scalpel's, each entry or
+    /// start of an incision counted once).
+    pub incisions: usize,
     /// Whether `validate()` held after every step (checked only when asked).
     pub valid: bool,
     /// The first validation error, if any.
@@ -70,7 +73,10 @@ pub fn replay(
 }
 
 /// Plays `trajectory` (segment samples: blades) through a line-scalpel
-/// cutter, as [`replay`] does for point samples.
+/// cutter, as [`replay`] does for point samples. Several scalpels move frame
+/// by frame ([`Trajectory::frames`]), scalpel `i` as [`ScalpelId`]`(i)`; a
+/// cutter that follows one scalpel ([`BladeCutter::several_scalpels`] is
+/// false) is given the first scalpel's steps only.
 pub fn replay_blade(
     cutter: &mut dyn BladeCutter,
     trajectory: &Trajectory,
@@ -80,22 +86,25 @@ pub fn replay_blade(
     let original = cutter.mesh().clone();
     let mut times = Vec::new();
     let mut check = Checker::new(validate_each);
-    for stroke in &trajectory.strokes {
-        for s in stroke {
-            let Sample::Segment { head, tail } = *s else {
+    let several = cutter.several_scalpels();
+    for frame in trajectory.frames() {
+        for (i, step) in frame {
+            if i > 0 && !several {
                 continue;
-            };
+            }
+            let id = ScalpelId(i as u64);
             let t0 = Instant::now();
-            let r = cutter.move_blade(Blade::new(head, tail));
+            let r = match step {
+                Step::Move(Sample::Segment { head, tail }) => {
+                    cutter.move_blade_of(id, Blade::new(head, tail))
+                }
+                Step::Move(Sample::Point(_)) => continue,
+                Step::Lift => cutter.lift_scalpel(id),
+            };
             times.push(t0.elapsed().as_secs_f64() * 1e6);
             check.mesh(cutter.mesh());
             on_step(&*cutter, &r);
         }
-        let t0 = Instant::now();
-        let r = cutter.lift();
-        times.push(t0.elapsed().as_secs_f64() * 1e6);
-        check.mesh(cutter.mesh());
-        on_step(&*cutter, &r);
     }
     stats(&original, cutter.mesh(), cutter.incisions(), times, check)
 }
@@ -150,6 +159,7 @@ fn stats(
         hausdorff_over_h,
         max_surface_deviation_over_h: metrics::max_surface_deviation(original, mesh) / h,
         steps: times.len(),
+        incisions: incisions.len(),
         valid: check.valid,
         invalid_reason: check.reason,
         step_us_median: sorted.get(sorted.len() / 2).copied().unwrap_or(0.0),
@@ -163,13 +173,14 @@ impl ReplayStats {
     pub fn json_fields(&self) -> String {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"steps\": {}, \"valid\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
             self.max_angle_deg,
             opt(self.hausdorff_over_h),
             self.max_surface_deviation_over_h,
+            self.incisions,
             self.steps,
             self.valid,
             self.step_us_median,

@@ -4,10 +4,18 @@
 //! ```json
 //! {"kind": "point", "strokes": [[[x, y], ...], ...]}
 //! {"kind": "segment", "strokes": [[[hx, hy, hz, tx, ty, tz], ...], ...]}
+//! {"kind": "segment", "scalpels": [[stroke, ...], [stroke, ...], ...]}
 //! ```
 //! A stroke is one continuous contact; the scalpel is lifted between strokes.
 //! `point` samples are a point scalpel in the plane; `segment` samples are the
 //! head and tail of a blade. Samples may start and end outside the mesh.
+//!
+//! **Several scalpels** moving at once (§5.3.2) are given by `"scalpels"`
+//! instead of `"strokes"`: one list of strokes per scalpel. They share one
+//! clock: each scalpel's samples and lifts (one after each of its strokes)
+//! are numbered from 0, and step `k` of every scalpel happens in frame `k`,
+//! in the order of the list ([`Trajectory::frames`]). A file with
+//! `"strokes"` is the one-scalpel case.
 
 use glam::{DVec2, DVec3};
 use serde_json::Value;
@@ -37,13 +45,26 @@ pub enum Sample {
     },
 }
 
-/// A recorded scalpel motion: strokes of samples.
+/// A recorded scalpel motion: strokes of samples, for one scalpel or
+/// several moving at once.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
     /// The scalpel kind.
     pub kind: ScalpelKind,
-    /// The strokes; the scalpel is lifted between them.
+    /// The (first) scalpel's strokes; the scalpel is lifted between them.
     pub strokes: Vec<Vec<Sample>>,
+    /// The strokes of further scalpels moving at the same time (see the
+    /// [module docs](self)); empty for one scalpel.
+    pub others: Vec<Vec<Vec<Sample>>>,
+}
+
+/// One step of one scalpel in a frame of [`Trajectory::frames`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    /// Move to the sample.
+    Move(Sample),
+    /// Lift the scalpel (its stroke ended).
+    Lift,
 }
 
 /// What is wrong with a trajectory file.
@@ -86,29 +107,76 @@ impl Trajectory {
                 .into_iter()
                 .map(|s| s.into_iter().map(Sample::Point).collect())
                 .collect(),
+            others: Vec::new(),
         }
     }
 
     /// A blade trajectory: each sample is `(head, tip)`.
     pub fn blades(strokes: Vec<Vec<(DVec3, DVec3)>>) -> Self {
-        Self {
-            kind: ScalpelKind::Segment,
-            strokes: strokes
+        Self::several_blades(vec![strokes])
+    }
+
+    /// A trajectory of several blades moving at once: the strokes of each
+    /// scalpel, each sample `(head, tip)`.
+    pub fn several_blades(scalpels: Vec<Vec<Vec<(DVec3, DVec3)>>>) -> Self {
+        let mut all = scalpels.into_iter().map(|strokes| {
+            strokes
                 .into_iter()
                 .map(|s| {
                     s.into_iter()
                         .map(|(head, tail)| Sample::Segment { head, tail })
                         .collect()
                 })
-                .collect(),
+                .collect()
+        });
+        Self {
+            kind: ScalpelKind::Segment,
+            strokes: all.next().unwrap_or_default(),
+            others: all.collect(),
         }
+    }
+
+    /// How many scalpels the trajectory moves.
+    pub fn scalpel_count(&self) -> usize {
+        1 + self.others.len()
+    }
+
+    /// The strokes of each scalpel, the first one first.
+    pub fn scalpels(&self) -> impl Iterator<Item = &Vec<Vec<Sample>>> {
+        std::iter::once(&self.strokes).chain(&self.others)
+    }
+
+    /// The trajectory frame by frame: in frame `k`, step `k` of every scalpel
+    /// that has one, with the scalpel's index (each scalpel's steps are its
+    /// samples with a lift after each stroke). For one scalpel this is its
+    /// samples and lifts in order, one a frame.
+    pub fn frames(&self) -> Vec<Vec<(usize, Step)>> {
+        let steps: Vec<Vec<Step>> = self
+            .scalpels()
+            .map(|strokes| {
+                strokes
+                    .iter()
+                    .flat_map(|s| s.iter().map(|&x| Step::Move(x)).chain([Step::Lift]))
+                    .collect()
+            })
+            .collect();
+        let n = steps.iter().map(Vec::len).max().unwrap_or(0);
+        (0..n)
+            .map(|k| {
+                steps
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, s)| s.get(k).map(|&x| (i, x)))
+                    .collect()
+            })
+            .collect()
     }
 
     /// The point samples of each stroke as 3D polylines at z = 0 (segment
     /// samples give their tails, the cutting ends), for drawing the path.
     pub fn polylines(&self) -> Vec<Vec<DVec3>> {
-        self.strokes
-            .iter()
+        self.scalpels()
+            .flatten()
             .map(|s| {
                 s.iter()
                     .map(|x| match *x {
@@ -142,16 +210,66 @@ impl Trajectory {
             Some(other) => return Err(shape(&format!("unknown kind \"{other}\""))),
             None => return Err(shape("missing \"kind\"")),
         };
-        let strokes = obj
-            .get("strokes")
-            .and_then(Value::as_array)
-            .ok_or_else(|| shape("missing \"strokes\" array"))?;
         let want = match kind {
             ScalpelKind::Point => 2,
             ScalpelKind::Segment => 6,
         };
+        let lists: Vec<&Vec<Value>> = match (obj.get("strokes"), obj.get("scalpels")) {
+            (Some(_), Some(_)) => {
+                return Err(shape("both \"strokes\" and \"scalpels\"; give one"));
+            }
+            (Some(strokes), None) => vec![
+                strokes
+                    .as_array()
+                    .ok_or_else(|| shape("\"strokes\" is not an array"))?,
+            ],
+            (None, Some(scalpels)) => {
+                let scalpels = scalpels
+                    .as_array()
+                    .filter(|a| !a.is_empty())
+                    .ok_or_else(|| shape("\"scalpels\" is not a non-empty array"))?;
+                if kind == ScalpelKind::Point && scalpels.len() > 1 {
+                    return Err(shape(
+                        "several scalpels need \"kind\": \"segment\" (the planar cutter follows one)",
+                    ));
+                }
+                scalpels
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| {
+                        s.as_array().ok_or_else(|| {
+                            shape(&format!("scalpel {i} is not an array of strokes"))
+                        })
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            (None, None) => return Err(shape("missing \"strokes\" array")),
+        };
+        let mut scalpels = Vec::with_capacity(lists.len());
+        let mut first = 0;
+        for strokes in lists {
+            scalpels.push(Self::parse_strokes(strokes, kind, want, first)?);
+            first += strokes.len();
+        }
+        let mut scalpels = scalpels.into_iter();
+        Ok(Self {
+            kind,
+            strokes: scalpels.next().unwrap_or_default(),
+            others: scalpels.collect(),
+        })
+    }
+
+    /// The strokes of one scalpel; `first` numbers the first stroke in error
+    /// messages (strokes are counted across scalpels).
+    fn parse_strokes(
+        strokes: &[Value],
+        kind: ScalpelKind,
+        want: usize,
+        first: usize,
+    ) -> Result<Vec<Vec<Sample>>, TrajectoryError> {
         let mut out = Vec::with_capacity(strokes.len());
         for (si, stroke) in strokes.iter().enumerate() {
+            let si = first + si;
             let samples = stroke.as_array().ok_or_else(|| TrajectoryError::Sample {
                 stroke: si,
                 sample: 0,
@@ -190,31 +308,37 @@ impl Trajectory {
             }
             out.push(s);
         }
-        Ok(Self { kind, strokes: out })
+        Ok(out)
     }
 
     /// The trajectory as JSON text (the format [`Trajectory::parse`] reads).
     pub fn to_json(&self) -> String {
-        let strokes: Vec<Value> = self
-            .strokes
-            .iter()
-            .map(|s| {
-                Value::Array(
-                    s.iter()
-                        .map(|x| match x {
-                            Sample::Point(p) => serde_json::json!([p.x, p.y]),
-                            Sample::Segment { head, tail } => {
-                                serde_json::json!([head.x, head.y, head.z, tail.x, tail.y, tail.z])
-                            }
-                        })
-                        .collect(),
-                )
-            })
-            .collect();
+        let strokes = |strokes: &Vec<Vec<Sample>>| -> Vec<Value> {
+            strokes
+                .iter()
+                .map(|s| {
+                    Value::Array(
+                        s.iter()
+                            .map(|x| match x {
+                                Sample::Point(p) => serde_json::json!([p.x, p.y]),
+                                Sample::Segment { head, tail } => serde_json::json!([
+                                    head.x, head.y, head.z, tail.x, tail.y, tail.z
+                                ]),
+                            })
+                            .collect(),
+                    )
+                })
+                .collect()
+        };
         let kind = match self.kind {
             ScalpelKind::Point => "point",
             ScalpelKind::Segment => "segment",
         };
-        serde_json::json!({"kind": kind, "strokes": strokes}).to_string()
+        if self.others.is_empty() {
+            serde_json::json!({"kind": kind, "strokes": strokes(&self.strokes)}).to_string()
+        } else {
+            let all: Vec<Vec<Value>> = self.scalpels().map(strokes).collect();
+            serde_json::json!({"kind": kind, "scalpels": all}).to_string()
+        }
     }
 }
