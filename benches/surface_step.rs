@@ -16,9 +16,16 @@
 //! does the same work on every mesh, for one unit of length (to x = 0.5, on
 //! the bell's flank): 40 steps on the coarsest bell, up to 1,000 on the
 //! finest, so that the clone's cold cache does not dominate.
+//!
+//! Several incisions at once (§5.3.2): on `fold:500x100` (100,000
+//! triangles), a vertical blade at x = 0.5 swept across the sheet, once with
+//! its tip between the legs (one incision, in the upper leg) and once reaching
+//! through both legs (two incisions cut in the same steps). The same steps,
+//! of h̄/4, are timed on both; the second should cost at most 2.5 times the
+//! first, and neither grows with the mesh.
 
 use bevy_incision::cut::{Blade, CutParams, SurfaceCutter};
-use bevy_incision::mesh::generate::bell;
+use bevy_incision::mesh::generate::{bell, folded_sheet};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use std::hint::black_box;
@@ -94,5 +101,62 @@ fn bench_surface_steps(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_surface_steps);
+/// The blade across the fold at y, its tip at `bottom`.
+fn across_fold(y: f64, bottom: f64) -> Blade {
+    Blade::new(DVec3::new(0.5, y, 1.0), DVec3::new(0.5, y, bottom))
+}
+
+fn bench_fold(c: &mut Criterion) {
+    let mut group = c.benchmark_group("surface_step_fold");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    let mesh = folded_sheet(500, 100);
+    let triangles = mesh.face_count();
+    let base = SurfaceCutter::new(mesh, CutParams::default());
+    let h = base.mean_edge_length();
+    let step = 0.25 * h;
+    let run = ((0.4 / step) as u64).clamp(1, 1000);
+    // Tip between the legs (z = 0.25): one incision; below both: two.
+    for (label, bottom, incisions) in [("one incision", 0.25, 1), ("two incisions", -0.25, 2)] {
+        let mut cutter = base.clone();
+        let mut y = -0.05;
+        cutter.move_blade(across_fold(y, bottom));
+        while y < 0.3 {
+            y += 0.5 * h;
+            cutter.move_blade(across_fold(y, bottom));
+        }
+        assert_eq!(
+            cutter.active_incisions().len(),
+            incisions,
+            "{label} in progress"
+        );
+        let start = y;
+        let name = format!("fold:500x100 ({triangles} triangles), {label}");
+        group.bench_function(BenchmarkId::new("delaunay", name), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                let mut done = 0;
+                while done < iters {
+                    let mut c = cutter.clone();
+                    c.reserve(4096);
+                    let k = run.min(iters - done);
+                    let mut y = start;
+                    let t0 = Instant::now();
+                    for _ in 0..k {
+                        y += step;
+                        black_box(c.move_blade(across_fold(y, bottom)));
+                    }
+                    total += t0.elapsed();
+                    done += k;
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_surface_steps, bench_fold);
 criterion_main!(benches);
