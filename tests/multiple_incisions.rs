@@ -342,3 +342,260 @@ fn random_blades_on_the_fold_and_two_scalpels_on_the_bell_keep_every_restriction
     }
     assert!(incisions >= 24, "the strokes cut: {incisions} incisions");
 }
+
+/// Two scalpels dragged toward each other across the bell, a along y = `ya`
+/// from the left and b along y = `yb` from the right, `n` moves of 0.02.
+fn head_on(c: &mut SurfaceCutter, ya: f64, yb: f64, n: usize) -> Vec<CutEvent> {
+    let (a, b) = (ScalpelId(1), ScalpelId(2));
+    let mut events = Vec::new();
+    for i in 0..=n {
+        let s = 0.02 * i as f64;
+        events.extend(c.move_blade_of(a, vertical(-1.3 + s, ya, 2.0, -0.5)).events);
+        check(c);
+        events.extend(c.move_blade_of(b, vertical(1.3 - s, yb, 2.0, -0.5)).events);
+        check(c);
+    }
+    events.extend(c.lift_scalpel(a).events);
+    events.extend(c.lift_scalpel(b).events);
+    check(c);
+    events
+}
+
+#[test]
+fn two_incisions_meeting_head_on_annihilate_into_one_cut_that_separates_the_bell() {
+    let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    // They stop 0.04 apart, in each other's way.
+    let events = head_on(&mut c, 0.1, 0.1, 64);
+    let annihilations: Vec<&CutEvent> = events
+        .iter()
+        .filter(|e| matches!(e, CutEvent::Annihilated { .. }))
+        .collect();
+    assert_eq!(annihilations.len(), 1, "{events:?}");
+    assert!(matches!(
+        annihilations[0],
+        CutEvent::Annihilated { incisions: 2, .. }
+    ));
+    // Both incisions ended where they met, near the middle.
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    for rec in recs {
+        assert!(rec.finished);
+        let end = rec.realized.last().unwrap();
+        assert!(end.x.abs() < 0.2 && (end.y - 0.1).abs() < 0.1, "{end:?}");
+    }
+    let (ea, eb) = (
+        recs[0].realized.last().unwrap(),
+        recs[1].realized.last().unwrap(),
+    );
+    assert_eq!(ea, eb, "they end at the same node");
+    // One cut along the whole path: the bell is in two pieces.
+    assert_eq!(c.mesh().boundary_loops().len(), 2);
+}
+
+#[test]
+fn an_active_node_approaching_an_edge_between_active_nodes_annihilates_through_a_node_put_on_it() {
+    // Head-on on paths between two rows of nodes (bell:14's rows are 1/7
+    // apart), a little apart from each other: the active nodes never come
+    // within eps_edge of a node, so they meet at an edge between them, where
+    // a node is put (extrapolation and insertion).
+    let mut inserted = 0;
+    for k in 0..4 {
+        let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+        let (ya, yb) = (0.0714, 0.0714 + 0.004 * k as f64);
+        let events = head_on(&mut c, ya, yb, 64);
+        let found: Vec<bool> = events
+            .iter()
+            .filter_map(|e| match e {
+                CutEvent::Annihilated { inserted, .. } => Some(*inserted),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(found.len(), 1, "offset {k}: {events:?}");
+        inserted += found.iter().filter(|&&i| i).count();
+        assert_eq!(c.mesh().boundary_loops().len(), 2, "offset {k}");
+    }
+    assert!(inserted >= 3, "{inserted} of 4 runs met at an edge");
+}
+
+fn branched(e: &CutEvent) -> Option<usize> {
+    match e {
+        CutEvent::Branched { into, .. } => Some(*into),
+        _ => None,
+    }
+}
+
+/// How many pieces (connected sets of triangles) the mesh is in.
+fn pieces(mesh: &bevy_incision::mesh::SurfaceMesh) -> usize {
+    let mut parent: std::collections::HashMap<u32, u32> =
+        mesh.vertices().map(|v| (v.0, v.0)).collect();
+    fn root(p: &mut std::collections::HashMap<u32, u32>, mut x: u32) -> u32 {
+        while p[&x] != x {
+            let up = p[&p[&x]];
+            p.insert(x, up);
+            x = up;
+        }
+        x
+    }
+    for f in mesh.faces() {
+        let [a, b, c] = mesh.face_vertices(f);
+        for (x, y) in [(a, b), (b, c)] {
+            let (rx, ry) = (root(&mut parent, x.0), root(&mut parent, y.0));
+            parent.insert(rx, ry);
+        }
+    }
+    let mut roots: Vec<u32> = mesh
+        .faces()
+        .map(|f| root(&mut parent, mesh.face_vertices(f)[0].0))
+        .collect();
+    roots.sort_unstable();
+    roots.dedup();
+    roots.len()
+}
+
+#[test]
+fn a_blade_swept_into_the_apex_of_the_fold_strikes_it_and_branches_around_both_legs() {
+    // Figure 5.12, third case, then Figure 5.14: fold:48x16 bends round at
+    // x = 1.25 (the apex, z = 0.25). A vertical blade at y = 0.5, swept in
+    // along −x from beyond the apex, strikes it with its middle (both ends
+    // off the surface): one active node, which branches on the next move into
+    // an incision on each leg; both run to the legs' far ends at x = 0.
+    let mut c = SurfaceCutter::new(generate::folded_sheet(48, 16), CutParams::default());
+    let blades: Vec<Blade> = (0..=170)
+        .map(|i| vertical(1.5 - 0.01 * i as f64, 0.5, 1.0, -0.25))
+        .collect();
+    let events = drive(&mut c, ScalpelId::DEFAULT, &blades);
+    assert_eq!(count(&events, entered), 1, "{events:?}");
+    let branches: Vec<usize> = events.iter().filter_map(branched).collect();
+    assert_eq!(branches, vec![2], "{events:?}");
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 3, "the strike and its two branches");
+    let apex = recs[0].realized[0];
+    assert!(
+        (apex.x - 1.25).abs() < 0.01 && (apex.z - 0.25).abs() < 0.01,
+        "{apex:?}"
+    );
+    let mut ends: Vec<DVec3> = Vec::new();
+    for rec in &recs[1..] {
+        assert!(rec.finished);
+        assert_eq!(rec.realized[0], recs[0].realized.last().copied().unwrap());
+        assert!(
+            rec.realized.iter().all(|p| (p.y - 0.5).abs() < 0.1),
+            "{:?}",
+            rec.realized
+        );
+        ends.push(*rec.realized.last().unwrap());
+    }
+    ends.sort_by(|p, q| p.z.total_cmp(&q.z));
+    assert!(ends[0].x.abs() < 1e-9 && ends[0].z.abs() < 1e-9, "{ends:?}");
+    assert!(
+        ends[1].x.abs() < 1e-9 && (ends[1].z - 0.5).abs() < 1e-9,
+        "{ends:?}"
+    );
+    // Cut from one end of the sheet round the apex to the other: two pieces.
+    assert_eq!(pieces(c.mesh()), 2);
+}
+
+#[test]
+fn a_horizontal_blade_lowered_onto_the_bell_strikes_its_crest_and_cuts_down_both_sides() {
+    // The middle of a blade along y, lowered at x = 0.05, meets the bell first
+    // at an edge near its top: one active node, then two incisions going down
+    // either side to the boundary at y = ±1, so the bell falls in two.
+    let mut c = SurfaceCutter::new(generate::bell(14), CutParams::default());
+    let blades: Vec<Blade> = (0..=140)
+        .map(|i| {
+            let z = 1.3 - 0.01 * i as f64;
+            Blade::new(DVec3::new(0.05, -1.5, z), DVec3::new(0.05, 1.5, z))
+        })
+        .collect();
+    let events = drive(&mut c, ScalpelId::DEFAULT, &blades);
+    assert_eq!(count(&events, entered), 1, "{events:?}");
+    assert_eq!(
+        events.iter().filter_map(branched).collect::<Vec<_>>(),
+        vec![2]
+    );
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 3);
+    let crest = recs[0].realized[0];
+    assert!(crest.z > 0.9 && crest.y.abs() < 0.1, "{crest:?}");
+    let mut ends: Vec<f64> = recs[1..]
+        .iter()
+        .map(|r| {
+            assert!(r.finished);
+            r.realized.last().unwrap().y
+        })
+        .collect();
+    ends.sort_by(f64::total_cmp);
+    assert!(
+        (ends[0] + 1.0).abs() < 1e-9 && (ends[1] - 1.0).abs() < 1e-9,
+        "{ends:?}"
+    );
+    assert_eq!(pieces(c.mesh()), 2);
+}
+
+/// A coarse monkey saddle: a centre node and six neighbours on the unit
+/// circle, alternately 0.5 above and below it.
+fn monkey_saddle() -> bevy_incision::mesh::SurfaceMesh {
+    let mut p = vec![DVec3::ZERO];
+    for k in 0..6 {
+        let a = std::f64::consts::PI / 3.0 * k as f64;
+        p.push(DVec3::new(
+            a.cos(),
+            a.sin(),
+            if k % 2 == 0 { 0.5 } else { -0.5 },
+        ));
+    }
+    let t: Vec<[u32; 3]> = (0..6u32).map(|i| [0, 1 + i, 1 + (i + 1) % 6]).collect();
+    bevy_incision::mesh::SurfaceMesh::from_triangles(&p, &t).unwrap()
+}
+
+#[test]
+fn on_a_coarse_monkey_saddle_one_move_branches_a_puncture_into_three() {
+    // Figure 5.18: "in principle, our approach also works for a cut branching
+    // into three cuts" on a mesh with very sharp angles and a limited
+    // resolution. The tip enters next to the saddle's centre (it is taken as
+    // the active node); the blade is then turned horizontal just under it,
+    // along x at y = 0.2, where it crosses three of the centre's triangles.
+    let mut c = SurfaceCutter::new(monkey_saddle(), CutParams::default());
+    c.move_blade(vertical(0.02, 0.1, 0.6, 0.25));
+    let entry = c.move_blade(vertical(0.02, 0.1, 0.3, -0.05));
+    check(&c);
+    assert!(entry.entered(), "{:?}", entry.events);
+    let mut events = Vec::new();
+    for i in 0..=30 {
+        let z = -0.04 - 0.01 * i as f64;
+        let b = Blade::new(DVec3::new(-0.35, 0.2, z), DVec3::new(0.35, 0.2, z));
+        let r = c.move_blade(b);
+        check(&c);
+        if i == 0 {
+            assert_eq!(
+                r.events.iter().filter_map(branched).collect::<Vec<_>>(),
+                vec![3],
+                "{:?}",
+                r.events
+            );
+            assert_eq!(c.active_nodes().len(), 3);
+        }
+        events.extend(r.events);
+    }
+    events.extend(c.lift().events);
+    check(&c);
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 4, "the puncture and three branches");
+    assert!(recs.iter().all(|r| r.finished));
+    // The three branches start where the puncture ended and leave it in
+    // three directions along the blade.
+    let centre = *recs[0].realized.last().unwrap();
+    let mut xs: Vec<f64> = recs[1..]
+        .iter()
+        .map(|r| {
+            assert_eq!(r.realized[0], centre);
+            r.scalpel[1].x
+        })
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    assert!(
+        xs[0] < centre.x && xs[2] > centre.x,
+        "{xs:?} around {centre:?}"
+    );
+    assert!(xs[1] - xs[0] > 0.05 && xs[2] - xs[1] > 0.05, "{xs:?}");
+}

@@ -786,3 +786,37 @@ fn a_scalpel_despawned_while_its_incision_is_one_of_several_ends_only_that_one()
     assert_eq!(state.mesh().boundary_loops().len(), 2);
     assert!(state.incisions().iter().all(|r| r.finished));
 }
+
+#[test]
+fn incisions_of_two_scalpels_that_meet_head_on_annihilate_into_one_cut() {
+    let (mut app, surface, ka, kb) = bell_and_two_scalpels((-1.3, 0.1), (1.3, 0.1));
+    let mut finished = Vec::new();
+    for i in 1..=64 {
+        let s = 0.02 * i as f64;
+        place(&mut app, ka, (-1.3 + s, 0.1));
+        place(&mut app, kb, (1.3 - s, 0.1));
+        app.update();
+        finished.extend(drain::<IncisionFinished>(&mut app));
+    }
+    // Both ended where they met, before either scalpel was pulled out,
+    // each announced with its own scalpel.
+    let mut by: Vec<Entity> = finished.iter().map(|m| m.scalpel).collect();
+    by.sort();
+    let mut both = vec![ka, kb];
+    both.sort();
+    assert_eq!(by, both, "{finished:?}");
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().unwrap();
+    assert_eq!(
+        state.mesh().boundary_loops().len(),
+        2,
+        "one cut across the bell"
+    );
+    let ends: Vec<DVec3> = state
+        .incisions()
+        .iter()
+        .map(|r| *r.realized.last().unwrap())
+        .collect();
+    assert_eq!(ends.len(), 2);
+    assert_eq!(ends[0], ends[1], "they met at one node");
+}

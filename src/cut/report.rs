@@ -70,6 +70,34 @@ pub enum CutEvent {
     },
     /// Short edges left by the exit were contracted (Figure 5.7d).
     Contracted(usize),
+    /// Annihilation (Figure 5.13): the active node came within `eps_edge` of
+    /// a node separating it from other active nodes (or of an edge between
+    /// them, where a node was put), and the edges from that node to the active
+    /// nodes were dissected: the incisions met and became one cut, and all of
+    /// them ended.
+    Annihilated {
+        /// The node the incisions met at.
+        node: VertexId,
+        /// Where it is.
+        at: DVec3,
+        /// How many incisions ended (the one moving and those it met).
+        incisions: usize,
+        /// Whether the node was put on a restricted edge for this (the
+        /// active node came close to the edge, not to a node).
+        inserted: bool,
+    },
+    /// Branching (Figures 5.14, 5.18): the blade met several of the active
+    /// triangles of an incision; a node was put at each meeting point and
+    /// the edges from the old active node to them were dissected. The old
+    /// incision ended at `node`; `into` new incisions go on from it.
+    Branched {
+        /// The old active node, where the branches meet.
+        node: VertexId,
+        /// Where it is.
+        at: DVec3,
+        /// How many incisions it branched into.
+        into: usize,
+    },
     /// The blade left the surface (pulled out, §5.3): the contact ends where
     /// the active node is.
     Withdrawn,

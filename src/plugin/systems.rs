@@ -180,8 +180,8 @@ pub(crate) fn remesh(
                 Probe::Blade(b) => move_blade(state, surface, scalpel, b, &mut rejected),
             };
             let Some(report) = report else { continue };
-            // Every incision made in this call is this scalpel's, and so is
-            // every incision that ended in it.
+            // Every incision made in this call is this scalpel's; one that
+            // ended in it may be another's (met by this one, Figure 5.13).
             for k in before..state.incisions().len() {
                 state.owners.push(scalpel);
                 state.open.push(IncisionId(k as u32));
@@ -195,12 +195,13 @@ pub(crate) fn remesh(
                 SurfaceEngine::Planar(c) => c.incisions(),
                 SurfaceEngine::Surface(c) => c.incisions(),
             };
+            let owners = &state.owners;
             state.open.retain(|&id| {
                 let done = records[id.index()].finished;
                 if done {
                     finished.write(IncisionFinished {
                         surface,
-                        scalpel,
+                        scalpel: owners[id.index()],
                         incision: id,
                     });
                 }

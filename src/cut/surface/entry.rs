@@ -27,22 +27,34 @@ pub(super) enum Contact {
         at: DVec3,
         w: [f64; 3],
     },
+    /// The middle of the blade strikes interior half-edge `h` at `at`, an
+    /// *exposed* edge: both of its triangles lie ahead of the blade there (a
+    /// ridge or the apex of a fold met from outside), so the blade meets
+    /// neither before and both after (the third case of Figure 5.12).
+    Edge { h: HalfEdgeId, at: DVec3 },
 }
 
 impl Contact {
     fn at(&self) -> DVec3 {
         match *self {
-            Contact::Boundary { at, .. } | Contact::Tip { at, .. } => at,
+            Contact::Boundary { at, .. } | Contact::Tip { at, .. } | Contact::Edge { at, .. } => at,
+        }
+    }
+
+    /// The order of contacts at the same time: a boundary edge, the tip, an
+    /// exposed edge.
+    fn rank(&self) -> u8 {
+        match self {
+            Contact::Boundary { .. } => 0,
+            Contact::Tip { .. } => 1,
+            Contact::Edge { .. } => 2,
         }
     }
 
     /// Whether `self` at `time` comes before `other` at `other_time`: earlier,
-    /// or at the same time a boundary contact before a tip contact.
+    /// or at the same time of a lower [`Contact::rank`].
     fn before(&self, time: f64, other: &Contact, other_time: f64) -> bool {
-        time < other_time
-            || (time == other_time
-                && matches!(self, Contact::Boundary { .. })
-                && matches!(other, Contact::Tip { .. }))
+        time < other_time || (time == other_time && self.rank() < other.rank())
     }
 }
 
@@ -50,6 +62,10 @@ impl Contact {
 /// its own, in h̄: nearer, it is the blade meeting the surface where an
 /// incision already cuts it.
 const ELSEWHERE: f64 = 2.0;
+
+/// A sweep crossing this close to an end of the blade (as a fraction of its
+/// length) is the end's contact, not the middle's.
+const TIP_END: f64 = 1e-6;
 
 impl SurfaceCutter {
     /// The first contact of the blade's sweep from `from` to `to` with the
@@ -92,7 +108,16 @@ impl SurfaceCutter {
             }
             for g in mesh.face_halfedges(f) {
                 let h = g.twin();
-                if mesh.face(h).is_some() || forbidden.contains(&h.edge()) {
+                if mesh.face(h).is_some() {
+                    // Each interior edge once, from the face of its first half-edge.
+                    if g == g.edge().halfedge()
+                        && let Some((at, time)) = self.strikes_exposed_edge(from, to, g)
+                    {
+                        found(Contact::Edge { h: g, at }, time);
+                    }
+                    continue;
+                }
+                if forbidden.contains(&h.edge()) {
                     continue;
                 }
                 let (a, b) = (mesh.position(mesh.origin(g)), mesh.position(mesh.target(g)));
@@ -113,6 +138,43 @@ impl SurfaceCutter {
                 }
             }
         }
+    }
+
+    /// The third case of Figure 5.12: where and when the middle of the blade,
+    /// moving from `from` to `to`, strikes interior half-edge `g` while it is
+    /// exposed to it. Seen along the blade, the edge is a line and each of its
+    /// triangles a half-plane: the edge is exposed when both lie on the same
+    /// side and the blade crosses into that side (it meets neither triangle
+    /// before and both after). A crossing at the tip is the tip's contact.
+    fn strikes_exposed_edge(&self, from: Blade, to: Blade, g: HalfEdgeId) -> Option<(DVec3, f64)> {
+        let mesh = &self.mesh;
+        let (a, b) = (mesh.position(mesh.origin(g)), mesh.position(mesh.target(g)));
+        let o1 = mesh.position(mesh.origin(mesh.prev(g)));
+        let o2 = mesh.position(mesh.origin(mesh.prev(g.twin())));
+        let SweepOutcome::Hits(hits) = sweep_edge(from.head, from.tip, to.head, to.tip, a, b)
+        else {
+            return None;
+        };
+        for hit in hits {
+            if hit.lambda <= TIP_END || hit.lambda >= 1.0 - TIP_END {
+                continue;
+            }
+            let time = hit.time();
+            let head = from.head.lerp(to.head, time);
+            let tip = from.tip.lerp(to.tip, time);
+            let axis = (head - tip).cross(b - a);
+            let scale = (head - tip).length() * (b - a).length();
+            if axis.length() <= 1e-9 * scale {
+                continue; // the blade along the edge: no side to speak of
+            }
+            let (s1, s2) = (axis.dot(o1 - a), axis.dot(o2 - a));
+            let v = (to.head - from.head) * hit.lambda + (to.tip - from.tip) * (1.0 - hit.lambda);
+            let s = axis.dot(v);
+            if s1 * s2 > 0.0 && s * s1 > 0.0 {
+                return Some((a * hit.mu + b * (1.0 - hit.mu), time));
+            }
+        }
+        None
     }
 
     /// Whether `p` is within [`ELSEWHERE`] h̄ of an active node, or of an
@@ -235,6 +297,11 @@ impl SurfaceCutter {
                 self.mesh.is_halfedge_alive(h) && self.mesh.face(h).is_none()
             }
             Contact::Tip { face, .. } => self.mesh.is_face_alive(face),
+            Contact::Edge { h, .. } => {
+                self.mesh.is_halfedge_alive(h)
+                    && self.mesh.face(h).is_some()
+                    && self.mesh.face(h.twin()).is_some()
+            }
         }
     }
 
@@ -245,6 +312,7 @@ impl SurfaceCutter {
         let touches = match contact {
             Contact::Boundary { h, .. } => self.edge_touches_active(h.edge(), &active),
             Contact::Tip { face, .. } => self.face_touches_active(face, &active),
+            Contact::Edge { h, .. } => self.edge_touches_active(h.edge(), &active),
         };
         if touches {
             report.push(CutEvent::Refused(Refusal::AlreadyActive));
@@ -253,7 +321,58 @@ impl SurfaceCutter {
         match contact {
             Contact::Boundary { h, at } => self.enter_boundary(report, h, at),
             Contact::Tip { face, at, w } => self.enter_tip(report, face, at, w),
+            Contact::Edge { h, at } => self.enter_edge(report, h, at),
         }
+    }
+
+    /// §5.3.2, the third case of Figure 5.12: the blade's middle strikes an
+    /// exposed interior edge. One active node is put in the edge (or an end
+    /// of it within `eps_entry` is taken), as a puncture: on the next move the
+    /// blade meets the triangles on both sides of it and the cut branches into
+    /// two incisions ([`SurfaceCutter::branch`]).
+    fn enter_edge(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec3) -> bool {
+        let e = h.edge();
+        let [p, q] = self.mesh.edge_vertices(e);
+        let eps = self.params.eps_entry * self.h_mean;
+        let snap = [p, q]
+            .into_iter()
+            .filter(|&v| !self.mesh.is_boundary_vertex(v))
+            .map(|v| ((self.mesh.position(v) - x).length(), v))
+            .filter(|(d, _)| *d < eps)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let active = self.active_nodes();
+        let (node, snapped) = if let Some((_, v)) = snap {
+            if self.node_touches_active(v, &active) {
+                report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                return false;
+            }
+            (v, true)
+        } else if self.mesh.can_split_edge(e, x).is_ok() {
+            (self.mesh.split_edge(e, x), false)
+        } else {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return false;
+        };
+        if self.mesh.is_boundary_vertex(node) {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return false;
+        }
+        let at = self.mesh.position(node);
+        report.push(CutEvent::Entered { node, at, snapped });
+        let entry = PathPoint {
+            at,
+            uv: self.mesh.vertex_uv(node),
+        };
+        self.start_incision(
+            SurfacePhase::Puncture {
+                active: node,
+                entry,
+                entry_node: None,
+                path: vec![entry],
+            },
+            IncisionRecord::starting(Default::default(), at, x),
+        );
+        true
     }
 
     /// Figure 5.6 on a surface: the first case of Figure 5.12.

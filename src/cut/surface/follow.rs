@@ -25,6 +25,9 @@ impl SurfaceCutter {
     /// active node follows the blade, then the active triangles are remeshed.
     pub(super) fn follow(&mut self, report: &mut StepReport, to: Blade) {
         let Some(a) = self.cur_active() else { return };
+        if self.branch(report, a, to) {
+            return;
+        }
         let Some(target) = self.blade_meets_surface(a, to) else {
             report.push(CutEvent::Withdrawn);
             self.end_contact(report);

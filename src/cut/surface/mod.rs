@@ -20,7 +20,9 @@
 //!   sweep that meets the surface away from its incisions (a blade through
 //!   both legs of a fold) starts another incision there; a blade that is
 //!   already through the surface at its first sample starts one wherever it
-//!   meets it, as a tip entry would.
+//!   meets it, as a tip entry would. Third, the **middle of the blade
+//!   strikes an exposed interior edge** (a ridge, the apex of a fold): one
+//!   active node is put in the edge, and on the next move the cut branches.
 //! * [`follow`]: **each move** is cut into sub-moves no longer than the
 //!   paper's `d_max` ([`blade`], Figure 5.11: the smallest distance between
 //!   the blade's line and the lines of the edges opposite an active node), so
@@ -44,16 +46,22 @@
 //!   that separate active nodes are not removed, edges that separate two
 //!   active nodes are not flipped.
 //!
-//! Not built yet: the third entry case of Figure 5.12 (the middle of the
-//! blade striking an interior edge), branching (Figures 5.14, 5.18) and
-//! annihilation (Figure 5.13). Incisions that would meet are held apart by
-//! the restrictions instead: an active node that cannot move on lags behind.
+//! * [`annihilation`] (Figure 5.13): an active node that comes within
+//!   `eps_edge` of a node (or an edge) separating it from another active node
+//!   joins the incisions through it: they become one cut and end.
+//!
+//! * [`branch`] (Figures 5.14, 5.18): a blade that meets several of the
+//!   active triangles of one incision splits it: a node at each meeting
+//!   point, the edges from the old active node to them dissected, the old
+//!   incision ended and one new incision per node.
 //!
 //! New nodes get texture coordinates interpolated from the triangle or the
 //! stored path they come from; the active node's follow it across the
 //! triangles it moves through; nodes duplicated by a dissection keep theirs.
 
+mod annihilation;
 mod blade;
+mod branch;
 mod chart;
 mod entry;
 mod exit;

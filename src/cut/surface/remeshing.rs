@@ -19,6 +19,9 @@ impl SurfaceCutter {
         self.legalize_around(report, a);
         self.remove_close_nodes(report, a);
         let Some(a) = self.cur_active() else { return };
+        if self.annihilate(report, a, dir) {
+            return;
+        }
         match self.inc().phase.clone() {
             SurfacePhase::Dent { entry, .. } => {
                 let eps = self.params.eps_entry * self.scale_at(a);
