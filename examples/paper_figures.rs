@@ -28,6 +28,12 @@
 //!   scalpels cutting `bell:14` at once on crossing paths, the second passing
 //!   the crossing later, exiting into the first one's incision and entering
 //!   again beyond it (`bell_two_scalpels.svg`, `bell_two_scalpels.json`).
+//! - Figure 5.12, the three ways in, by three scalpels on `fold:48x16`
+//!   (`fig5_12.svg`); Figure 5.13, two scalpels head-on on `bell:14` whose
+//!   incisions annihilate (`fig5_13.svg`); Figure 5.14, a blade swept into the
+//!   apex of `fold:48x16` that strikes it and branches round both legs
+//!   (`fig5_14.svg`); Figure 5.18, a branch into three on a coarse monkey
+//!   saddle (`fig5_18.svg`).
 //!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
@@ -135,6 +141,86 @@ pub fn bell_two_scalpels_strokes() -> Trajectory {
         .map(|p| (p.extend(2.0), p.extend(-0.5)))
         .collect();
     Trajectory::several_blades(vec![vec![a], vec![b]])
+}
+
+/// A vertical blade at `(x, y)` from z = 1 to z = `tip`.
+fn upright(x: f64, y: f64, tip: f64) -> (DVec3, DVec3) {
+    (DVec3::new(x, y, 1.0), DVec3::new(x, y, tip))
+}
+
+/// Figure 5.12's three ways in, by three scalpels at once on `fold:48x16`:
+/// through the boundary (a blade swept in across y = 0 whose tip stays
+/// between the legs, so it cuts the upper leg only), with the tip through
+/// the surface (a blade let down onto the upper leg, then dragged), and with
+/// the middle of the blade striking an exposed interior edge (a blade swept
+/// into the apex of the fold, which then branches round both legs).
+pub fn fig5_12_strokes() -> Trajectory {
+    let boundary = (0..=60)
+        .map(|i| upright(0.3, -0.2 + 0.01 * i as f64, 0.25))
+        .collect();
+    let tip = (0..=20)
+        .map(|i| upright(0.6, 0.75, 0.62 - 0.01 * i as f64))
+        .chain((1..=40).map(|i| upright(0.6 + 0.01 * i as f64, 0.75, 0.42)))
+        .collect();
+    let apex = (0..=60)
+        .map(|i| upright(1.5 - 0.01 * i as f64, 0.3, -0.25))
+        .collect();
+    Trajectory::several_blades(vec![vec![boundary], vec![tip], vec![apex]])
+}
+
+/// Figure 5.13: two scalpels cutting bell:14 head-on along y = 0.1, from
+/// either side; their incisions meet near x = 0 and annihilate into one cut.
+pub fn fig5_13_strokes() -> Trajectory {
+    let from = |x0: f64, dx: f64| -> Vec<(DVec3, DVec3)> {
+        (0..=64)
+            .map(|i| {
+                let x = x0 + dx * i as f64;
+                (DVec3::new(x, 0.1, 2.0), DVec3::new(x, 0.1, -0.5))
+            })
+            .collect()
+    };
+    Trajectory::several_blades(vec![vec![from(-1.3, 0.02)], vec![from(1.3, -0.02)]])
+}
+
+/// Figure 5.14: a vertical blade at y = 0.5 swept along −x into the apex of
+/// `fold:48x16` and on to beyond the legs' ends: it strikes the apex, then
+/// branches into an incision on each leg.
+pub fn fig5_14_stroke() -> Trajectory {
+    let stroke = (0..=170)
+        .map(|i| upright(1.5 - 0.01 * i as f64, 0.5, -0.25))
+        .collect();
+    Trajectory::blades(vec![stroke])
+}
+
+/// Figure 5.18's mesh: a coarse monkey saddle, a centre node and six
+/// neighbours on the unit circle, alternately 0.5 above and below it.
+pub fn monkey_saddle() -> SurfaceMesh {
+    let mut p = vec![DVec3::ZERO];
+    for k in 0..6 {
+        let a = std::f64::consts::PI / 3.0 * k as f64;
+        p.push(DVec3::new(
+            a.cos(),
+            a.sin(),
+            if k % 2 == 0 { 0.5 } else { -0.5 },
+        ));
+    }
+    let t: Vec<[u32; 3]> = (0..6u32).map(|i| [0, 1 + i, 1 + (i + 1) % 6]).collect();
+    SurfaceMesh::from_triangles(&p, &t).expect("the monkey saddle is a valid mesh")
+}
+
+/// Figure 5.18: on [`monkey_saddle`] the tip enters next to the centre, the
+/// blade turns horizontal (along x at y = 0.2) just under it, where it meets
+/// three of the centre's triangles, and is lowered on.
+pub fn fig5_18_stroke() -> Trajectory {
+    let mut stroke = vec![
+        upright(0.02, 0.1, 0.25),
+        (DVec3::new(0.02, 0.1, 0.3), DVec3::new(0.02, 0.1, -0.05)),
+    ];
+    stroke.extend((0..=30).map(|i| {
+        let z = -0.04 - 0.01 * i as f64;
+        (DVec3::new(-0.35, 0.2, z), DVec3::new(0.35, 0.2, z))
+    }));
+    Trajectory::blades(vec![stroke])
 }
 
 /// A blade stroke on `assets/spot` for the `skin` scene: on the flank that
@@ -271,6 +357,14 @@ fn main() -> ExitCode {
             traj_dir.join("bell_two_scalpels.json"),
             bell_two_scalpels_strokes().to_json(),
         );
+        for (name, t) in [
+            ("fig5_12", fig5_12_strokes()),
+            ("fig5_13", fig5_13_strokes()),
+            ("fig5_14", fig5_14_stroke()),
+            ("fig5_18", fig5_18_stroke()),
+        ] {
+            let _ = std::fs::write(traj_dir.join(format!("{name}.json")), t.to_json());
+        }
     }
     let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
         println!(
@@ -470,7 +564,12 @@ fn main() -> ExitCode {
     let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
     line("skin", "assets/spot", "delaunay", &spot_stats);
 
-    // §5.3.2: one blade through both legs of a fold; two scalpels at once.
+    // §5.3.2: one blade through both legs of a fold; two scalpels at once;
+    // Figures 5.12, 5.13, 5.14 and 5.18.
+    let fold_view = Projection::Oblique {
+        azimuth: -0.9,
+        elevation: 0.35,
+    };
     let several = [
         (
             "fold_both_legs",
@@ -487,6 +586,34 @@ fn main() -> ExitCode {
             "bell:14",
             bell(14),
             bell_two_scalpels_strokes(),
+            Projection::Top,
+        ),
+        (
+            "fig5_12",
+            "fold:48x16",
+            folded_sheet(48, 16),
+            fig5_12_strokes(),
+            fold_view,
+        ),
+        (
+            "fig5_13",
+            "bell:14",
+            bell(14),
+            fig5_13_strokes(),
+            Projection::Top,
+        ),
+        (
+            "fig5_14",
+            "fold:48x16",
+            folded_sheet(48, 16),
+            fig5_14_stroke(),
+            fold_view,
+        ),
+        (
+            "fig5_18",
+            "monkey saddle",
+            monkey_saddle(),
+            fig5_18_stroke(),
             Projection::Top,
         ),
     ];

@@ -32,11 +32,22 @@ struct StarHit {
 const SAME_PLACE: f64 = 1e-6;
 
 impl SurfaceCutter {
-    /// Every place where `blade` meets the triangles at `a`, from the head
-    /// of the blade to its tip.
-    fn star_hits(&self, a: VertexId, blade: Blade) -> Vec<StarHit> {
+    /// Every place where `blade` meets the triangles at `a` (and, with
+    /// `beyond`, the triangles next to them), from the head of the blade to
+    /// its tip.
+    fn star_hits(&self, a: VertexId, blade: Blade, beyond: bool) -> Vec<StarHit> {
         let mut hits: Vec<StarHit> = Vec::new();
-        for face in self.mesh.vertex_faces(a) {
+        let mut faces: Vec<FaceId> = self.mesh.vertex_faces(a).collect();
+        if beyond {
+            for n in self.mesh.neighbours(a) {
+                for f in self.mesh.vertex_faces(n) {
+                    if !faces.contains(&f) {
+                        faces.push(f);
+                    }
+                }
+            }
+        }
+        for face in faces {
             let [x, y, z] = self.mesh.face_positions(face);
             if let Some(hit) = segment_triangle_intersection(blade.head, blade.tip, x, y, z) {
                 let w = hit.barycentric;
@@ -82,15 +93,23 @@ impl SurfaceCutter {
         let pa = self.mesh.position(a);
         let near = self.params.min_submove * self.h_mean;
         let active = self.active_nodes();
+        // A puncture (a node just put in a struck edge, or by the tip) looks
+        // one triangle further: the star of a node in a struck edge is thin,
+        // and the blade moving on soon meets one side of the ridge beyond it.
+        let puncture = matches!(self.inc().phase, SurfacePhase::Puncture { .. });
         let places: Vec<StarHit> = self
-            .star_hits(a, to)
+            .star_hits(a, to, puncture)
             .into_iter()
             .filter(|h| {
+                let to_a = (h.at - pa).length();
                 !self
                     .mesh
                     .face_vertices(h.face)
                     .iter()
                     .any(|&v| v != a && active.contains(&v))
+                    && !active
+                        .iter()
+                        .any(|&b| b != a && (self.mesh.position(b) - h.at).length() <= to_a)
                     && !self.on_boundary_edge(h)
             })
             .collect();
@@ -103,7 +122,7 @@ impl SurfaceCutter {
             // A node struck by the blade's middle (or a puncture) that the
             // blade meets on both sides, too close yet for nodes there: it
             // waits until the blade is deeper and the places are apart.
-            return places.len() >= 2 && matches!(self.inc().phase, SurfacePhase::Puncture { .. });
+            return places.len() >= 2 && puncture;
         }
         // A node at each place, none joined to another (§5.3.2: a triangle
         // has at most one active node).
