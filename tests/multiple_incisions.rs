@@ -599,3 +599,68 @@ fn on_a_coarse_monkey_saddle_one_move_branches_a_puncture_into_three() {
     );
     assert!(xs[1] - xs[0] > 0.05 && xs[2] - xs[1] > 0.05, "{xs:?}");
 }
+
+/// A blade of random orientation and length tumbling along a straight-ish
+/// path through the box around `centre`: it strikes ridges sideways, lies
+/// along the surface, passes through it several times at once.
+fn tumble(rng: &mut SplitMix64, steps: usize, centre: DVec3, size: f64) -> Vec<Blade> {
+    let r = |rng: &mut SplitMix64| rng.next_f64() * 2.0 - 1.0;
+    let mut at = centre + DVec3::new(r(rng), r(rng), r(rng)) * size;
+    let mut dir = DVec3::new(r(rng), r(rng), r(rng)).normalize_or(DVec3::X);
+    let vel = DVec3::new(r(rng), r(rng), r(rng)) * size * 0.03;
+    let spin = DVec3::new(r(rng), r(rng), r(rng)) * 0.05;
+    let len = size * (0.5 + rng.next_f64());
+    (0..steps)
+        .map(|_| {
+            at += vel + DVec3::new(r(rng), r(rng), r(rng)) * size * 0.005;
+            dir = (dir + spin.cross(dir)).normalize();
+            Blade::new(at + dir * len, at - dir * len)
+        })
+        .collect()
+}
+
+#[test]
+fn tumbling_blades_that_strike_branch_and_meet_keep_every_restriction() {
+    // One to three scalpels at once on the bell and the fold, each blade
+    // tumbling: strikes of exposed edges, branches and annihilations all
+    // happen, and after every call the mesh is valid and no triangle has two
+    // active nodes. (1,500 seeds of this ran clean: 9,019 entries, 1,021
+    // branches, 650 annihilations.)
+    let (mut entries, mut branches, mut annihilations) = (0, 0, 0);
+    for seed in 0..30u64 {
+        for which in 0..2 {
+            let mut rng = SplitMix64(seed * 7 + which);
+            let (mesh, centre, size) = match which {
+                0 => (generate::bell(14), DVec3::new(0.0, 0.0, 0.5), 1.0),
+                _ => (
+                    generate::folded_sheet(24, 8),
+                    DVec3::new(0.7, 0.5, 0.25),
+                    0.6,
+                ),
+            };
+            let mut c = SurfaceCutter::new(mesh, CutParams::default());
+            let scalpels = 1 + seed % 3;
+            let strokes: Vec<Vec<Blade>> = (0..scalpels)
+                .map(|_| tumble(&mut rng, 80, centre, size))
+                .collect();
+            for i in 0..80 {
+                for (k, stroke) in strokes.iter().enumerate() {
+                    let r = c.move_blade_of(ScalpelId(k as u64 + 1), stroke[i]);
+                    check(&c);
+                    entries += count(&r.events, entered);
+                    branches += count(&r.events, |e| branched(e).is_some());
+                    annihilations +=
+                        count(&r.events, |e| matches!(e, CutEvent::Annihilated { .. }));
+                }
+            }
+            for k in 0..scalpels {
+                c.lift_scalpel(ScalpelId(k + 1));
+                check(&c);
+            }
+        }
+    }
+    assert!(
+        entries > 0 && branches > 0 && annihilations > 0,
+        "entries {entries}, branches {branches}, annihilations {annihilations}"
+    );
+}
