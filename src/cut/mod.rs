@@ -6,12 +6,14 @@
 //! [`BladeCutter::move_blade`], and their `lift`) that each return a
 //! [`StepReport`] of what happened.
 
+pub(crate) mod annihilation;
 mod incision;
 mod params;
 mod planar;
 pub(crate) mod remesh;
 mod replay;
 mod report;
+pub(crate) mod restrictions;
 mod subdivision;
 mod surface;
 pub mod trajectory;

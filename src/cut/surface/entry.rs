@@ -8,6 +8,7 @@ use super::{PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::incision::IncisionRecord;
 use crate::cut::remesh;
 use crate::cut::report::{CutEvent, Refusal, StepReport};
+use crate::cut::restrictions;
 use crate::geom::bvh::Aabb;
 use crate::geom::segment_triangle_intersection;
 use crate::geom::sweep::{SweepOutcome, sweep_edge};
@@ -310,9 +311,15 @@ impl SurfaceCutter {
     pub(super) fn enter(&mut self, report: &mut StepReport, contact: Contact) -> bool {
         let active = self.active_nodes();
         let touches = match contact {
-            Contact::Boundary { h, .. } => self.edge_touches_active(h.edge(), &active),
-            Contact::Tip { face, .. } => self.face_touches_active(face, &active),
-            Contact::Edge { h, .. } => self.edge_touches_active(h.edge(), &active),
+            Contact::Boundary { h, .. } => {
+                restrictions::edge_touches_active(&self.mesh, h.edge(), &active)
+            }
+            Contact::Tip { face, .. } => {
+                restrictions::face_touches_active(&self.mesh, face, &active)
+            }
+            Contact::Edge { h, .. } => {
+                restrictions::edge_touches_active(&self.mesh, h.edge(), &active)
+            }
         };
         if touches {
             report.push(CutEvent::Refused(Refusal::AlreadyActive));
@@ -342,7 +349,7 @@ impl SurfaceCutter {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let active = self.active_nodes();
         let (node, snapped) = if let Some((_, v)) = snap {
-            if self.node_touches_active(v, &active) {
+            if restrictions::node_touches_active(&self.mesh, v, &active) {
                 report.push(CutEvent::Refused(Refusal::AlreadyActive));
                 return false;
             }
@@ -414,7 +421,7 @@ impl SurfaceCutter {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let active = self.active_nodes();
         let (node, snapped) = if let Some((_, v)) = snap {
-            if self.node_touches_active(v, &active) {
+            if restrictions::node_touches_active(&self.mesh, v, &active) {
                 report.push(CutEvent::Refused(Refusal::AlreadyActive));
                 return false;
             }
@@ -432,7 +439,7 @@ impl SurfaceCutter {
                 report.push(CutEvent::Refused(Refusal::EntryRejected));
                 return false;
             }
-            if self.edge_touches_active(h.edge(), &active) {
+            if restrictions::edge_touches_active(&self.mesh, h.edge(), &active) {
                 report.push(CutEvent::Refused(Refusal::AlreadyActive));
                 return false;
             }
@@ -514,7 +521,7 @@ impl SurfaceCutter {
             }
             let active = self.active_nodes();
             if self.mesh.can_split_edge(h.edge(), y).is_err()
-                || self.edge_touches_other_active(h.edge(), a, &active)
+                || restrictions::edge_touches_other_active(&self.mesh, h.edge(), a, &active)
             {
                 report.push(CutEvent::Refused(Refusal::FixUpDeferred));
                 return;

@@ -7,6 +7,7 @@ use super::chart::{TangentChart, vertex_normal};
 use super::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::remesh::{self, Chart};
 use crate::cut::report::{CutEvent, Refusal, StepReport};
+use crate::cut::restrictions;
 use crate::geom::{self, orient2d, segment_triangle_intersection};
 use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
@@ -273,7 +274,7 @@ impl SurfaceCutter {
         remesh::clear_the_way(report, &mut self.mesh, a, chart.p2(p), chart, |m, e| {
             !forbidden.contains(&e)
                 && reference.flip_keeps_shape(m, e, limit)
-                && !super::restrictions::separates_active(m, e, &active)
+                && !restrictions::separates_active(m, e, &active)
         });
     }
 }

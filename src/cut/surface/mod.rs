@@ -41,7 +41,7 @@
 //! * [`split`]: the incision split (Figure 5.5) where the stored path is
 //!   closest to the line through the nodes opposite the cut edges.
 //! * [`exit`]: exit prediction at the boundary (Figure 5.7).
-//! * [`restrictions`] (§5.3.2): every triangle is incident with at most one
+//! * [`restrictions`](crate::cut::restrictions) (§5.3.2): every triangle is incident with at most one
 //!   active node: an entry into an active edge or triangle is refused, nodes
 //!   that separate active nodes are not removed, edges that separate two
 //!   active nodes are not flipped.
@@ -68,11 +68,10 @@ mod exit;
 mod follow;
 mod reference;
 mod remeshing;
-mod restrictions;
 mod split;
 
+pub use crate::cut::restrictions::active_nodes_touch;
 pub use blade::Blade;
-pub use restrictions::active_nodes_touch;
 
 use super::incision::{IncisionId, IncisionRecord, ScalpelId};
 use super::report::{CutEvent, Refusal, StepReport};

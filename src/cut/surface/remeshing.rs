@@ -3,13 +3,14 @@
 //! tangent plane, and kept close to the surface before cutting.
 
 use super::chart::vertex_normal;
-use super::restrictions::separates_active;
 use super::{PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::remesh;
 use crate::cut::report::{CutEvent, StepReport};
+use crate::cut::restrictions;
 use crate::mesh::VertexId;
 use crate::mesh::delaunay::legalize;
 use glam::DVec3;
+use restrictions::separates_active;
 
 impl SurfaceCutter {
     /// The remeshing after a sub-move of active node `a` by `dir`: flips,
@@ -138,7 +139,7 @@ impl SurfaceCutter {
                     && Some(n) != keep
                     && !self.mesh.is_boundary_vertex(n)
                     && remesh::too_close(&self.mesh, &self.params, self.h_mean, a, n)
-                    && !self.separates_from_other(n, a, &active)
+                    && !restrictions::separates_from_other(&self.mesh, n, a, &active)
             });
             let Some(n) = candidate else { break };
             tried.push(n);
