@@ -462,3 +462,144 @@ fn lifting_mid_mesh_ends_the_incision_at_the_active_node() {
     let end = *c.incisions()[0].realized.last().unwrap();
     assert!((end.truncate() - v(2.5, 2.5)).length() < 1e-9);
 }
+
+// ----- several scalpels at once (§5.3.2) ------------------------------------
+
+use bevy_incision::cut::{Refusal, ScalpelId, active_nodes_touch};
+
+/// Moves each scalpel one sample per frame (all strokes the same length),
+/// then lifts them; after every call the mesh is valid and no edge joins two
+/// active nodes.
+fn play_together(c: &mut DelaunayCutter, strokes: &[Vec<DVec2>]) -> Vec<CutEvent> {
+    let mut events = Vec::new();
+    let steps = strokes.iter().map(Vec::len).max().unwrap_or(0);
+    for i in 0..steps {
+        for (k, s) in strokes.iter().enumerate() {
+            if let Some(&p) = s.get(i) {
+                events.extend(c.move_scalpel_of(ScalpelId(k as u64 + 1), p).events);
+                c.mesh().validate().unwrap();
+                assert!(
+                    !active_nodes_touch(c.mesh(), &c.active_nodes()),
+                    "two active nodes share a triangle: {:?}",
+                    c.active_nodes()
+                );
+            }
+        }
+    }
+    for k in 0..strokes.len() {
+        events.extend(c.lift_scalpel(ScalpelId(k as u64 + 1)).events);
+        c.mesh().validate().unwrap();
+    }
+    events
+}
+
+/// How many pieces (connected sets of triangles) the mesh is in.
+fn pieces(mesh: &SurfaceMesh) -> usize {
+    mesh.boundary_loops().len()
+}
+
+#[test]
+fn two_scalpels_cut_the_plane_at_once_each_along_its_own_path() {
+    let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
+    let a = sampled(&[v(-1.0, 5.3), v(20.0, 5.6)], 0.1);
+    let b = sampled(&[v(20.0, 13.4), v(-1.0, 12.8)], 0.1);
+    let events = play_together(&mut c, &[a, b]);
+    assert_eq!(
+        events
+            .iter()
+            .filter(|e| matches!(e, CutEvent::Entered { .. }))
+            .count(),
+        2
+    );
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    for (rec, (owner, y)) in recs
+        .iter()
+        .zip([(ScalpelId(1), 5.45), (ScalpelId(2), 13.1)])
+    {
+        assert_eq!(rec.owner, owner);
+        assert!(rec.finished);
+        assert!(
+            rec.realized.iter().all(|p| (p.y - y).abs() < 1.0),
+            "{:?}",
+            rec.realized
+        );
+    }
+    // Both cut through: three pieces.
+    assert_eq!(pieces(c.mesh()), 3);
+}
+
+#[test]
+fn two_scalpels_meeting_head_on_in_the_plane_annihilate_into_one_cut() {
+    let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
+    let a = sampled(&[v(-1.0, 9.3), v(9.45, 9.3)], 0.1);
+    let b = sampled(&[v(20.0, 9.3), v(9.55, 9.3)], 0.1);
+    let events = play_together(&mut c, &[a, b]);
+    assert_eq!(
+        events
+            .iter()
+            .filter(|e| matches!(e, CutEvent::Annihilated { incisions: 2, .. }))
+            .count(),
+        1,
+        "{events:?}"
+    );
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    assert!(recs.iter().all(|r| r.finished));
+    assert_eq!(recs[0].realized.last(), recs[1].realized.last());
+    // One cut from side to side: the grid is in two.
+    assert_eq!(pieces(c.mesh()), 2);
+}
+
+#[test]
+fn an_entry_next_to_another_scalpels_active_node_is_refused() {
+    // Scalpel 1 enters at y = 5 and stays just inside; scalpel 2 crosses the
+    // same boundary edge next to it.
+    let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
+    let one = ScalpelId(1);
+    let two = ScalpelId(2);
+    c.move_scalpel_of(one, v(-0.5, 5.2));
+    c.move_scalpel_of(one, v(0.3, 5.2));
+    assert!(c.active_node_of(one).is_some());
+    c.move_scalpel_of(two, v(-0.5, 5.5));
+    let r = c.move_scalpel_of(two, v(0.3, 5.5));
+    assert!(
+        r.has(|e| matches!(e, CutEvent::Refused(Refusal::AlreadyActive))),
+        "{:?}",
+        r.events
+    );
+    assert_eq!(c.active_node_of(two), None);
+    assert!(!active_nodes_touch(c.mesh(), &c.active_nodes()));
+    c.mesh().validate().unwrap();
+}
+
+#[test]
+fn wandering_scalpels_in_the_plane_keep_every_restriction() {
+    let mut cut = 0;
+    for seed in 0..20u64 {
+        let mut rng = bevy_incision::mesh::generate::SplitMix64(seed);
+        let mesh = if seed % 2 == 0 {
+            grid(19, 19)
+        } else {
+            random(300, seed)
+        };
+        let scale = if seed % 2 == 0 { 19.0 } else { 1.0 };
+        let mut c = DelaunayCutter::new(mesh, CutParams::default());
+        let strokes: Vec<Vec<DVec2>> = (0..2 + seed % 2)
+            .map(|_| {
+                let mut p = v(rng.next_f64(), rng.next_f64()) * scale;
+                let mut heading = rng.next_f64() * std::f64::consts::TAU;
+                (0..200)
+                    .map(|_| {
+                        heading += (rng.next_f64() - 0.5) * 0.8;
+                        p += v(heading.cos(), heading.sin()) * 0.012 * scale;
+                        p
+                    })
+                    .collect()
+            })
+            .collect();
+        play_together(&mut c, &strokes);
+        cut += c.incisions().len();
+    }
+    assert!(cut >= 10, "the scalpels cut: {cut} incisions");
+}

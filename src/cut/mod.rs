@@ -55,6 +55,22 @@ pub trait Cutter {
     /// the mesh kept in step elsewhere (the plugin's rendered mesh): the
     /// first call starts the record and returns nothing.
     fn take_mirror_changes(&mut self) -> Vec<FaceId>;
+    /// Whether the cutter follows several scalpels at once, each with its own
+    /// incision ([`Cutter::move_scalpel_of`]). The Delaunay cutter does; the
+    /// subdivision baseline follows one.
+    fn several_scalpels(&self) -> bool {
+        false
+    }
+    /// Moves `scalpel` to `p`. A cutter of one scalpel moves its only one.
+    fn move_scalpel_of(&mut self, scalpel: ScalpelId, p: DVec2) -> StepReport {
+        let _ = scalpel;
+        self.move_scalpel(p)
+    }
+    /// Lifts `scalpel`. A cutter of one scalpel lifts its only one.
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        let _ = scalpel;
+        self.lift()
+    }
 }
 
 /// A cutter driven by a line scalpel ([`Blade`], §5.3) on any surface: the

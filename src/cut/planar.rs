@@ -29,9 +29,11 @@
 //! scalpel is outside the mesh, entry is found through a bounding-volume
 //! hierarchy over the faces that follows the mesh's changes.
 
+use super::annihilation;
 use super::incision::{IncisionRecord, ScalpelId};
 use super::remesh::{self, Plane};
 use super::report::{CutEvent, Refusal, StepReport};
+use super::restrictions::{self, separates_active, separates_from_other};
 use super::{CutParams, Cutter, EntryIndex, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
@@ -64,16 +66,40 @@ pub enum Phase {
     },
 }
 
-/// The Delaunay cutter for planar meshes (all z = 0) and a point scalpel.
+/// What the cutter keeps of one scalpel: several may cut the plane at once,
+/// each with its own incision (§5.3.2).
+#[derive(Clone, Debug)]
+struct PlanarScalpel {
+    id: ScalpelId,
+    phase: Phase,
+    /// Its last position.
+    at: Option<DVec2>,
+    /// The forbidden edges of its last exit, and where that was.
+    forbidden: Vec<EdgeId>,
+    forbidden_at: Option<DVec2>,
+    /// The record of its incision in progress.
+    record: Option<usize>,
+}
+
+const OUTSIDE: Phase = Phase::Outside;
+
+/// The active node of an incision in `phase`, if any.
+fn active_of(phase: &Phase) -> Option<VertexId> {
+    match phase {
+        Phase::Outside => None,
+        Phase::Dent { active, .. } | Phase::Incising { active, .. } => Some(*active),
+    }
+}
+
+/// The Delaunay cutter for planar meshes (all z = 0) and point scalpels.
 #[derive(Clone, Debug)]
 pub struct DelaunayCutter {
     mesh: SurfaceMesh,
     params: CutParams,
     h_mean: f64,
-    phase: Phase,
-    scalpel: Option<DVec2>,
-    forbidden: Vec<EdgeId>,
-    forbidden_at: Option<DVec2>,
+    scalpels: Vec<PlanarScalpel>,
+    /// The scalpel being moved, while a call runs (in `scalpels`).
+    cur: usize,
     incisions: Vec<IncisionRecord>,
     pub(crate) index: EntryIndex,
 }
@@ -86,17 +112,17 @@ impl DelaunayCutter {
         let mut mesh = mesh;
         mesh.reserve(2048, 6144, 4096);
         let index = EntryIndex::new(&mut mesh, 0.1 * h_mean);
-        Self {
+        let mut cutter = Self {
             mesh,
             params,
             h_mean,
-            phase: Phase::Outside,
-            scalpel: None,
-            forbidden: Vec::new(),
-            forbidden_at: None,
+            scalpels: Vec::new(),
+            cur: 0,
             incisions: Vec::new(),
             index,
-        }
+        };
+        cutter.cur = cutter.slot(ScalpelId::DEFAULT);
+        cutter
     }
 
     /// The parameters.
@@ -109,31 +135,54 @@ impl DelaunayCutter {
         self.h_mean
     }
 
-    /// Where the cutter is in its cycle.
+    /// Where the default scalpel's incision is in its cycle.
     pub fn phase(&self) -> &Phase {
-        &self.phase
+        self.phase_of(ScalpelId::DEFAULT)
     }
 
-    /// The active node, if an incision (or dent) is in progress.
+    /// Where `scalpel`'s incision is in its cycle.
+    pub fn phase_of(&self, scalpel: ScalpelId) -> &Phase {
+        self.scalpels
+            .iter()
+            .find(|s| s.id == scalpel)
+            .map_or(&OUTSIDE, |s| &s.phase)
+    }
+
+    /// The default scalpel's active node, if an incision (or dent) is in
+    /// progress.
     pub fn active_node(&self) -> Option<VertexId> {
-        match &self.phase {
-            Phase::Outside => None,
-            Phase::Dent { active, .. } | Phase::Incising { active, .. } => Some(*active),
-        }
+        active_of(self.phase())
     }
 
-    /// The two cut edges at the active node (the boundary edges on either side
-    /// of the incision at its tip).
+    /// `scalpel`'s active node, if it cuts.
+    pub fn active_node_of(&self, scalpel: ScalpelId) -> Option<VertexId> {
+        active_of(self.phase_of(scalpel))
+    }
+
+    /// The active nodes of every scalpel.
+    pub fn active_nodes(&self) -> Vec<VertexId> {
+        self.scalpels
+            .iter()
+            .filter_map(|s| active_of(&s.phase))
+            .collect()
+    }
+
+    /// The two cut edges at the default scalpel's active node (the boundary
+    /// edges on either side of the incision at its tip).
     pub fn cut_edges(&self) -> Option<[EdgeId; 2]> {
         let a = self.active_node()?;
         let bo = self.mesh.vertex_halfedge(a);
         Some([self.mesh.prev(bo).edge(), bo.edge()])
     }
 
-    /// The forbidden edges: boundary edges made by the last exit, ignored for
-    /// entry until the scalpel is far enough from the exit point.
+    /// The default scalpel's forbidden edges: boundary edges made by its last
+    /// exit, ignored for entry until the scalpel is far enough from the exit
+    /// point.
     pub fn forbidden_edges(&self) -> &[EdgeId] {
-        &self.forbidden
+        self.scalpels
+            .iter()
+            .find(|s| s.id == ScalpelId::DEFAULT)
+            .map_or(&[], |s| &s.forbidden)
     }
 
     /// Reserves room in the mesh for about `triangles` more triangles, so that
@@ -174,9 +223,50 @@ impl DelaunayCutter {
     }
 
     fn record(&mut self) -> &mut IncisionRecord {
-        self.incisions
-            .last_mut()
-            .expect("bevy_incision bug: no incision record while an incision is in progress")
+        let k = self.scalpels[self.cur]
+            .record
+            .expect("bevy_incision bug: no incision record while an incision is in progress");
+        &mut self.incisions[k]
+    }
+
+    /// The scalpel being moved.
+    fn st(&self) -> &PlanarScalpel {
+        &self.scalpels[self.cur]
+    }
+
+    fn st_mut(&mut self) -> &mut PlanarScalpel {
+        &mut self.scalpels[self.cur]
+    }
+
+    /// The index in `scalpels` of `id`, added if new.
+    fn slot(&mut self, id: ScalpelId) -> usize {
+        match self.scalpels.iter().position(|s| s.id == id) {
+            Some(k) => k,
+            None => {
+                self.scalpels.push(PlanarScalpel {
+                    id,
+                    phase: Phase::Outside,
+                    at: None,
+                    forbidden: Vec::new(),
+                    forbidden_at: None,
+                    record: None,
+                });
+                self.scalpels.len() - 1
+            }
+        }
+    }
+
+    /// The active nodes of the scalpels other than the one being moved.
+    fn other_active_nodes(&self) -> Vec<VertexId> {
+        (0..self.scalpels.len())
+            .filter(|&k| k != self.cur)
+            .filter_map(|k| active_of(&self.scalpels[k].phase))
+            .collect()
+    }
+
+    /// The scalpel's own active node.
+    fn cur_active(&self) -> Option<VertexId> {
+        active_of(&self.st().phase)
     }
 
     fn enter(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec2) -> bool {
@@ -191,16 +281,17 @@ impl DelaunayCutter {
             return false;
         };
         let entry = self.pos2(node);
-        self.phase = Phase::Dent {
+        let owner = self.st().id;
+        self.incisions
+            .push(IncisionRecord::starting(owner, entry.extend(0.0), x3));
+        let record = self.incisions.len() - 1;
+        let st = self.st_mut();
+        st.phase = Phase::Dent {
             active: node,
             entry,
             through,
         };
-        self.incisions.push(IncisionRecord::starting(
-            ScalpelId::DEFAULT,
-            entry.extend(0.0),
-            x3,
-        ));
+        st.record = Some(record);
         true
     }
 
@@ -208,7 +299,7 @@ impl DelaunayCutter {
     /// after each sub-move.
     fn drive(&mut self, report: &mut StepReport, p: DVec2, dir: DVec2) {
         let mut submoves = 0;
-        while let Some(a) = self.active_node() {
+        while let Some(a) = self.cur_active() {
             let cur = self.pos2(a);
             if cur == p {
                 break;
@@ -228,13 +319,18 @@ impl DelaunayCutter {
                 t *= 0.5;
             }
             if !moved {
+                // Blocked by a restricted edge or node in front: the incision
+                // it separates this one from may be met (Figure 5.13).
+                if self.annihilate(report, a, dir) {
+                    break;
+                }
                 // A dent that cannot go deeper (a boundary node cannot always
                 // move without inverting a triangle, §5.5) is fixed up early.
-                if let Phase::Dent { entry, .. } = self.phase
+                if let Phase::Dent { entry, .. } = self.scalpels[self.cur].phase
                     && cur != entry
                 {
                     self.entry_fix_up(report, a, entry);
-                    if matches!(self.phase, Phase::Incising { .. }) {
+                    if matches!(self.scalpels[self.cur].phase, Phase::Incising { .. }) {
                         continue;
                     }
                 }
@@ -243,11 +339,11 @@ impl DelaunayCutter {
             }
             submoves += 1;
             let reached = self.pos2(a);
-            if let Phase::Incising { path, .. } = &mut self.phase {
+            if let Phase::Incising { path, .. } = &mut self.scalpels[self.cur].phase {
                 path.push(reached);
             }
             self.remesh(report, dir);
-            if submoves >= self.params.max_submoves && self.active_node().is_some() {
+            if submoves >= self.params.max_submoves && self.cur_active().is_some() {
                 report.push(CutEvent::Refused(Refusal::StepLimited));
                 break;
             }
@@ -261,32 +357,40 @@ impl DelaunayCutter {
     /// [`remesh::clear_the_way`]): a thin triangle in front of the node would
     /// otherwise stop it.
     fn clear_the_way(&mut self, report: &mut StepReport, a: VertexId, p: DVec2) {
-        let forbidden = &self.forbidden;
-        remesh::clear_the_way(report, &mut self.mesh, a, p, &Plane, |_, e| {
-            !forbidden.contains(&e)
+        let active = self.active_nodes();
+        let forbidden = &self.scalpels[self.cur].forbidden;
+        remesh::clear_the_way(report, &mut self.mesh, a, p, &Plane, |m, e| {
+            !forbidden.contains(&e) && !separates_active(m, e, &active)
         });
     }
 
+    /// Delaunay flips around `a`, none that joins two active nodes (§5.3.2).
     fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
         let seeds = remesh::star_edges(&self.mesh, a);
-        let forbidden = &self.forbidden;
-        let r = legalize(&mut self.mesh, seeds, |_, e| forbidden.contains(&e));
+        let active = self.active_nodes();
+        let forbidden = &self.scalpels[self.cur].forbidden;
+        let r = legalize(&mut self.mesh, seeds, |m, e| {
+            forbidden.contains(&e) || separates_active(m, e, &active)
+        });
         if r.flips > 0 {
             report.push(CutEvent::Flips(r.flips));
         }
     }
 
     fn remesh(&mut self, report: &mut StepReport, dir: DVec2) {
-        let Some(a) = self.active_node() else { return };
+        let Some(a) = self.cur_active() else { return };
         self.legalize_around(report, a);
         self.remove_close_nodes(report, a);
-        if let Phase::Dent { entry, .. } = self.phase {
+        if self.annihilate(report, a, dir) {
+            return;
+        }
+        if let Phase::Dent { entry, .. } = self.scalpels[self.cur].phase {
             let eps = self.params.eps_entry * self.scale_at(a);
             if (self.pos2(a) - entry).length() >= eps {
                 self.entry_fix_up(report, a, entry);
             }
         }
-        if matches!(self.phase, Phase::Incising { .. }) {
+        if matches!(self.scalpels[self.cur].phase, Phase::Incising { .. }) {
             for _ in 0..4 {
                 if !self.incision_split(report, a) {
                     break;
@@ -299,17 +403,23 @@ impl DelaunayCutter {
 
     fn remove_close_nodes(&mut self, report: &mut StepReport, a: VertexId) {
         let mut tried: Vec<VertexId> = Vec::new();
+        let active = self.active_nodes();
         for _ in 0..8 {
             let candidate = self.mesh.neighbours(a).find(|&n| {
-                !tried.contains(&n) && !self.mesh.is_boundary_vertex(n) && self.too_close(a, n)
+                !tried.contains(&n)
+                    && !self.mesh.is_boundary_vertex(n)
+                    && self.too_close(a, n)
+                    && !separates_from_other(&self.mesh, n, a, &active)
             });
             let Some(n) = candidate else { break };
             tried.push(n);
             let at = self.mesh.position(n);
-            let forbidden = &self.forbidden;
+            let forbidden = &self.scalpels[self.cur].forbidden;
             if self
                 .mesh
-                .remove_vertex(n, |_, e| forbidden.contains(&e))
+                .remove_vertex(n, |m, e| {
+                    forbidden.contains(&e) || separates_active(m, e, &active)
+                })
                 .is_ok()
             {
                 report.push(CutEvent::NodeRemoved { at });
@@ -330,7 +440,7 @@ impl DelaunayCutter {
         if path.last() != Some(&here) {
             path.push(here);
         }
-        self.phase = Phase::Incising { active: a, path };
+        self.scalpels[self.cur].phase = Phase::Incising { active: a, path };
         self.legalize_around(report, a);
     }
 
@@ -345,7 +455,7 @@ impl DelaunayCutter {
         if geom::is_delaunay_edge_2d(pa, c, p1, p2) {
             return false;
         }
-        let Phase::Incising { path, .. } = &self.phase else {
+        let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
             return false;
         };
         let mut hit: Option<(usize, DVec2)> = None;
@@ -369,7 +479,7 @@ impl DelaunayCutter {
         {
             return false;
         }
-        if let Phase::Incising { path, .. } = &mut self.phase {
+        if let Phase::Incising { path, .. } = &mut self.scalpels[self.cur].phase {
             let mut rest = vec![x];
             rest.extend_from_slice(&path[seg + 1..]);
             *path = rest;
@@ -387,28 +497,33 @@ impl DelaunayCutter {
         let pa = self.pos2(a);
         let reach = self.params.eps_exit * self.scale_at(a);
         let ray_end = pa + d * reach;
-        let Some((l, y)) =
-            remesh::exit_crossing(&self.mesh, a, &Plane, pa, ray_end, &self.forbidden)
-        else {
+        let Some((l, y)) = remesh::exit_crossing(
+            &self.mesh,
+            a,
+            &Plane,
+            pa,
+            ray_end,
+            &self.scalpels[self.cur].forbidden,
+        ) else {
             return;
         };
         let Some((z, forbidden)) = remesh::exit_through(report, &mut self.mesh, a, l, y, reach)
         else {
             return;
         };
-        self.forbidden = forbidden;
-        self.forbidden_at = Some(self.pos2(z));
+        self.scalpels[self.cur].forbidden = forbidden;
+        self.scalpels[self.cur].forbidden_at = Some(self.pos2(z));
         let at = self.pos2(z);
         let rec = self.record();
         rec.realized.push(at.extend(0.0));
         rec.scalpel.push(y);
         rec.finished = true;
-        self.phase = Phase::Outside;
+        self.scalpels[self.cur].phase = Phase::Outside;
         report.push(CutEvent::Finished);
     }
 
     fn end_contact(&mut self, report: &mut StepReport) {
-        match std::mem::replace(&mut self.phase, Phase::Outside) {
+        match std::mem::replace(&mut self.scalpels[self.cur].phase, Phase::Outside) {
             Phase::Outside => {}
             Phase::Dent { active, .. } => {
                 report.push(CutEvent::DentLeft { node: active });
@@ -426,72 +541,162 @@ impl DelaunayCutter {
         }
     }
 
+    /// Figure 5.13 in the plane ([`annihilation::annihilate`]): an incision
+    /// that meets another head-on becomes one cut with it, and both end.
+    /// Returns whether it did.
+    fn annihilate(&mut self, report: &mut StepReport, a: VertexId, dir: DVec2) -> bool {
+        if !matches!(self.st().phase, Phase::Incising { .. }) {
+            return false;
+        }
+        let others: Vec<(usize, VertexId)> = (0..self.scalpels.len())
+            .filter(|&k| k != self.cur)
+            .filter_map(|k| match self.scalpels[k].phase {
+                Phase::Incising { active, .. } => Some((k, active)),
+                _ => None,
+            })
+            .collect();
+        if others.is_empty() {
+            return false;
+        }
+        let nodes: Vec<VertexId> = others.iter().map(|o| o.1).collect();
+        let Some(met) = annihilation::annihilate(
+            report,
+            &mut self.mesh,
+            &self.params,
+            self.h_mean,
+            a,
+            dir.extend(0.0),
+            &Plane,
+            &nodes,
+        ) else {
+            return false;
+        };
+        let ended: Vec<(usize, VertexId)> = std::iter::once((self.cur, a))
+            .chain(others.iter().copied().filter(|o| met.met.contains(&o.1)))
+            .collect();
+        for (k, node) in ended {
+            // Forbidden until the scalpel is 2 eps_exit from where its own
+            // active node was (not from the meeting point, which may be
+            // farther: it would let the scalpel in again at once).
+            let was = self.pos2(node);
+            let st = &mut self.scalpels[k];
+            st.phase = Phase::Outside;
+            st.forbidden = met.forbidden.clone();
+            st.forbidden_at = Some(was);
+            if let Some(r) = st.record.take() {
+                self.incisions[r].realized.push(met.at);
+                self.incisions[r].finished = true;
+            }
+            report.push(CutEvent::Finished);
+        }
+        true
+    }
+
     fn check(&self) {
         super::check_mesh(&self.mesh);
     }
-}
 
-impl Cutter for DelaunayCutter {
-    fn move_scalpel(&mut self, p: DVec2) -> StepReport {
+    /// Moves `scalpel` to `p` (see [`Cutter::move_scalpel`]): its incision
+    /// follows it, and it enters the mesh where its path crosses the
+    /// boundary, unless the edge it crosses is next to another scalpel's
+    /// active node (§5.3.2). Other scalpels' incisions stay as they are.
+    pub fn move_scalpel_of(&mut self, scalpel: ScalpelId, p: DVec2) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
         if !p.is_finite() {
             report.push(CutEvent::Refused(Refusal::NotFinite));
-            report.active = self.active_node();
+            report.active = self.cur_active();
             return report;
         }
-        let Some(q) = self.scalpel.replace(p) else {
-            report.active = self.active_node();
+        let Some(q) = self.st_mut().at.replace(p) else {
+            report.active = self.cur_active();
             return report;
         };
-        if let Some(at) = self.forbidden_at
-            && (p - at).length() > 2.0 * self.params.eps_exit * self.h_mean
+        let clear = 2.0 * self.params.eps_exit * self.h_mean;
+        let st = self.st_mut();
+        if let Some(at) = st.forbidden_at
+            && (p - at).length() > clear
         {
-            self.forbidden.clear();
-            self.forbidden_at = None;
+            st.forbidden.clear();
+            st.forbidden_at = None;
         }
         let dir = p - q;
-        report.dent = matches!(self.phase, Phase::Dent { .. });
-        if let Phase::Dent { through, .. } = &self.phase
+        report.dent = matches!(self.st().phase, Phase::Dent { .. });
+        if let Phase::Dent { through, .. } = &self.st().phase
             && orient2d(through[0], through[1], p) > 0.0
         {
             // Retracting across the boundary entered: the dent stays.
             self.end_contact(&mut report);
         }
-        if self.phase == Phase::Outside {
+        if self.st().phase == Phase::Outside {
             self.index.sync(&mut self.mesh);
-            let forbidden = &self.forbidden;
+            let forbidden = &self.scalpels[self.cur].forbidden;
             if let Some((h, x, _)) = self
                 .index
                 .find_entry(&self.mesh, q, p, |h| forbidden.contains(&h.edge()))
-                && self.enter(&mut report, h, x)
             {
-                self.drive(&mut report, p, dir);
+                let others = self.other_active_nodes();
+                if restrictions::edge_touches_active(&self.mesh, h.edge(), &others) {
+                    report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                } else if self.enter(&mut report, h, x) {
+                    self.drive(&mut report, p, dir);
+                }
             }
         } else {
             self.drive(&mut report, p, dir);
         }
-        if let (Phase::Dent { .. } | Phase::Incising { .. }, Some(rec)) =
-            (&self.phase, self.incisions.last_mut())
-            && rec.scalpel.last() != Some(&p.extend(0.0))
+        if let (Phase::Dent { .. } | Phase::Incising { .. }, Some(r)) =
+            (&self.st().phase, self.st().record)
+            && self.incisions[r].scalpel.last() != Some(&p.extend(0.0))
         {
-            rec.scalpel.push(p.extend(0.0));
+            self.incisions[r].scalpel.push(p.extend(0.0));
         }
-        report.dent |= matches!(self.phase, Phase::Dent { .. });
+        report.dent |= matches!(self.st().phase, Phase::Dent { .. });
         self.index.sync_if_long(&mut self.mesh);
         self.check();
-        report.active = self.active_node();
+        report.active = self.cur_active();
         report
     }
 
-    fn lift(&mut self) -> StepReport {
+    /// Lifts `scalpel`: its incision ends where it is.
+    pub fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
         self.end_contact(&mut report);
-        self.scalpel = None;
-        self.forbidden.clear();
-        self.forbidden_at = None;
+        let st = self.st_mut();
+        st.at = None;
+        st.forbidden.clear();
+        st.forbidden_at = None;
         self.index.sync_if_long(&mut self.mesh);
         self.check();
         report
+    }
+
+    /// Whether `scalpel` has an incision (or a dent) in progress.
+    pub fn holds_contact_of(&self, scalpel: ScalpelId) -> bool {
+        self.active_node_of(scalpel).is_some()
+    }
+}
+
+impl Cutter for DelaunayCutter {
+    fn move_scalpel(&mut self, p: DVec2) -> StepReport {
+        self.move_scalpel_of(ScalpelId::DEFAULT, p)
+    }
+
+    fn lift(&mut self) -> StepReport {
+        self.lift_scalpel(ScalpelId::DEFAULT)
+    }
+
+    fn several_scalpels(&self) -> bool {
+        true
+    }
+
+    fn move_scalpel_of(&mut self, scalpel: ScalpelId, p: DVec2) -> StepReport {
+        DelaunayCutter::move_scalpel_of(self, scalpel, p)
+    }
+
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        DelaunayCutter::lift_scalpel(self, scalpel)
     }
 
     fn mesh(&self) -> &SurfaceMesh {

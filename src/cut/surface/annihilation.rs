@@ -47,12 +47,13 @@ impl SurfaceCutter {
         ) else {
             return false;
         };
-        let ended = others
-            .iter()
-            .filter(|o| met.met.contains(&o.1))
-            .map(|o| o.0);
-        let ended: Vec<usize> = std::iter::once(self.cur).chain(ended).collect();
-        for k in ended {
+        let ended: Vec<(usize, VertexId)> = std::iter::once((self.cur, a))
+            .chain(others.iter().copied().filter(|o| met.met.contains(&o.1)))
+            .collect();
+        for (k, node) in ended {
+            // Its exit is where its own active node was: the forbidden edges
+            // are cleared once its blade is 2 eps_exit from there.
+            let was = self.mesh.position(node);
             let (id, owner) = (self.active[k].id, self.active[k].owner);
             self.active[k].phase = SurfacePhase::Outside;
             self.active[k].pinned = None;
@@ -61,7 +62,7 @@ impl SurfaceCutter {
             rec.finished = true;
             report.push(CutEvent::Finished);
             if let Some(s) = self.scalpels.iter_mut().find(|s| s.id == owner) {
-                s.add_exit(met.at, met.forbidden.clone());
+                s.add_exit(was, met.forbidden.clone());
             }
         }
         true
