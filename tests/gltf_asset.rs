@@ -187,8 +187,22 @@ fn a_mesh_bevy_loads_from_gltf_is_cut_once_it_has_loaded() {
         started.extend(drain::<IncisionStarted>(&mut app));
         finished.extend(drain::<IncisionFinished>(&mut app));
     }
-    assert_eq!(started, vec![IncisionStarted { surface, scalpel }]);
-    assert_eq!(finished, vec![IncisionFinished { surface, scalpel }]);
+    assert_eq!(
+        started,
+        vec![IncisionStarted {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
+    assert_eq!(
+        finished,
+        vec![IncisionFinished {
+            surface,
+            scalpel,
+            incision: IncisionId(0)
+        }]
+    );
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     state.mesh().validate().unwrap();
     let faces = state.mesh().face_count();

@@ -318,17 +318,19 @@ fn halfway_across() -> (App, Entity, Entity) {
 #[test]
 fn a_scalpel_despawned_mid_cut_ends_its_incision() {
     let (mut app, surface, scalpel) = halfway_across();
-    assert_eq!(
+    let cutting = |app: &App| {
         app.world()
             .get::<SurfaceCutState>(surface)
             .unwrap()
-            .contact(),
-        Some(scalpel)
-    );
+            .incisions_by_scalpel()
+            .filter(|(k, r)| *k == scalpel && !r.finished)
+            .count()
+    };
+    assert_eq!(cutting(&app), 1, "the scalpel is cutting");
     app.world_mut().despawn(scalpel);
     app.update();
+    assert_eq!(cutting(&app), 0);
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
-    assert_eq!(state.contact(), None);
     state.mesh().validate().unwrap();
     assert_eq!(
         drain::<IncisionFinished>(&mut app),
@@ -819,4 +821,61 @@ fn incisions_of_two_scalpels_that_meet_head_on_annihilate_into_one_cut() {
         .collect();
     assert_eq!(ends.len(), 2);
     assert_eq!(ends[0], ends[1], "they met at one node");
+}
+
+#[test]
+fn two_scalpels_cut_one_flat_surface_at_once_on_crossing_paths() {
+    // On the flat grid (its planar cutter): a goes across at y = 1.5 from the
+    // left, b at y = 3.5 from the right, then both are lifted off the plane.
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let ka = spawn_scalpel(&mut app, above(-1.0, 1.5, Vec3::ZERO));
+    let kb = spawn_scalpel(&mut app, above(6.0, 3.5, Vec3::ZERO));
+    app.update();
+    for i in 0..=70 {
+        let s = 0.1 * i as f64;
+        for (k, at) in [
+            (ka, above(-1.0 + s, 1.5, Vec3::ZERO)),
+            (kb, above(6.0 - s, 3.5, Vec3::ZERO)),
+        ] {
+            app.world_mut().get_mut::<Transform>(k).unwrap().translation = at;
+        }
+        app.update();
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+        assert!(state.cutter().is_some(), "cut by the planar cutter");
+    }
+    for k in [ka, kb] {
+        move_to(&mut app, k, Vec3::new(0.0, 5.0, 0.0));
+    }
+    assert!(
+        drain::<CutRejected>(&mut app).is_empty(),
+        "no scalpel is busy"
+    );
+    let mut started: Vec<_> = drain::<IncisionStarted>(&mut app)
+        .into_iter()
+        .map(|m| (m.scalpel, m.incision))
+        .collect();
+    let mut ended: Vec<_> = drain::<IncisionFinished>(&mut app)
+        .into_iter()
+        .map(|m| (m.scalpel, m.incision))
+        .collect();
+    started.sort();
+    ended.sort();
+    assert_eq!(started.len(), 2, "{started:?}");
+    assert_eq!(started, ended);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    for (k, r) in state.incisions_by_scalpel() {
+        // The cutter's frame is the plane's: its y is the grid's.
+        let y = if k == ka { 1.5 } else { 3.5 };
+        assert!(
+            r.realized
+                .iter()
+                .all(|p| (state.to_local(*p).z + y).abs() < 0.5),
+            "{k}: {:?}",
+            r.realized
+        );
+    }
+    // Both cut across: three pieces.
+    assert_eq!(state.mesh().boundary_loops().len(), 3);
 }

@@ -46,8 +46,8 @@ pub enum RejectReason {
     /// non-manifold edge, a NaN coordinate, …). The mesh is left as it was.
     BadMesh(String),
     /// Another scalpel is already cutting this surface, whose cutter follows
-    /// one scalpel at a time (a flat surface, or the subdivision baseline; the
-    /// Delaunay cutter of curved surfaces follows them all).
+    /// one scalpel at a time (the subdivision baseline; the Delaunay cutters,
+    /// flat and curved, follow them all).
     Busy {
         /// The scalpel that is cutting.
         cutting: Entity,

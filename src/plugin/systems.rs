@@ -142,7 +142,8 @@ pub(crate) fn sweep(
         let followed = state
             .contact
             .into_iter()
-            .chain(state.blade_tracks.iter().map(|t| t.0));
+            .chain(state.blade_tracks.iter().map(|t| t.0))
+            .chain(state.tracks.iter().map(|t| t.0));
         for e in followed {
             if !scalpels.contains(e) && !pending.contains(&(e, Probe::Gone)) {
                 pending.push((e, Probe::Gone));
@@ -152,10 +153,10 @@ pub(crate) fn sweep(
     }
 }
 
-/// Runs the cutters on what the sweep found. A curved surface cut by the
-/// Delaunay surface cutter follows every scalpel at once, each with its own
-/// incisions (§5.3.2). Other cutters follow one scalpel at a time: the first
-/// that enters the mesh takes the contact. On a flat surface it keeps it
+/// Runs the cutters on what the sweep found. A surface cut by the Delaunay
+/// method (flat or curved) follows every scalpel at once, each with its own
+/// incisions (§5.3.2). The subdivision baseline follows one scalpel at a
+/// time: the first that enters the mesh takes the contact. On a flat surface it keeps it
 /// until its blade leaves the plane (so that after an exit the cutter still
 /// sees it, for the forbidden edges and for entering again through the far
 /// side of an earlier incision); on a curved surface until the incision has
@@ -219,10 +220,14 @@ fn forget(state: &mut SurfaceCutState, scalpel: Entity) -> Option<StepReport> {
     state.tracks.retain(|(e, _)| *e != scalpel);
     state.blade_tracks.retain(|(e, _)| *e != scalpel);
     state.busy_reported.retain(|&e| e != scalpel);
-    if let SurfaceEngine::Surface(c) = &mut state.engine
-        && c.several_scalpels()
-    {
-        return Some(c.lift_scalpel(scalpel_id(scalpel)));
+    match &mut state.engine {
+        SurfaceEngine::Surface(c) if c.several_scalpels() => {
+            return Some(c.lift_scalpel(scalpel_id(scalpel)));
+        }
+        SurfaceEngine::Planar(c) if c.several_scalpels() => {
+            return Some(c.lift_scalpel(scalpel_id(scalpel)));
+        }
+        _ => {}
     }
     if state.contact != Some(scalpel) {
         return None;
@@ -270,6 +275,9 @@ fn move_point(
     match last {
         Some(i) => state.tracks[i].1 = p,
         None => state.tracks.push((scalpel, p)),
+    }
+    if cutter.several_scalpels() {
+        return Some(cutter.move_scalpel_of(scalpel_id(scalpel), p));
     }
     if state.contact == Some(scalpel) {
         return Some(cutter.move_scalpel(p));
