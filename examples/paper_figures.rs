@@ -30,10 +30,11 @@
 //!   again beyond it (`bell_two_scalpels.svg`, `bell_two_scalpels.json`).
 //! - Figure 5.12, the three ways in, by three scalpels on `fold:48x16`
 //!   (`fig5_12.svg`); Figure 5.13, two scalpels head-on on `bell:14` whose
-//!   incisions annihilate (`fig5_13.svg`); Figure 5.14, a blade swept into the
-//!   apex of `fold:48x16` that strikes it and branches round both legs
-//!   (`fig5_14.svg`); Figure 5.18, a branch into three on a coarse monkey
-//!   saddle (`fig5_18.svg`).
+//!   incisions annihilate (`fig5_13.svg`), and the same in the plane, two
+//!   point scalpels head-on on `grid:19x19` (`fig5_13_plane.svg`); Figure
+//!   5.14, a blade swept into the apex of `fold:48x16` that strikes it and
+//!   branches round both legs (`fig5_14.svg`); Figure 5.18, a branch into
+//!   three on a coarse monkey saddle (`fig5_18.svg`).
 //!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
@@ -180,6 +181,17 @@ pub fn fig5_13_strokes() -> Trajectory {
             .collect()
     };
     Trajectory::several_blades(vec![vec![from(-1.3, 0.02)], vec![from(1.3, -0.02)]])
+}
+
+/// Figure 5.13 in the plane: two point scalpels head-on across grid:19x19
+/// along y = 9.3, from either side, until they are 0.1 apart.
+pub fn fig5_13_plane_strokes() -> Trajectory {
+    let from = |x0: f64, dx: f64| -> Vec<DVec2> {
+        (0..=104)
+            .map(|i| DVec2::new(x0 + dx * i as f64, 9.3))
+            .collect()
+    };
+    Trajectory::several_points(vec![vec![from(-1.0, 0.1)], vec![from(20.0, -0.1)]])
 }
 
 /// Figure 5.14: a vertical blade at y = 0.5 swept along −x into the apex of
@@ -360,6 +372,7 @@ fn main() -> ExitCode {
         for (name, t) in [
             ("fig5_12", fig5_12_strokes()),
             ("fig5_13", fig5_13_strokes()),
+            ("fig5_13_plane", fig5_13_plane_strokes()),
             ("fig5_14", fig5_14_stroke()),
             ("fig5_18", fig5_18_stroke()),
         ] {
@@ -483,6 +496,25 @@ fn main() -> ExitCode {
             format!(
                 "Delaunay, h̄/3, on 722 triangles: {:+} triangles",
                 grown(&big)
+            ),
+        ),
+    );
+    // Figure 5.13 in the plane: two point scalpels head-on.
+    let t13p = fig5_13_plane_strokes();
+    let plane13 = run(
+        Box::new(DelaunayCutter::new(grid(19, 19), CutParams::default())),
+        &t13p,
+    );
+    line("fig5_13_plane", "grid:19x19", "delaunay", &plane13.stats);
+    write(
+        "fig5_13_plane.svg",
+        picture(
+            &plane13,
+            &t13p,
+            format!(
+                "Two scalpels head-on on 722 triangles: {} incisions, {:+} triangles",
+                plane13.stats.incisions,
+                grown(&plane13)
             ),
         ),
     );
@@ -656,7 +688,7 @@ fn main() -> ExitCode {
         );
     }
 
-    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &b19, &sub19]
+    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &plane13, &b19, &sub19]
         .iter()
         .all(|r| r.stats.valid)
         && tilted_stats.valid

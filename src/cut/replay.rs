@@ -44,7 +44,10 @@ pub struct ReplayStats {
 /// Plays `trajectory` (point samples) through `cutter`, lifting after each
 /// stroke, calling `on_step` after every call. With `validate_each`, the mesh
 /// is validated after every call (and that time is not counted in the step
-/// timings).
+/// timings). Several scalpels move frame by frame ([`Trajectory::frames`]),
+/// scalpel `i` as [`ScalpelId`]`(i)`; a cutter that follows one scalpel
+/// ([`Cutter::several_scalpels`] is false) is given the first scalpel's
+/// steps only.
 pub fn replay(
     cutter: &mut dyn Cutter,
     trajectory: &Trajectory,
@@ -54,20 +57,23 @@ pub fn replay(
     let original = cutter.mesh().clone();
     let mut times = Vec::new();
     let mut check = Checker::new(validate_each);
-    for stroke in &trajectory.strokes {
-        for s in stroke {
-            let Sample::Point(p) = *s else { continue };
+    let several = cutter.several_scalpels();
+    for frame in trajectory.frames() {
+        for (i, step) in frame {
+            if i > 0 && !several {
+                continue;
+            }
+            let id = ScalpelId(i as u64);
             let t0 = Instant::now();
-            let r = cutter.move_scalpel(p);
+            let r = match step {
+                Step::Move(Sample::Point(p)) => cutter.move_scalpel_of(id, p),
+                Step::Move(Sample::Segment { .. }) => continue,
+                Step::Lift => cutter.lift_scalpel(id),
+            };
             times.push(t0.elapsed().as_secs_f64() * 1e6);
             check.mesh(cutter.mesh());
             on_step(&*cutter, &r);
         }
-        let t0 = Instant::now();
-        let r = cutter.lift();
-        times.push(t0.elapsed().as_secs_f64() * 1e6);
-        check.mesh(cutter.mesh());
-        on_step(&*cutter, &r);
     }
     stats(&original, cutter.mesh(), cutter.incisions(), times, check)
 }

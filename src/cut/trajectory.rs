@@ -116,6 +116,23 @@ impl Trajectory {
         Self::several_blades(vec![strokes])
     }
 
+    /// A trajectory of several point scalpels moving at once: the strokes of
+    /// each scalpel.
+    pub fn several_points(scalpels: Vec<Vec<Vec<DVec2>>>) -> Self {
+        let mut all = scalpels.into_iter().map(|strokes| {
+            strokes
+                .into_iter()
+                .map(|s| s.into_iter().map(Sample::Point).collect())
+                .collect()
+        });
+        let strokes = all.next().unwrap_or_default();
+        Self {
+            kind: ScalpelKind::Point,
+            strokes,
+            others: all.collect(),
+        }
+    }
+
     /// A trajectory of several blades moving at once: the strokes of each
     /// scalpel, each sample `(head, tip)`.
     pub fn several_blades(scalpels: Vec<Vec<Vec<(DVec3, DVec3)>>>) -> Self {
