@@ -17,8 +17,9 @@
 //! (`cut_2d_recorded.json`, a point trajectory for `replay`) and plays it
 //! back; the scalpel ignores the mouse over the panel. `--script FILE` plays a
 //! point trajectory (the format of the `replay` example, in the mesh's own
-//! coordinates) instead of the mouse, one sample a frame (`--repeat`: over
-//! and over, a soak test); `--screenshot PATH`
+//! coordinates) instead of the mouse, one sample a frame, each of its
+//! scalpels with a scalpel of its own (`--repeat`: over and over, a soak
+//! test); `--screenshot PATH`
 //! saves a picture once the script has played (or the scene has settled),
 //! writes where the incisions are in it (`PATH` with extension `.cut.json`,
 //! for `screenshot_check --along`) and exits.
@@ -42,21 +43,23 @@ mod cut_pixels;
 #[derive(Resource, Clone, Default)]
 struct Options {
     mesh: String,
-    script: Option<Vec<Vec<Vec2>>>,
+    /// The script's strokes, for each of its scalpels.
+    script: Option<Vec<Vec<Vec<Vec2>>>>,
     screenshot: Option<PathBuf>,
     repeat: bool,
 }
 
-/// Where the scripted playback is: stroke, sample, and lifted frames left.
+/// Where the scripted playback is: for each scalpel, its stroke and sample;
+/// and when all had played.
 #[derive(Resource, Default)]
 struct Playback {
-    stroke: usize,
-    sample: usize,
+    at: Vec<(usize, usize)>,
     done_at: Option<Duration>,
 }
 
+/// Scalpel `.0` of the script (the mouse moves scalpel 0).
 #[derive(Component)]
-struct Blade;
+struct Blade(usize);
 
 /// Everything `setup` spawns, despawned on reset.
 #[derive(Component)]
@@ -109,16 +112,20 @@ fn parse() -> Result<Options, String> {
                 let path = it.next().ok_or("--script needs a trajectory file")?;
                 let t = Trajectory::load(&path).map_err(|e| format!("{path}: {e}"))?;
                 let strokes = t
-                    .strokes
-                    .iter()
-                    .map(|s| {
-                        s.iter()
-                            .filter_map(|x| {
-                                if let Sample::Point(p) = x {
-                                    Some(p.as_vec2())
-                                } else {
-                                    None
-                                }
+                    .scalpels()
+                    .map(|strokes| {
+                        strokes
+                            .iter()
+                            .map(|s| {
+                                s.iter()
+                                    .filter_map(|x| {
+                                        if let Sample::Point(p) = x {
+                                            Some(p.as_vec2())
+                                        } else {
+                                            None
+                                        }
+                                    })
+                                    .collect()
                             })
                             .collect()
                     })
@@ -230,14 +237,18 @@ fn setup(
         }),
         Transform::from_xyz(centre.x, centre.y, 10.0).looking_at(centre.extend(0.0), Vec3::Y),
     ));
-    // A blade pointing down -Z (the plane's normal), lifted above the plane.
-    commands.spawn((
-        SceneEntity,
-        Scalpel { length: 0.5 },
-        Blade,
-        Transform::from_xyz(lo.x - 1.0, centre.y, 1.0)
-            .with_rotation(Quat::from_rotation_x(FRAC_PI_2)),
-    ));
+    // A blade pointing down -Z (the plane's normal), lifted above the plane;
+    // one for each scalpel of the script.
+    let scalpels = options.script.as_ref().map_or(1, |s| s.len().max(1));
+    for index in 0..scalpels {
+        commands.spawn((
+            SceneEntity,
+            Scalpel { length: 0.5 },
+            Blade(index),
+            Transform::from_xyz(lo.x - 1.0, centre.y, 1.0)
+                .with_rotation(Quat::from_rotation_x(FRAC_PI_2)),
+        ));
+    }
 }
 
 /// Moves the blade: down into the plane (z from 0.25 to −0.25) where the
@@ -251,34 +262,51 @@ fn drive_scalpel(
     buttons: Res<ButtonInput<MouseButton>>,
     windows: Query<&Window>,
     cameras: Query<(&Camera, &GlobalTransform)>,
-    mut blades: Query<&mut Transform, With<Blade>>,
+    mut blades: Query<(&mut Transform, &Blade)>,
 ) {
-    let Ok(mut blade) = blades.single_mut() else {
-        return;
-    };
-    let (at, down) = if let Some(script) = &options.script {
+    if let Some(script) = &options.script {
         let pb = &mut *playback;
-        if options.repeat && pb.stroke >= script.len() {
+        pb.at.resize(script.len(), (0, 0));
+        let finished = |pb: &Playback| {
+            pb.at
+                .iter()
+                .zip(script)
+                .all(|(&(stroke, _), strokes)| stroke >= strokes.len())
+        };
+        if options.repeat && finished(pb) {
             // `--repeat`: over and over, on the mesh as cut so far.
             *pb = Playback::default();
+            pb.at.resize(script.len(), (0, 0));
         }
-        match script.get(pb.stroke) {
-            None => {
-                pb.done_at.get_or_insert(time.elapsed());
-                (blade.translation.truncate(), false)
-            }
-            Some(stroke) if pb.sample < stroke.len() => {
-                pb.sample += 1;
-                (stroke[pb.sample - 1], true)
-            }
-            Some(_) => {
-                // One lifted frame between strokes.
-                pb.stroke += 1;
-                pb.sample = 0;
-                (blade.translation.truncate(), false)
-            }
+        for (mut blade, &Blade(index)) in &mut blades {
+            let (Some(strokes), Some((stroke, sample))) = (script.get(index), pb.at.get_mut(index))
+            else {
+                continue;
+            };
+            let (at, down) = match strokes.get(*stroke) {
+                None => (blade.translation.truncate(), false),
+                Some(s) if *sample < s.len() => {
+                    *sample += 1;
+                    (s[*sample - 1], true)
+                }
+                Some(_) => {
+                    // One lifted frame between strokes.
+                    *stroke += 1;
+                    *sample = 0;
+                    (blade.translation.truncate(), false)
+                }
+            };
+            blade.translation = at.extend(if down { 0.25 } else { 1.0 });
         }
-    } else {
+        if finished(pb) {
+            pb.done_at.get_or_insert(time.elapsed());
+        }
+        return;
+    }
+    let Some((mut blade, _)) = blades.iter_mut().find(|(_, b)| b.0 == 0) else {
+        return;
+    };
+    let (at, down) = {
         if panel.pointer_over {
             return;
         }
@@ -332,11 +360,17 @@ fn report(
     mut finished: MessageReader<IncisionFinished>,
     mut remeshed: MessageReader<SurfaceRemeshed>,
 ) {
-    for _ in started.read() {
-        info!("cut_2d: incision started");
+    for m in started.read() {
+        info!(
+            "cut_2d: incision {} started (scalpel {})",
+            m.incision.0, m.scalpel
+        );
     }
-    for _ in finished.read() {
-        info!("cut_2d: incision finished");
+    for m in finished.read() {
+        info!(
+            "cut_2d: incision {} finished (scalpel {})",
+            m.incision.0, m.scalpel
+        );
     }
     if let Some(r) = remeshed.read().last() {
         debug!(
@@ -494,7 +528,7 @@ fn panel(
                     panel.recording = !panel.recording;
                 }
                 if ui.button("Replay").clicked() && !panel.recorded.is_empty() {
-                    options.script = Some(panel.recorded.clone());
+                    options.script = Some(vec![panel.recorded.clone()]);
                     *playback = Playback::default();
                     panel.recording = false;
                     panel.reset = true;

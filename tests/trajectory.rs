@@ -141,13 +141,11 @@ fn a_trajectory_of_several_scalpels_says_what_is_wrong() {
             .to_string()
             .contains("give one")
     );
-    let points = r#"{"kind": "point", "scalpels": [[[[0, 0]]], [[[1, 1]]]]}"#;
-    assert!(
-        Trajectory::parse(points)
-            .unwrap_err()
-            .to_string()
-            .contains("segment")
-    );
+    // Several point scalpels (the planar cutter follows each) round-trip.
+    let points =
+        Trajectory::parse(r#"{"kind": "point", "scalpels": [[[[0, 0]]], [[[1, 1]]]]}"#).unwrap();
+    assert_eq!(points.scalpel_count(), 2);
+    assert_eq!(Trajectory::parse(&points.to_json()).unwrap(), points);
     // Strokes are numbered across scalpels.
     let bad = r#"{"kind": "segment", "scalpels": [[[[0, 0, 1, 0, 0, -1]]], [[[1, 2, 3]]]]}"#;
     assert!(matches!(

@@ -65,17 +65,27 @@ struct Options {
     repeat: bool,
 }
 
-/// Blade samples to play, one per frame; `None` between strokes (the scalpel
-/// is pulled away).
+/// Blade samples to play, one per frame, for each scalpel of the script;
+/// `None` between strokes (the scalpel is pulled away).
 #[derive(Resource, Default)]
 struct Script {
-    samples: Vec<Option<(Vec3, Vec3)>>,
+    samples: Vec<Vec<Option<(Vec3, Vec3)>>>,
     next: usize,
 }
 
 impl Script {
     fn done(&self) -> bool {
-        self.next >= self.samples.len()
+        self.next >= self.len()
+    }
+
+    fn len(&self) -> usize {
+        self.samples.iter().map(Vec::len).max().unwrap_or(0)
+    }
+
+    /// How many scalpels each copy of the mesh gets: one per scalpel of the
+    /// script (one for the mouse).
+    fn scalpels(&self) -> usize {
+        self.samples.len().max(1)
     }
 }
 
@@ -108,10 +118,12 @@ struct Copy {
     label: &'static str,
 }
 
-/// The scalpel of the copy placed at `place`.
+/// Scalpel `index` (of the script; the mouse moves scalpel 0) of the copy
+/// placed at `place`.
 #[derive(Component)]
 struct Blade {
     place: Transform,
+    index: usize,
 }
 
 #[derive(Component)]
@@ -157,13 +169,17 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
 
 fn script_from(t: &Trajectory) -> Script {
     let mut script = Script::default();
-    for stroke in &t.strokes {
-        for s in stroke {
-            if let Sample::Segment { head, tail } = *s {
-                script.samples.push(Some((head.as_vec3(), tail.as_vec3())));
+    for strokes in t.scalpels() {
+        let mut samples = Vec::new();
+        for stroke in strokes {
+            for s in stroke {
+                if let Sample::Segment { head, tail } = *s {
+                    samples.push(Some((head.as_vec3(), tail.as_vec3())));
+                }
             }
+            samples.push(None);
         }
-        script.samples.push(None);
+        script.samples.push(samples);
     }
     script
 }
@@ -342,11 +358,13 @@ fn places(options: &Options, size: f32) -> Vec<(Transform, &'static str, bool)> 
 }
 
 /// Spawns the cuttable copies (and their scalpels) with the panel's settings.
+#[allow(clippy::too_many_arguments)]
 fn spawn_copies(
     mut commands: Commands,
     surface: Res<Surface>,
     options: Res<Options>,
     panel: Res<Panel>,
+    script: Res<Script>,
     assets: Res<AssetServer>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
@@ -389,14 +407,17 @@ fn spawn_copies(
             },
             Copy { place, label },
         ));
-        // The scalpel starts far away; it follows the cursor (or the script).
-        commands.spawn((
-            Scalpel {
-                length: 0.12 * surface.size,
-            },
-            Blade { place },
-            Transform::from_translation(Vec3::Y * 10.0 * surface.size),
-        ));
+        // The scalpels start far away; the first follows the cursor (or
+        // the script, which may move several).
+        for index in 0..script.scalpels() {
+            commands.spawn((
+                Scalpel {
+                    length: 0.12 * surface.size,
+                },
+                Blade { place, index },
+                Transform::from_translation(Vec3::Y * 10.0 * surface.size),
+            ));
+        }
     }
 }
 
@@ -509,6 +530,9 @@ fn follow_cursor(
     let normal = (hit_copy.rotation.inverse() * normal).normalize_or(Vec3::Y);
     let size = surface.size;
     for (mut t, mut scalpel, blade) in &mut scalpels {
+        if blade.index != 0 {
+            continue;
+        }
         let depth = if buttons.pressed(MouseButton::Left) {
             -0.02 * size
         } else {
@@ -532,16 +556,22 @@ fn play_script(
     surface: Res<Surface>,
     mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
 ) {
-    if script.done() && options.repeat && !script.samples.is_empty() {
+    if script.done() && options.repeat && script.len() > 0 {
         // `--repeat`: over and over, on the mesh as cut so far (a soak test).
         script.next = 0;
     }
     if script.done() {
         return;
     }
-    let sample = script.samples[script.next];
+    let next = script.next;
     script.next += 1;
     for (mut t, mut scalpel, blade) in &mut scalpels {
+        let sample = script
+            .samples
+            .get(blade.index)
+            .and_then(|s| s.get(next))
+            .copied()
+            .flatten();
         match sample {
             Some((head, tip)) => place(
                 &mut t,
@@ -564,7 +594,7 @@ fn record(
     if !panel.recording || panel.pointer_over {
         return;
     }
-    let Some((g, s, b)) = scalpels.iter().next() else {
+    let Some((g, s, b)) = scalpels.iter().find(|(_, _, b)| b.index == 0) else {
         return;
     };
     if buttons.just_pressed(MouseButton::Left) {

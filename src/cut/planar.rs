@@ -575,11 +575,13 @@ impl DelaunayCutter {
             .chain(others.iter().copied().filter(|o| met.met.contains(&o.1)))
             .collect();
         for (k, node) in ended {
-            // Forbidden until the scalpel is 2 eps_exit from where its own
-            // active node was (not from the meeting point, which may be
-            // farther: it would let the scalpel in again at once).
-            let was = self.pos2(node);
+            // Forbidden until the scalpel is 2 eps_exit from where it is now
+            // (not from the meeting point, which may be farther, nor from its
+            // active node, which a blocked scalpel may have left behind:
+            // either would let it in again at once).
+            let node_at = self.pos2(node);
             let st = &mut self.scalpels[k];
+            let was = st.at.unwrap_or(node_at);
             st.phase = Phase::Outside;
             st.forbidden = met.forbidden.clone();
             st.forbidden_at = Some(was);

@@ -245,11 +245,6 @@ impl Trajectory {
                     .as_array()
                     .filter(|a| !a.is_empty())
                     .ok_or_else(|| shape("\"scalpels\" is not a non-empty array"))?;
-                if kind == ScalpelKind::Point && scalpels.len() > 1 {
-                    return Err(shape(
-                        "several scalpels need \"kind\": \"segment\" (the planar cutter follows one)",
-                    ));
-                }
                 scalpels
                     .iter()
                     .enumerate()
