@@ -45,7 +45,7 @@ use bevy_incision::cut::{
     replay_blade,
 };
 use bevy_incision::mesh::SurfaceMesh;
-use bevy_incision::mesh::generate::{bell, folded_sheet, grid};
+use bevy_incision::mesh::generate::{bell, folded_sheet, grid, saddle};
 use bevy_incision::mesh::metrics::AngleHistogram;
 use bevy_incision::mesh::svg::{Overlay, Projection, Series, SvgOptions, histogram_svg, to_svg};
 use glam::{DVec2, DVec3};
@@ -204,23 +204,7 @@ pub fn fig5_14_stroke() -> Trajectory {
     Trajectory::blades(vec![stroke])
 }
 
-/// Figure 5.18's mesh: a coarse monkey saddle, a centre node and six
-/// neighbours on the unit circle, alternately 0.5 above and below it.
-pub fn monkey_saddle() -> SurfaceMesh {
-    let mut p = vec![DVec3::ZERO];
-    for k in 0..6 {
-        let a = std::f64::consts::PI / 3.0 * k as f64;
-        p.push(DVec3::new(
-            a.cos(),
-            a.sin(),
-            if k % 2 == 0 { 0.5 } else { -0.5 },
-        ));
-    }
-    let t: Vec<[u32; 3]> = (0..6u32).map(|i| [0, 1 + i, 1 + (i + 1) % 6]).collect();
-    SurfaceMesh::from_triangles(&p, &t).expect("the monkey saddle is a valid mesh")
-}
-
-/// Figure 5.18: on [`monkey_saddle`] the tip enters next to the centre, the
+/// Figure 5.18: on the monkey saddle `saddle:3` the tip enters next to the centre, the
 /// blade turns horizontal (along x at y = 0.2) just under it, where it meets
 /// three of the centre's triangles, and is lowered on.
 pub fn fig5_18_stroke() -> Trajectory {
@@ -643,8 +627,8 @@ fn main() -> ExitCode {
         ),
         (
             "fig5_18",
-            "monkey saddle",
-            monkey_saddle(),
+            "saddle:3",
+            saddle(3),
             fig5_18_stroke(),
             Projection::Top,
         ),

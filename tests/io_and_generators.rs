@@ -208,6 +208,11 @@ fn specs_parse_and_bad_specs_say_why() {
     assert_eq!(load_or_generate("bell:14").unwrap().face_count(), 392);
     assert_eq!(load_or_generate("ring:6").unwrap().face_count(), 6);
     assert_eq!(load_or_generate("fold:8x2").unwrap().face_count(), 32);
+    let saddle = load_or_generate("saddle:3").unwrap();
+    assert_eq!(saddle.face_count(), 6);
+    let mut zs: Vec<f64> = saddle.vertices().map(|v| saddle.position(v).z).collect();
+    zs.sort_by(f64::total_cmp);
+    assert_eq!(zs, vec![-0.5, -0.5, -0.5, 0.0, 0.5, 0.5, 0.5]);
     assert_eq!(
         load_or_generate("random:20:1").unwrap().vertex_count(),
         20 + 4 + 4 * 4
@@ -219,6 +224,7 @@ fn specs_parse_and_bad_specs_say_why() {
         "random:10",
         "cube:3",
         "ring:2",
+        "saddle:1",
     ] {
         let e = generate::from_spec(bad).unwrap_err();
         assert!(e.to_string().contains(bad), "{e}");

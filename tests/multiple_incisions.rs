@@ -532,22 +532,6 @@ fn a_horizontal_blade_lowered_onto_the_bell_strikes_its_crest_and_cuts_down_both
     assert_eq!(pieces(c.mesh()), 2);
 }
 
-/// A coarse monkey saddle: a centre node and six neighbours on the unit
-/// circle, alternately 0.5 above and below it.
-fn monkey_saddle() -> bevy_incision::mesh::SurfaceMesh {
-    let mut p = vec![DVec3::ZERO];
-    for k in 0..6 {
-        let a = std::f64::consts::PI / 3.0 * k as f64;
-        p.push(DVec3::new(
-            a.cos(),
-            a.sin(),
-            if k % 2 == 0 { 0.5 } else { -0.5 },
-        ));
-    }
-    let t: Vec<[u32; 3]> = (0..6u32).map(|i| [0, 1 + i, 1 + (i + 1) % 6]).collect();
-    bevy_incision::mesh::SurfaceMesh::from_triangles(&p, &t).unwrap()
-}
-
 #[test]
 fn on_a_coarse_monkey_saddle_one_move_branches_a_puncture_into_three() {
     // Figure 5.18: "in principle, our approach also works for a cut branching
@@ -555,7 +539,7 @@ fn on_a_coarse_monkey_saddle_one_move_branches_a_puncture_into_three() {
     // resolution. The tip enters next to the saddle's centre (it is taken as
     // the active node); the blade is then turned horizontal just under it,
     // along x at y = 0.2, where it crosses three of the centre's triangles.
-    let mut c = SurfaceCutter::new(monkey_saddle(), CutParams::default());
+    let mut c = SurfaceCutter::new(generate::saddle(3), CutParams::default());
     c.move_blade(vertical(0.02, 0.1, 0.6, 0.25));
     let entry = c.move_blade(vertical(0.02, 0.1, 0.3, -0.05));
     check(&c);

@@ -8,6 +8,7 @@
 //! | `random:N:SEED` | the Delaunay triangulation of N seeded random points in the unit square, its four corners and ⌊√N⌋ random points on each side: a non-uniform planar mesh |
 //! | `fold:NxM` | a folded sheet: an N×M grid bent into a U so that a straight blade along z crosses it twice |
 //! | `ring:K` | a one-ring: K triangles around a centre node at the origin |
+//! | `saddle:K` | a coarse saddle of K lobes: a centre node and 2K neighbours on the unit circle alternately 0.5 above and below it (`saddle:3`, the monkey saddle) |
 //!
 //! Every generated mesh has texture coordinates: its parameter square mapped
 //! to [0,1]².
@@ -30,6 +31,9 @@ pub struct SpecError {
     /// What is wrong with it.
     pub reason: String,
 }
+
+/// The generators [`from_spec`] knows, by the name before the `:`.
+pub const SPEC_KINDS: [&str; 6] = ["grid", "bell", "fold", "ring", "saddle", "random"];
 
 /// Builds a mesh from a generator spec (see the [module docs](self)).
 pub fn from_spec(spec: &str) -> Result<SurfaceMesh, SpecError> {
@@ -64,6 +68,13 @@ pub fn from_spec(spec: &str) -> Result<SurfaceMesh, SpecError> {
                 return Err(err("a one-ring needs at least 3 triangles"));
             }
             Ok(one_ring(k))
+        }
+        "saddle" => {
+            let k = int(args)?;
+            if !(2..=64).contains(&k) {
+                return Err(err("a saddle has 2 to 64 lobes"));
+            }
+            Ok(saddle(k))
         }
         "random" => {
             let (n, seed) = args
@@ -158,6 +169,26 @@ pub fn one_ring(k: usize) -> SurfaceMesh {
     }
     let triangles = (0..k as u32)
         .map(|i| [0, 1 + i, 1 + (i + 1) % k as u32])
+        .collect();
+    build(TriangleSoup::with_vertex_uvs(positions, triangles, &uvs))
+}
+
+/// `saddle:K`: a coarse saddle of K lobes, a centre node at the origin and
+/// 2K neighbours on the unit circle alternately 0.5 above and below it
+/// (`saddle:2` an ordinary saddle, `saddle:3` the monkey saddle on which a
+/// blade under the centre crosses three of its triangles, Figure 5.18).
+pub fn saddle(k: usize) -> SurfaceMesh {
+    let n = 2 * k;
+    let mut positions = vec![DVec3::ZERO];
+    let mut uvs = vec![DVec2::splat(0.5)];
+    for i in 0..n {
+        let a = 2.0 * PI * i as f64 / n as f64;
+        let z = if i % 2 == 0 { 0.5 } else { -0.5 };
+        positions.push(DVec3::new(a.cos(), a.sin(), z));
+        uvs.push(DVec2::new(0.5 + 0.5 * a.cos(), 0.5 + 0.5 * a.sin()));
+    }
+    let triangles = (0..n as u32)
+        .map(|i| [0, 1 + i, 1 + (i + 1) % n as u32])
         .collect();
     build(TriangleSoup::with_vertex_uvs(positions, triangles, &uvs))
 }

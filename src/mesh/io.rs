@@ -36,9 +36,9 @@ pub fn load_soup(path: impl AsRef<Path>) -> Result<TriangleSoup, MeshError> {
 /// A mesh from a generator spec (`grid:5x5`, `bell:14`, `random:500:7`, …;
 /// see [`generate`]) or, when the argument is not a spec, from a file.
 pub fn load_or_generate(arg: &str) -> Result<SurfaceMesh, MeshError> {
-    let looks_like_spec = ["grid:", "bell:", "random:", "fold:", "ring:"]
-        .iter()
-        .any(|p| arg.starts_with(p));
+    let looks_like_spec = arg
+        .split_once(':')
+        .is_some_and(|(kind, _)| generate::SPEC_KINDS.contains(&kind));
     if looks_like_spec {
         Ok(generate::from_spec(arg)?)
     } else {

@@ -236,25 +236,7 @@ impl SurfaceCutter {
     fn go_on_from(&mut self, report: &mut StepReport, a: VertexId, n: VertexId, point: PathPoint) {
         match self.inc().phase.clone() {
             SurfacePhase::Incising { .. } => {
-                let edge = self.mesh.find_halfedge(a, n).map(|h| h.edge());
-                if let Some(e) = edge
-                    && self.mesh.can_dissect(e).is_ok()
-                {
-                    let opened = self.mesh.dissect(e);
-                    report.push(CutEvent::Dissected {
-                        edges: opened.edges.iter().flatten().copied().collect(),
-                    });
-                    let from = PathPoint {
-                        at: self.mesh.position(a),
-                        uv: self.mesh.vertex_uv(a),
-                    };
-                    self.record().realized.push(from.at);
-                    self.inc_mut().pinned = None;
-                    self.inc_mut().phase = SurfacePhase::Incising {
-                        active: n,
-                        path: vec![from, point],
-                    };
-                }
+                self.cut_on_to(report, a, n, point);
             }
             SurfacePhase::Puncture {
                 entry,

@@ -332,6 +332,23 @@ impl SurfaceCutter {
         }
     }
 
+    /// The interior node among `nodes` nearest `x`, if it is within
+    /// `eps_entry` (an entry there takes it as the active node).
+    fn interior_node_within_eps_entry(
+        &self,
+        nodes: impl IntoIterator<Item = VertexId>,
+        x: DVec3,
+    ) -> Option<VertexId> {
+        let eps = self.params.eps_entry * self.h_mean;
+        nodes
+            .into_iter()
+            .filter(|&v| !self.mesh.is_boundary_vertex(v))
+            .map(|v| ((self.mesh.position(v) - x).length(), v))
+            .filter(|(d, _)| *d < eps)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, v)| v)
+    }
+
     /// §5.3.2, the third case of Figure 5.12: the blade's middle strikes an
     /// exposed interior edge. One active node is put in the edge (or an end
     /// of it within `eps_entry` is taken), as a puncture: on the next move the
@@ -340,15 +357,9 @@ impl SurfaceCutter {
     fn enter_edge(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec3) -> bool {
         let e = h.edge();
         let [p, q] = self.mesh.edge_vertices(e);
-        let eps = self.params.eps_entry * self.h_mean;
-        let snap = [p, q]
-            .into_iter()
-            .filter(|&v| !self.mesh.is_boundary_vertex(v))
-            .map(|v| ((self.mesh.position(v) - x).length(), v))
-            .filter(|(d, _)| *d < eps)
-            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let snap = self.interior_node_within_eps_entry([p, q], x);
         let active = self.active_nodes();
-        let (node, snapped) = if let Some((_, v)) = snap {
+        let (node, snapped) = if let Some(v) = snap {
             if restrictions::node_touches_active(&self.mesh, v, &active) {
                 report.push(CutEvent::Refused(Refusal::AlreadyActive));
                 return false;
@@ -411,16 +422,9 @@ impl SurfaceCutter {
     fn enter_tip(&mut self, report: &mut StepReport, f: FaceId, x: DVec3, w: [f64; 3]) -> bool {
         let corners = self.mesh.face_vertices(f);
         let uv = self.uv_in(f, w);
-        let eps = self.params.eps_entry * self.h_mean;
-        let snap = corners
-            .iter()
-            .copied()
-            .filter(|&v| !self.mesh.is_boundary_vertex(v))
-            .map(|v| ((self.mesh.position(v) - x).length(), v))
-            .filter(|(d, _)| *d < eps)
-            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let snap = self.interior_node_within_eps_entry(corners, x);
         let active = self.active_nodes();
-        let (node, snapped) = if let Some((_, v)) = snap {
+        let (node, snapped) = if let Some(v) = snap {
             if restrictions::node_touches_active(&self.mesh, v, &active) {
                 report.push(CutEvent::Refused(Refusal::AlreadyActive));
                 return false;

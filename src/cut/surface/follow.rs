@@ -167,6 +167,19 @@ impl SurfaceCutter {
         }
         let n = self.mesh.insert_in_face(f, target.at);
         self.set_vertex_uv(n, uv);
+        self.cut_on_to(report, a, n, PathPoint { at: target.at, uv })
+    }
+
+    /// The incision being worked on, at node `a`, goes on to the node `n`
+    /// next to it: the edge between them is dissected, `a` becomes a node of
+    /// the realized incision and `n` the active node. Returns whether it did.
+    pub(super) fn cut_on_to(
+        &mut self,
+        report: &mut StepReport,
+        a: VertexId,
+        n: VertexId,
+        point: PathPoint,
+    ) -> bool {
         let Some(an) = self.mesh.find_halfedge(a, n) else {
             return false;
         };
@@ -182,9 +195,10 @@ impl SurfaceCutter {
             uv: self.mesh.vertex_uv(a),
         };
         self.record().realized.push(from.at);
+        self.inc_mut().pinned = None;
         self.inc_mut().phase = SurfacePhase::Incising {
             active: n,
-            path: vec![from, PathPoint { at: target.at, uv }],
+            path: vec![from, point],
         };
         true
     }
