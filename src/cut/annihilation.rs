@@ -36,33 +36,36 @@ const MEETING: f64 = 0.5;
 pub(crate) struct Annihilation {
     /// Where the incisions met.
     pub(crate) at: DVec3,
-    /// The active nodes of the other incisions that ended there.
-    pub(crate) met: Vec<VertexId>,
+    /// The incisions that end there, each as the caller named it with its
+    /// active node: the moving one first, then those it met.
+    pub(crate) ended: Vec<(usize, VertexId)>,
     /// The boundary edges at the meeting point, forbidden for entry to every
     /// scalpel whose incision ended there, as after an exit.
     pub(crate) forbidden: Vec<EdgeId>,
 }
 
-/// Figure 5.13 for active node `a`, which just moved by `dir`, among the
-/// active nodes `others` of other incisions past their entry fix-up; `chart`
-/// is the 2D frame at `a`. Reports `Annihilated` and `Dissected`; the caller
-/// ends the incisions of `a` and of every node in [`Annihilation::met`].
+/// Figure 5.13 for incision `moving` (the caller's number for it, and its
+/// active node `a`), which just moved by `dir`, among the incisions `others`
+/// past their entry fix-up (numbers and active nodes); `chart` is the 2D
+/// frame at `a`. Reports `Annihilated` and `Dissected`; the caller ends the
+/// incisions in [`Annihilation::ended`].
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn annihilate(
     report: &mut StepReport,
     mesh: &mut SurfaceMesh,
     params: &CutParams,
     h_mean: f64,
-    a: VertexId,
+    moving: (usize, VertexId),
     dir: DVec3,
     chart: &impl Chart,
-    others: &[VertexId],
+    others: &[(usize, VertexId)],
 ) -> Option<Annihilation> {
+    let a = moving.1;
     let pa = mesh.position(a);
     let ahead = dir.normalize_or_zero();
     let met_ahead: Vec<(VertexId, DVec3, f64)> = others
         .iter()
-        .copied()
+        .map(|o| o.1)
         .filter(|&b| b != a)
         .filter_map(|b| {
             let pb = mesh.position(b);
@@ -139,9 +142,12 @@ pub(crate) fn annihilate(
             }
         }
     }
+    let ended = std::iter::once(moving)
+        .chain(others.iter().copied().filter(|o| met.contains(&o.1)))
+        .collect();
     Some(Annihilation {
         at: pr,
-        met,
+        ended,
         forbidden,
     })
 }

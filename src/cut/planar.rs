@@ -558,23 +558,19 @@ impl DelaunayCutter {
         if others.is_empty() {
             return false;
         }
-        let nodes: Vec<VertexId> = others.iter().map(|o| o.1).collect();
         let Some(met) = annihilation::annihilate(
             report,
             &mut self.mesh,
             &self.params,
             self.h_mean,
-            a,
+            (self.cur, a),
             dir.extend(0.0),
             &Plane,
-            &nodes,
+            &others,
         ) else {
             return false;
         };
-        let ended: Vec<(usize, VertexId)> = std::iter::once((self.cur, a))
-            .chain(others.iter().copied().filter(|o| met.met.contains(&o.1)))
-            .collect();
-        for (k, node) in ended {
+        for (k, node) in met.ended {
             // Forbidden until the scalpel is 2 eps_exit from where it is now
             // (not from the meeting point, which may be farther, nor from its
             // active node, which a blocked scalpel may have left behind:

@@ -55,26 +55,20 @@ pub fn replay(
     mut on_step: impl FnMut(&dyn Cutter, &StepReport),
 ) -> ReplayStats {
     let original = cutter.mesh().clone();
-    let mut times = Vec::new();
-    let mut check = Checker::new(validate_each);
     let several = cutter.several_scalpels();
-    for frame in trajectory.frames() {
-        for (i, step) in frame {
-            if i > 0 && !several {
-                continue;
-            }
-            let id = ScalpelId(i as u64);
-            let t0 = Instant::now();
-            let r = match step {
-                Step::Move(Sample::Point(p)) => cutter.move_scalpel_of(id, p),
-                Step::Move(Sample::Segment { .. }) => continue,
-                Step::Lift => cutter.lift_scalpel(id),
-            };
-            times.push(t0.elapsed().as_secs_f64() * 1e6);
-            check.mesh(cutter.mesh());
-            on_step(&*cutter, &r);
-        }
-    }
+    let (times, check) = play(
+        cutter,
+        trajectory,
+        several,
+        validate_each,
+        |c| c.mesh(),
+        |c, id, step| match step {
+            Step::Move(Sample::Point(p)) => Some(c.move_scalpel_of(id, p)),
+            Step::Move(Sample::Segment { .. }) => None,
+            Step::Lift => Some(c.lift_scalpel(id)),
+        },
+        |c, r| on_step(c, r),
+    );
     stats(&original, cutter.mesh(), cutter.incisions(), times, check)
 }
 
@@ -90,29 +84,55 @@ pub fn replay_blade(
     mut on_step: impl FnMut(&dyn BladeCutter, &StepReport),
 ) -> ReplayStats {
     let original = cutter.mesh().clone();
+    let several = cutter.several_scalpels();
+    let (times, check) = play(
+        cutter,
+        trajectory,
+        several,
+        validate_each,
+        |c| c.mesh(),
+        |c, id, step| match step {
+            Step::Move(Sample::Segment { head, tail }) => {
+                Some(c.move_blade_of(id, Blade::new(head, tail)))
+            }
+            Step::Move(Sample::Point(_)) => None,
+            Step::Lift => Some(c.lift_scalpel(id)),
+        },
+        |c, r| on_step(c, r),
+    );
+    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+}
+
+/// Plays the frames of `trajectory` through `cutter` (`step` makes one call
+/// of one scalpel, `None` for a sample of the other kind), timing each call
+/// and validating the mesh after it when asked; with `several` false, only
+/// the first scalpel's steps.
+fn play<C: ?Sized>(
+    cutter: &mut C,
+    trajectory: &Trajectory,
+    several: bool,
+    validate_each: bool,
+    mesh: impl Fn(&C) -> &SurfaceMesh,
+    mut step: impl FnMut(&mut C, ScalpelId, Step) -> Option<StepReport>,
+    mut on_step: impl FnMut(&C, &StepReport),
+) -> (Vec<f64>, Checker) {
     let mut times = Vec::new();
     let mut check = Checker::new(validate_each);
-    let several = cutter.several_scalpels();
     for frame in trajectory.frames() {
-        for (i, step) in frame {
+        for (i, s) in frame {
             if i > 0 && !several {
                 continue;
             }
-            let id = ScalpelId(i as u64);
             let t0 = Instant::now();
-            let r = match step {
-                Step::Move(Sample::Segment { head, tail }) => {
-                    cutter.move_blade_of(id, Blade::new(head, tail))
-                }
-                Step::Move(Sample::Point(_)) => continue,
-                Step::Lift => cutter.lift_scalpel(id),
+            let Some(r) = step(cutter, ScalpelId(i as u64), s) else {
+                continue;
             };
             times.push(t0.elapsed().as_secs_f64() * 1e6);
-            check.mesh(cutter.mesh());
-            on_step(&*cutter, &r);
+            check.mesh(mesh(cutter));
+            on_step(cutter, &r);
         }
     }
-    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+    (times, check)
 }
 
 struct Checker {

@@ -33,24 +33,20 @@ impl SurfaceCutter {
         if others.is_empty() {
             return false;
         }
-        let nodes: Vec<VertexId> = others.iter().map(|o| o.1).collect();
         let chart = TangentChart::at(&self.mesh, a);
         let Some(met) = annihilation::annihilate(
             report,
             &mut self.mesh,
             &self.params,
             self.h_mean,
-            a,
+            (self.cur, a),
             dir,
             &chart,
-            &nodes,
+            &others,
         ) else {
             return false;
         };
-        let ended: Vec<(usize, VertexId)> = std::iter::once((self.cur, a))
-            .chain(others.iter().copied().filter(|o| met.met.contains(&o.1)))
-            .collect();
-        for (k, node) in ended {
+        for (k, node) in met.ended {
             // Its exit is where its own active node was: the forbidden edges
             // are cleared once its blade is 2 eps_exit from there.
             let was = self.mesh.position(node);

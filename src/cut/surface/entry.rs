@@ -375,12 +375,30 @@ impl SurfaceCutter {
             report.push(CutEvent::Refused(Refusal::EntryRejected));
             return false;
         }
-        let at = self.mesh.position(node);
-        report.push(CutEvent::Entered { node, at, snapped });
         let entry = PathPoint {
-            at,
+            at: self.mesh.position(node),
             uv: self.mesh.vertex_uv(node),
         };
+        self.start_puncture(report, node, entry, x, snapped);
+        true
+    }
+
+    /// Starts an incision whose active node `node` was put (or, `snapped`,
+    /// taken) at `entry`, the blade being at `x`: a puncture, until the entry
+    /// fix-up joins it to a node at the entry point (§5.3.2).
+    fn start_puncture(
+        &mut self,
+        report: &mut StepReport,
+        node: VertexId,
+        entry: PathPoint,
+        x: DVec3,
+        snapped: bool,
+    ) {
+        report.push(CutEvent::Entered {
+            node,
+            at: entry.at,
+            snapped,
+        });
         self.start_incision(
             SurfacePhase::Puncture {
                 active: node,
@@ -388,9 +406,8 @@ impl SurfaceCutter {
                 entry_node: None,
                 path: vec![entry],
             },
-            IncisionRecord::starting(Default::default(), at, x),
+            IncisionRecord::starting(Default::default(), entry.at, x),
         );
-        true
     }
 
     /// Figure 5.6 on a surface: the first case of Figure 5.12.
@@ -453,21 +470,7 @@ impl SurfaceCutter {
             report.push(CutEvent::Refused(Refusal::EntryRejected));
             return false;
         }
-        report.push(CutEvent::Entered {
-            node,
-            at: x,
-            snapped,
-        });
-        let entry = PathPoint { at: x, uv };
-        self.start_incision(
-            SurfacePhase::Puncture {
-                active: node,
-                entry,
-                entry_node: None,
-                path: vec![entry],
-            },
-            IncisionRecord::starting(Default::default(), x, x),
-        );
+        self.start_puncture(report, node, PathPoint { at: x, uv }, x, snapped);
         true
     }
 
