@@ -574,8 +574,8 @@ fn an_entry_next_to_another_scalpels_active_node_is_refused() {
 }
 
 #[test]
-fn wandering_scalpels_in_the_plane_keep_every_restriction() {
-    let mut cut = 0;
+fn wandering_scalpels_in_the_plane_keep_every_restriction_and_the_baseline_follows_them_too() {
+    let (mut cut, mut sub_cut) = (0, 0);
     for seed in 0..20u64 {
         let mut rng = bevy_incision::mesh::generate::SplitMix64(seed);
         let mesh = if seed % 2 == 0 {
@@ -584,7 +584,7 @@ fn wandering_scalpels_in_the_plane_keep_every_restriction() {
             random(300, seed)
         };
         let scale = if seed % 2 == 0 { 19.0 } else { 1.0 };
-        let mut c = DelaunayCutter::new(mesh, CutParams::default());
+        let mut c = DelaunayCutter::new(mesh.clone(), CutParams::default());
         let strokes: Vec<Vec<DVec2>> = (0..2 + seed % 2)
             .map(|_| {
                 let mut p = v(rng.next_f64(), rng.next_f64()) * scale;
@@ -600,6 +600,16 @@ fn wandering_scalpels_in_the_plane_keep_every_restriction() {
             .collect();
         play_together(&mut c, &strokes);
         cut += c.incisions().len();
+        // The subdivision baseline on the same strokes, scalpel by scalpel.
+        let mut sub = SubdivisionCutter::new(mesh);
+        for i in 0..200 {
+            for (k, s) in strokes.iter().enumerate() {
+                sub.move_scalpel_of(ScalpelId(k as u64 + 1), s[i]);
+                sub.mesh().validate().unwrap();
+            }
+        }
+        sub_cut += sub.incisions().len();
     }
     assert!(cut >= 10, "the scalpels cut: {cut} incisions");
+    assert!(sub_cut >= 10, "the baseline cut: {sub_cut} incisions");
 }

@@ -879,3 +879,65 @@ fn two_scalpels_cut_one_flat_surface_at_once_on_crossing_paths() {
     // Both cut across: three pieces.
     assert_eq!(state.mesh().boundary_loops().len(), 3);
 }
+
+#[test]
+fn the_subdivision_baseline_follows_two_scalpels_at_once_too() {
+    // On the bell, subdivision: a along y = -0.4 and b along y = 0.45, both
+    // from the left, side by side; each makes its own cut and none is busy.
+    use bevy_incision::mesh::generate::bell;
+    let mut app = app();
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(bevy_mesh_from_surface(&bell(14)));
+    let surface = app
+        .world_mut()
+        .spawn((
+            Mesh3d(handle),
+            Transform::default(),
+            CuttableSurface {
+                cutter: CutterChoice::Subdivision,
+                ..default()
+            },
+        ))
+        .id();
+    let mut spawn = |y: f64| {
+        app.world_mut()
+            .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, y)))
+            .id()
+    };
+    let (ka, kb) = (spawn(-0.4), spawn(0.45));
+    app.update();
+    for i in 1..=130 {
+        let x = -1.3 + 0.02 * i as f64;
+        place(&mut app, ka, (x, -0.4));
+        place(&mut app, kb, (x, 0.45));
+        app.update();
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+    }
+    assert!(
+        drain::<CutRejected>(&mut app).is_empty(),
+        "no scalpel is busy"
+    );
+    let mut started: Vec<Entity> = drain::<IncisionStarted>(&mut app)
+        .into_iter()
+        .map(|m| m.scalpel)
+        .collect();
+    started.sort();
+    let mut both = vec![ka, kb];
+    both.sort();
+    assert_eq!(started, both);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    for (k, r) in state.incisions_by_scalpel() {
+        let y = if k == ka { -0.4 } else { 0.45 };
+        assert!(r.finished);
+        assert!(
+            r.realized.iter().all(|p| (p.y - y).abs() < 0.15),
+            "{k}: {:?}",
+            r.realized
+        );
+    }
+    // Both cut across: three pieces.
+    assert_eq!(state.mesh().boundary_loops().len(), 3);
+}

@@ -56,8 +56,8 @@ pub trait Cutter {
     /// first call starts the record and returns nothing.
     fn take_mirror_changes(&mut self) -> Vec<FaceId>;
     /// Whether the cutter follows several scalpels at once, each with its own
-    /// incision ([`Cutter::move_scalpel_of`]). The Delaunay cutter does; the
-    /// subdivision baseline follows one.
+    /// incision ([`Cutter::move_scalpel_of`]). This crate's cutters all do;
+    /// the default is a cutter of one scalpel.
     fn several_scalpels(&self) -> bool {
         false
     }
@@ -92,8 +92,8 @@ pub trait BladeCutter {
     /// cleared yet.
     fn holds_contact(&self) -> bool;
     /// Whether the cutter follows several scalpels at once, each with its own
-    /// incisions ([`BladeCutter::move_blade_of`]). The surface cutter does;
-    /// the subdivision baseline follows one.
+    /// incisions ([`BladeCutter::move_blade_of`]). This crate's cutters all
+    /// do; the default is a cutter of one scalpel.
     fn several_scalpels(&self) -> bool {
         false
     }
@@ -166,6 +166,15 @@ impl BladeCutter for SubdivisionCutter {
     }
     fn holds_contact(&self) -> bool {
         self.cut_tip().is_some()
+    }
+    fn several_scalpels(&self) -> bool {
+        true
+    }
+    fn move_blade_of(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
+        SubdivisionCutter::move_blade_of(self, scalpel, blade)
+    }
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        self.lift_blade_of(scalpel)
     }
     fn take_mirror_changes(&mut self) -> Vec<FaceId> {
         Cutter::take_mirror_changes(self)

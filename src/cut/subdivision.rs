@@ -15,6 +15,10 @@
 //! 5.1, [`sweep_edge`]), taken in the order of the sweep. The baseline
 //! enters through the boundary only (a closed surface is not cut by it), and
 //! its cut ends at the last crossing when the blade is pulled out.
+//!
+//! Several scalpels may cut at once, each with its own cut (`move_blade_of`,
+//! [`Cutter::move_scalpel_of`]); a cut that reaches another's ends there, as
+//! it would at the boundary.
 
 use super::report::{CutEvent, Refusal, StepReport};
 use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
@@ -25,37 +29,90 @@ use crate::mesh::metrics;
 use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh, VertexId};
 use glam::{DVec2, DVec3};
 
-/// The subdivision cutter for planar meshes and a point scalpel.
+/// What the baseline keeps of one scalpel: several may cut at once, each
+/// with its own cut.
+#[derive(Clone, Debug)]
+struct SubScalpel {
+    id: ScalpelId,
+    scalpel: Option<DVec2>,
+    blade: Option<Blade>,
+    /// The last crossing node of its cut in progress (on the boundary).
+    last: Option<VertexId>,
+    /// The record of its cut in progress.
+    record: Option<usize>,
+}
+
+/// The subdivision cutter, for planar meshes and point scalpels or any
+/// surface and line scalpels.
 #[derive(Clone, Debug)]
 pub struct SubdivisionCutter {
     mesh: SurfaceMesh,
-    scalpel: Option<DVec2>,
-    blade: Option<Blade>,
-    /// The last crossing node of the cut in progress (on the boundary).
-    last: Option<VertexId>,
+    scalpels: Vec<SubScalpel>,
+    /// The scalpel being moved, while a call runs.
+    cur: usize,
     incisions: Vec<IncisionRecord>,
     index: EntryIndex,
 }
 
 impl SubdivisionCutter {
-    /// A subdivision cutter owning `mesh` (planar: z = 0).
+    /// A subdivision cutter owning `mesh` (planar: z = 0, for point
+    /// scalpels).
     pub fn new(mut mesh: SurfaceMesh) -> Self {
         mesh.reserve(2048, 6144, 4096);
         let margin = 0.1 * metrics::mean_edge_length(&mesh);
         let index = EntryIndex::new(&mut mesh, margin);
-        Self {
+        let mut c = Self {
             mesh,
-            scalpel: None,
-            blade: None,
-            last: None,
+            scalpels: Vec::new(),
+            cur: 0,
             incisions: Vec::new(),
             index,
+        };
+        c.cur = c.slot(ScalpelId::DEFAULT);
+        c
+    }
+
+    /// The last node of the default scalpel's cut in progress, if any.
+    pub fn cut_tip(&self) -> Option<VertexId> {
+        self.cut_tip_of(ScalpelId::DEFAULT)
+    }
+
+    /// The last node of `scalpel`'s cut in progress, if any.
+    pub fn cut_tip_of(&self, scalpel: ScalpelId) -> Option<VertexId> {
+        self.scalpels
+            .iter()
+            .find(|s| s.id == scalpel)
+            .and_then(|s| s.last)
+    }
+
+    fn slot(&mut self, id: ScalpelId) -> usize {
+        match self.scalpels.iter().position(|s| s.id == id) {
+            Some(k) => k,
+            None => {
+                self.scalpels.push(SubScalpel {
+                    id,
+                    scalpel: None,
+                    blade: None,
+                    last: None,
+                    record: None,
+                });
+                self.scalpels.len() - 1
+            }
         }
     }
 
-    /// The last node of the cut in progress, if any.
-    pub fn cut_tip(&self) -> Option<VertexId> {
-        self.last
+    /// The record of the cut in progress of the scalpel being moved.
+    fn record(&mut self) -> Option<&mut IncisionRecord> {
+        let k = self.scalpels[self.cur].record?;
+        self.incisions.get_mut(k)
+    }
+
+    /// Starts the record of a cut of the scalpel being moved.
+    fn start_record(&mut self, entry: DVec3, at: DVec3) {
+        let owner = self.scalpels[self.cur].id;
+        self.incisions
+            .push(IncisionRecord::starting(owner, entry, at));
+        self.scalpels[self.cur].record = Some(self.incisions.len() - 1);
     }
 
     /// Reserves room in the mesh for about `triangles` more triangles, so that
@@ -136,19 +193,17 @@ impl SubdivisionCutter {
             at: x.extend(0.0),
             snapped: at != x,
         });
-        self.last = Some(node);
-        self.incisions.push(IncisionRecord::starting(
-            ScalpelId::DEFAULT,
-            at.extend(0.0),
-            x.extend(0.0),
-        ));
+        self.scalpels[self.cur].last = Some(node);
+        self.start_record(at.extend(0.0), x.extend(0.0));
         true
     }
 
     /// Walks the cut from the last crossing node toward `p`.
     fn walk(&mut self, report: &mut StepReport, p: DVec2) {
         for _ in 0..4 * self.mesh.face_count() + 16 {
-            let Some(x) = self.last else { return };
+            let Some(x) = self.scalpels[self.cur].last else {
+                return;
+            };
             let px = self.pos2(x);
             if px == p {
                 return;
@@ -184,8 +239,7 @@ impl SubdivisionCutter {
             report.push(CutEvent::TriangleSliced);
             let crossing = self.pos2(n);
             let rec = self
-                .incisions
-                .last_mut()
+                .record()
                 .expect("bevy_incision bug: no incision record while a cut is in progress");
             rec.realized.push(crossing.extend(0.0));
             rec.scalpel.push(y.extend(0.0));
@@ -204,13 +258,13 @@ impl SubdivisionCutter {
                 }
                 return;
             }
-            self.last = Some(n);
+            self.scalpels[self.cur].last = Some(n);
         }
     }
 
     fn finish(&mut self, report: &mut StepReport, at: DVec2) {
-        if self.last.take().is_some() {
-            if let Some(rec) = self.incisions.last_mut() {
+        if self.scalpels[self.cur].last.take().is_some() {
+            if let Some(rec) = self.record() {
                 if rec.realized.last() != Some(&at.extend(0.0)) {
                     rec.realized.push(at.extend(0.0));
                 }
@@ -222,38 +276,51 @@ impl SubdivisionCutter {
 }
 
 impl SubdivisionCutter {
-    /// Moves a line scalpel to `blade` (on any surface): the cut follows the
-    /// crossings of the blade's sweep with the triangles' edges.
+    /// Moves the default line scalpel to `blade` (on any surface): the cut
+    /// follows the crossings of the blade's sweep with the triangles' edges.
     pub fn move_blade(&mut self, blade: Blade) -> StepReport {
+        self.move_blade_of(ScalpelId::DEFAULT, blade)
+    }
+
+    /// Moves line scalpel `scalpel` to `blade`; other scalpels' cuts stay as
+    /// they are.
+    pub fn move_blade_of(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
         if !blade.is_finite() {
             report.push(CutEvent::Refused(Refusal::NotFinite));
             return report;
         }
-        let Some(prev) = self.blade.replace(blade) else {
+        let Some(prev) = self.scalpels[self.cur].blade.replace(blade) else {
             return report;
         };
         let mut t = 0.0;
-        if self.last.is_none() {
+        if self.scalpels[self.cur].last.is_none() {
             match self.blade_entry(&mut report, prev, blade, &[]) {
                 Some(time) => t = time,
                 None => return report,
             }
         }
         self.blade_walk(&mut report, prev, blade, t);
-        report.active = self.last;
+        report.active = self.scalpels[self.cur].last;
         self.index.sync_if_long(&mut self.mesh);
         report
     }
 
-    /// Lifts the line scalpel: the cut in progress ends.
+    /// Lifts the default line scalpel: the cut in progress ends.
     pub fn lift_blade(&mut self) -> StepReport {
+        self.lift_blade_of(ScalpelId::DEFAULT)
+    }
+
+    /// Lifts line scalpel `scalpel`: its cut in progress ends.
+    pub fn lift_blade_of(&mut self, scalpel: ScalpelId) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
-        if let Some(x) = self.last {
+        if let Some(x) = self.scalpels[self.cur].last {
             let at = self.mesh.position(x);
             self.finish3(&mut report, at);
         }
-        self.blade = None;
+        self.scalpels[self.cur].blade = None;
         report
     }
 
@@ -317,9 +384,8 @@ impl SubdivisionCutter {
             at: x,
             snapped: at != x,
         });
-        self.last = Some(node);
-        self.incisions
-            .push(IncisionRecord::starting(ScalpelId::DEFAULT, at, x));
+        self.scalpels[self.cur].last = Some(node);
+        self.start_record(at, x);
         Some(time)
     }
 
@@ -347,7 +413,9 @@ impl SubdivisionCutter {
     /// to `to`, from time `t` on.
     fn blade_walk(&mut self, report: &mut StepReport, from: Blade, to: Blade, mut t: f64) {
         for _ in 0..4 * self.mesh.face_count() + 16 {
-            let Some(x) = self.last else { return };
+            let Some(x) = self.scalpels[self.cur].last else {
+                return;
+            };
             // The edge across a triangle at x that the sweep crosses next.
             let mut next: Option<(f64, HalfEdgeId, DVec3)> = None;
             for h in self.mesh.outgoing(x) {
@@ -386,8 +454,7 @@ impl SubdivisionCutter {
             report.push(CutEvent::TriangleSliced);
             let crossing = self.mesh.position(n);
             let rec = self
-                .incisions
-                .last_mut()
+                .record()
                 .expect("bevy_incision bug: no incision record while a cut is in progress");
             rec.realized.push(crossing);
             rec.scalpel.push(y);
@@ -407,7 +474,7 @@ impl SubdivisionCutter {
                 }
                 return;
             }
-            self.last = Some(n);
+            self.scalpels[self.cur].last = Some(n);
         }
     }
 
@@ -423,8 +490,8 @@ impl SubdivisionCutter {
     }
 
     fn finish3(&mut self, report: &mut StepReport, at: DVec3) {
-        if self.last.take().is_some() {
-            if let Some(rec) = self.incisions.last_mut() {
+        if self.scalpels[self.cur].last.take().is_some() {
+            if let Some(rec) = self.record() {
                 if rec.realized.last() != Some(&at) {
                     rec.realized.push(at);
                 }
@@ -437,35 +504,49 @@ impl SubdivisionCutter {
 
 impl Cutter for SubdivisionCutter {
     fn move_scalpel(&mut self, p: DVec2) -> StepReport {
+        self.move_scalpel_of(ScalpelId::DEFAULT, p)
+    }
+
+    fn several_scalpels(&self) -> bool {
+        true
+    }
+
+    fn move_scalpel_of(&mut self, scalpel: ScalpelId, p: DVec2) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
         if !p.is_finite() {
             report.push(CutEvent::Refused(Refusal::NotFinite));
             return report;
         }
-        let Some(q) = self.scalpel.replace(p) else {
+        let Some(q) = self.scalpels[self.cur].scalpel.replace(p) else {
             return report;
         };
-        if self.last.is_none() && !self.try_enter(&mut report, q, p, &[]) {
+        if self.scalpels[self.cur].last.is_none() && !self.try_enter(&mut report, q, p, &[]) {
             return report;
         }
         self.walk(&mut report, p);
-        if self.last.is_some()
-            && let Some(rec) = self.incisions.last_mut()
+        if self.scalpels[self.cur].last.is_some()
+            && let Some(rec) = self.record()
         {
             rec.scalpel.push(p.extend(0.0));
         }
-        report.active = self.last;
+        report.active = self.scalpels[self.cur].last;
         self.index.sync_if_long(&mut self.mesh);
         report
     }
 
     fn lift(&mut self) -> StepReport {
+        self.lift_scalpel(ScalpelId::DEFAULT)
+    }
+
+    fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
-        if let Some(x) = self.last {
+        if let Some(x) = self.scalpels[self.cur].last {
             let at = self.pos2(x);
             self.finish(&mut report, at);
         }
-        self.scalpel = None;
+        self.scalpels[self.cur].scalpel = None;
         report
     }
 

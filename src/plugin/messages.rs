@@ -46,8 +46,9 @@ pub enum RejectReason {
     /// non-manifold edge, a NaN coordinate, …). The mesh is left as it was.
     BadMesh(String),
     /// Another scalpel is already cutting this surface, whose cutter follows
-    /// one scalpel at a time (the subdivision baseline; the Delaunay cutters,
-    /// flat and curved, follow them all).
+    /// one scalpel at a time ([`crate::cut::Cutter::several_scalpels`] false).
+    /// This crate's cutters all follow every scalpel at once, so none sends
+    /// it.
     Busy {
         /// The scalpel that is cutting.
         cutting: Entity,
