@@ -156,11 +156,12 @@ pub(crate) fn sweep(
 /// Runs the cutters on what the sweep found. Every cutter of this crate
 /// (Delaunay or subdivision, flat or curved) follows every scalpel at once,
 /// each with its own incisions (§5.3.2). A cutter of one scalpel would follow
-/// one at a time: the first that enters the mesh takes the contact. On a flat surface it keeps it
-/// until its blade leaves the plane (so that after an exit the cutter still
-/// sees it, for the forbidden edges and for entering again through the far
-/// side of an earlier incision); on a curved surface until the incision has
-/// ended and the forbidden edges of its exit are cleared.
+/// one at a time: the first that enters the mesh takes the contact. On a
+/// flat surface it keeps it until its blade leaves the plane (so that after
+/// an exit the cutter still sees it, for the forbidden edges and for entering
+/// again through the far side of an earlier incision); on a curved surface
+/// until the incision has ended and the forbidden edges of its exit are
+/// cleared.
 ///
 /// Each incision that starts or ends is announced with its scalpel and its
 /// number.
