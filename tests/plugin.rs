@@ -570,16 +570,14 @@ fn a_scalpel_dragged_across_the_bell_cuts_it_as_the_surface_cutter_alone_does() 
     assert_eq!(cut, triangles(alone.mesh()));
 }
 
-#[test]
-fn a_curved_surface_asking_for_subdivision_is_cut_by_its_line_scalpel() {
+/// `bell:14` as a surface cut by the subdivision baseline.
+fn spawn_subdivided_bell(app: &mut App) -> Entity {
     use bevy_incision::mesh::generate::bell;
-    let mut app = app();
     let handle = app
         .world_mut()
         .resource_mut::<Assets<Mesh>>()
         .add(bevy_mesh_from_surface(&bell(14)));
-    let surface = app
-        .world_mut()
+    app.world_mut()
         .spawn((
             Mesh3d(handle),
             Transform::default(),
@@ -588,7 +586,13 @@ fn a_curved_surface_asking_for_subdivision_is_cut_by_its_line_scalpel() {
                 ..default()
             },
         ))
-        .id();
+        .id()
+}
+
+#[test]
+fn a_curved_surface_asking_for_subdivision_is_cut_by_its_line_scalpel() {
+    let mut app = app();
+    let surface = spawn_subdivided_bell(&mut app);
     let scalpel = app
         .world_mut()
         .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, 0.1)))
@@ -884,23 +888,8 @@ fn two_scalpels_cut_one_flat_surface_at_once_on_crossing_paths() {
 fn the_subdivision_baseline_follows_two_scalpels_at_once_too() {
     // On the bell, subdivision: a along y = -0.4 and b along y = 0.45, both
     // from the left, side by side; each makes its own cut and none is busy.
-    use bevy_incision::mesh::generate::bell;
     let mut app = app();
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<Mesh>>()
-        .add(bevy_mesh_from_surface(&bell(14)));
-    let surface = app
-        .world_mut()
-        .spawn((
-            Mesh3d(handle),
-            Transform::default(),
-            CuttableSurface {
-                cutter: CutterChoice::Subdivision,
-                ..default()
-            },
-        ))
-        .id();
+    let surface = spawn_subdivided_bell(&mut app);
     let mut spawn = |y: f64| {
         app.world_mut()
             .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, y)))
