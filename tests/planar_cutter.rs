@@ -613,3 +613,25 @@ fn wandering_scalpels_in_the_plane_keep_every_restriction_and_the_baseline_follo
     assert!(cut >= 10, "the scalpels cut: {cut} incisions");
     assert!(sub_cut >= 10, "the baseline cut: {sub_cut} incisions");
 }
+
+#[test]
+fn the_replay_reports_the_angles_of_the_triangles_the_cut_made_or_changed() {
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let untouched = grid(5, 5);
+    assert_eq!(metrics::changed_angles_deg(&untouched, &untouched), None);
+    let stroke = Trajectory::points(vec![sampled(&[v(-0.5, 2.3), v(5.5, 2.7)], 0.05)]);
+    let mut c = SubdivisionCutter::new(grid(5, 5));
+    let s = replay(&mut c, &stroke, true, |_, _| {});
+    let (lo, hi) = s.cut_angles_deg.expect("the cut changed triangles");
+    // The whole mesh's extremes are the cut's here (the grid's own are 45°
+    // and 90°), and the cut's lie within the whole mesh's.
+    assert!(lo >= s.min_angle_deg - 1e-9 && hi <= s.max_angle_deg + 1e-9);
+    assert!(lo < 45.0 && hi > 90.0, "{lo} {hi}");
+    assert!(s.json_fields().contains("\"cut_min_angle_deg\": "));
+    // A move that never enters changes nothing.
+    let outside = Trajectory::points(vec![vec![v(-2.0, 1.0), v(-1.0, 4.0)]]);
+    let mut d = DelaunayCutter::new(grid(5, 5), CutParams::default());
+    let s = replay(&mut d, &outside, true, |_, _| {});
+    assert_eq!(s.cut_angles_deg, None);
+    assert!(s.json_fields().contains("\"cut_min_angle_deg\": null"));
+}

@@ -33,6 +33,11 @@ pub struct ReplayStats {
     pub incisions: usize,
     /// Whether `validate()` held after every step (checked only when asked).
     pub valid: bool,
+    /// The smallest and largest angle, degrees, of the triangles the cut
+    /// created or changed ([`metrics::changed_angles_deg`]; `None` when it
+    /// changed none): the cut's own quality, which the whole mesh's figures
+    /// hide behind the untouched triangles.
+    pub cut_angles_deg: Option<(f64, f64)>,
     /// The first validation error, if any.
     pub invalid_reason: Option<String>,
     /// Median time of a scalpel call, microseconds.
@@ -187,6 +192,7 @@ fn stats(
         steps: times.len(),
         incisions: incisions.len(),
         valid: check.valid,
+        cut_angles_deg: metrics::changed_angles_deg(original, mesh),
         invalid_reason: check.reason,
         step_us_median: sorted.get(sorted.len() / 2).copied().unwrap_or(0.0),
         step_us_max: sorted.last().copied().unwrap_or(0.0),
@@ -198,8 +204,9 @@ impl ReplayStats {
     /// the given leading fields.
     pub fn json_fields(&self) -> String {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
+        let angle = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.3}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
@@ -209,6 +216,8 @@ impl ReplayStats {
             self.incisions,
             self.steps,
             self.valid,
+            angle(self.cut_angles_deg.map(|a| a.0)),
+            angle(self.cut_angles_deg.map(|a| a.1)),
             self.step_us_median,
             self.step_us_max
         )
