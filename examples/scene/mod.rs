@@ -8,8 +8,9 @@
 //! rim) and cuts as the mouse moves; release to pull it out. Drag with the
 //! right button to orbit, scroll to zoom; the camera turns slowly on its own
 //! when left alone. The incisions' edges are drawn in dark red. The panel
-//! shows the triangle count, the smallest and largest angle and a histogram
-//! of smallest angles; it sets `eps_edge`, `eps_entry`, `eps_exit` and the
+//! shows the triangle count, the smallest and largest angle (of the whole
+//! mesh, and of the triangles the cut made or changed) and a histogram of
+//! smallest angles; it sets `eps_edge`, `eps_entry`, `eps_exit` and the
 //! cutter (applied on *Reset*), toggles a wireframe, and records the scalpel
 //! path and plays it back. The scalpel ignores the mouse over the panel.
 //!
@@ -670,17 +671,26 @@ fn panel(
     mut panel: ResMut<Panel>,
     mut script: ResMut<Script>,
     options: Res<Options>,
-    surfaces: Query<(&SurfaceCutState, &Copy)>,
+    surfaces: Query<(Entity, &SurfaceCutState, &Copy)>,
+    mut before: Local<Vec<(Entity, SurfaceMesh)>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     let panel = &mut *panel;
+    // Each copy's mesh as it was when first seen, to tell the triangles the
+    // cut made or changed.
+    before.retain(|(e, _)| surfaces.contains(*e));
+    for (e, state, _) in &surfaces {
+        if !before.iter().any(|(b, _)| *b == e) {
+            before.push((e, state.mesh().clone()));
+        }
+    }
     egui::Window::new(options.name)
         .default_pos(egui::pos2(8.0, 8.0))
         .resizable(false)
         .show(ctx, |ui| {
             let mut copies: Vec<_> = surfaces.iter().collect();
-            copies.sort_by(|a, b| a.1.place.translation.x.total_cmp(&b.1.place.translation.x));
-            for (state, copy) in copies {
+            copies.sort_by(|a, b| a.2.place.translation.x.total_cmp(&b.2.place.translation.x));
+            for (e, state, copy) in copies {
                 let q = metrics::quality(state.mesh());
                 if !copy.label.is_empty() {
                     ui.strong(copy.label);
@@ -689,6 +699,14 @@ fn panel(
                     "{} triangles, angles {:.1}°–{:.1}°",
                     q.triangles, q.min_angle_deg, q.max_angle_deg
                 ));
+                let changed = before
+                    .iter()
+                    .find(|(b, _)| *b == e)
+                    .and_then(|(_, m)| metrics::changed_angles_deg(m, state.mesh()));
+                ui.label(match changed {
+                    Some((lo, hi)) => format!("cut triangles: angles {lo:.1}°–{hi:.1}°"),
+                    None => "cut triangles: none yet".to_string(),
+                });
                 let h = AngleHistogram::of(state.mesh(), 30);
                 ui.label("smallest angle per triangle, 0°–60°:");
                 histogram(
