@@ -549,6 +549,10 @@ fn two_scalpels_meeting_head_on_in_the_plane_annihilate_into_one_cut() {
     assert_eq!(recs[0].realized.last(), recs[1].realized.last());
     // One cut from side to side: the grid is in two.
     assert_eq!(pieces(c.mesh()), 2);
+    // The scalpel that waited for the other was not pressed onto the
+    // restricted edge in front of it (that left a 0.000° sliver).
+    let q = metrics::quality(c.mesh());
+    assert!(q.min_angle_deg > 4.0, "{}", q.min_angle_deg);
 }
 
 #[test]

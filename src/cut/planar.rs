@@ -311,7 +311,14 @@ impl DelaunayCutter {
             let mut moved = false;
             for _ in 0..13 {
                 let target = cur.lerp(p, t);
-                if self.mesh.can_move_vertex(a, target.extend(0.0)) {
+                if self.mesh.can_move_vertex(a, target.extend(0.0))
+                    && !restrictions::presses_on_restricted_edge(
+                        &self.mesh,
+                        a,
+                        target.extend(0.0),
+                        &self.active_nodes(),
+                    )
+                {
                     self.mesh.set_position(a, target.extend(0.0));
                     moved = true;
                     break;

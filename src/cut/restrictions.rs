@@ -12,7 +12,13 @@
 //! With one incision in progress none of them ever applies. Both Delaunay
 //! cutters, in the plane and on surfaces, check them with these functions.
 
+use crate::geom;
 use crate::mesh::{EdgeId, FaceId, SurfaceMesh, VertexId};
+use glam::DVec3;
+
+/// The smallest angle (radians, 5°) step-size control lets an active node
+/// make when it is pressed against a restricted edge.
+const FLAT: f64 = 0.0873;
 
 /// Whether flipping `e` would join two different active nodes: the nodes
 /// opposite it in its two triangles are both in `active`.
@@ -85,4 +91,38 @@ pub(crate) fn separates_from_other(
     active: &[VertexId],
 ) -> bool {
     active.len() > 1 && mesh.neighbours(n).any(|m| m != a && active.contains(&m))
+}
+
+/// Whether moving active node `a` to `p` would press it onto a restricted
+/// edge in front of it (one it may not flip away): a triangle at `a` whose
+/// far edge separates `a` from another active node would get an angle below
+/// 5° (and smaller than it has). Step-size control, halving the move until
+/// it inverts nothing, would otherwise creep onto the edge and leave a sliver
+/// there until the other incision arrives (Figure 5.13).
+pub(crate) fn presses_on_restricted_edge(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    p: DVec3,
+    active: &[VertexId],
+) -> bool {
+    if active.len() < 2 {
+        return false;
+    }
+    let smallest = |x: DVec3, y: DVec3, z: DVec3| {
+        geom::triangle_angles(x, y, z)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min)
+    };
+    mesh.outgoing(a).any(|h| {
+        if mesh.face(h).is_none() {
+            return false;
+        }
+        let l = mesh.next(h);
+        if !separates_active(mesh, l.edge(), active) {
+            return false;
+        }
+        let (u, w) = (mesh.position(mesh.origin(l)), mesh.position(mesh.target(l)));
+        let after = smallest(p, u, w);
+        after < FLAT && after < smallest(mesh.position(a), u, w)
+    })
 }

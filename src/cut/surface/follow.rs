@@ -245,9 +245,12 @@ impl SurfaceCutter {
             _ => None,
         };
         let mut t = 1.0;
+        let active = self.active_nodes();
         for _ in 0..13 {
             let x = cur.lerp(target.at, t);
-            if self.can_move(a, x, &chart) {
+            if self.can_move(a, x, &chart)
+                && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
+            {
                 self.mesh.set_position(a, x);
                 if let Some(uv) = new_uv
                     && !self.mesh.is_seam_vertex(a)
