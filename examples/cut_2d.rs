@@ -408,6 +408,9 @@ fn screenshot_when_done(
     };
     match *requested {
         None if ready => {
+            // A picture left at `path` by an earlier run would look like
+            // this one written, and the scene would exit before it is.
+            let _ = std::fs::remove_file(path);
             commands
                 .spawn(Screenshot::primary_window())
                 .observe(save_to_disk(path.clone()));

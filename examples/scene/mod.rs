@@ -9,8 +9,9 @@
 //! right button to orbit, scroll to zoom; the camera turns slowly on its own
 //! when left alone. The incisions' edges are drawn in dark red. The panel
 //! shows the triangle count, the smallest and largest angle (of the whole
-//! mesh, and of the triangles the cut made or changed) and a histogram of
-//! smallest angles; it sets `eps_edge`, `eps_entry`, `eps_exit` and the
+//! mesh, and of the triangles the cut made or changed), how far the
+//! incisions stray from the scalpel's path (the Hausdorff distance, over h̄)
+//! and a histogram of smallest angles; it sets `eps_edge`, `eps_entry`, `eps_exit` and the
 //! cutter (applied on *Reset*), toggles a wireframe, and records the scalpel
 //! path and plays it back. The scalpel ignores the mouse over the panel.
 //!
@@ -707,6 +708,21 @@ fn panel(
                     Some((lo, hi)) => format!("cut triangles: angles {lo:.1}°–{hi:.1}°"),
                     None => "cut triangles: none yet".to_string(),
                 });
+                // How far the incisions stray from the scalpel's path, over
+                // the mean edge length before cutting (as replay reports it).
+                let h = before
+                    .iter()
+                    .find(|(b, _)| *b == e)
+                    .map_or(1.0, |(_, m)| metrics::mean_edge_length(m));
+                let hausdorff = state
+                    .incisions()
+                    .iter()
+                    .filter(|r| r.realized.len() >= 2 && r.scalpel.len() >= 2)
+                    .map(|r| metrics::hausdorff_polylines(&r.realized, &r.scalpel) / h)
+                    .reduce(f64::max);
+                if let Some(d) = hausdorff {
+                    ui.label(format!("path to incision: at most {d:.2} h̄"));
+                }
                 let h = AngleHistogram::of(state.mesh(), 30);
                 ui.label("smallest angle per triangle, 0°–60°:");
                 histogram(
@@ -792,6 +808,9 @@ fn screenshot_when_settled(
     let now = time.elapsed();
     match *requested {
         None if now.as_secs_f32() >= options.settle => {
+            // A picture left at `path` by an earlier run would look like
+            // this one written, and the scene would exit before it is.
+            let _ = std::fs::remove_file(path);
             commands
                 .spawn(Screenshot::primary_window())
                 .observe(save_to_disk(path.clone()));
