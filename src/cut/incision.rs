@@ -64,3 +64,20 @@ impl IncisionRecord {
         }
     }
 }
+
+/// The index in `states` of the per-scalpel state that `is` picks, the one
+/// `new` makes pushed first if there is none: how every cutter finds what it
+/// keeps of a scalpel.
+pub(crate) fn slot<T>(
+    states: &mut Vec<T>,
+    is: impl Fn(&T) -> bool,
+    new: impl FnOnce() -> T,
+) -> usize {
+    match states.iter().position(is) {
+        Some(k) => k,
+        None => {
+            states.push(new());
+            states.len() - 1
+        }
+    }
+}

@@ -240,20 +240,18 @@ impl DelaunayCutter {
 
     /// The index in `scalpels` of `id`, added if new.
     fn slot(&mut self, id: ScalpelId) -> usize {
-        match self.scalpels.iter().position(|s| s.id == id) {
-            Some(k) => k,
-            None => {
-                self.scalpels.push(PlanarScalpel {
-                    id,
-                    phase: Phase::Outside,
-                    at: None,
-                    forbidden: Vec::new(),
-                    forbidden_at: None,
-                    record: None,
-                });
-                self.scalpels.len() - 1
-            }
-        }
+        super::incision::slot(
+            &mut self.scalpels,
+            |s| s.id == id,
+            || PlanarScalpel {
+                id,
+                phase: Phase::Outside,
+                at: None,
+                forbidden: Vec::new(),
+                forbidden_at: None,
+                record: None,
+            },
+        )
     }
 
     /// The active nodes of the scalpels other than the one being moved.
@@ -309,6 +307,7 @@ impl DelaunayCutter {
             }
             let mut t = 1.0;
             let mut moved = false;
+            let active = self.active_nodes();
             for _ in 0..13 {
                 let target = cur.lerp(p, t);
                 if self.mesh.can_move_vertex(a, target.extend(0.0))
@@ -316,7 +315,7 @@ impl DelaunayCutter {
                         &self.mesh,
                         a,
                         target.extend(0.0),
-                        &self.active_nodes(),
+                        &active,
                     )
                 {
                     self.mesh.set_position(a, target.extend(0.0));

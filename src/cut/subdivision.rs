@@ -86,19 +86,17 @@ impl SubdivisionCutter {
     }
 
     fn slot(&mut self, id: ScalpelId) -> usize {
-        match self.scalpels.iter().position(|s| s.id == id) {
-            Some(k) => k,
-            None => {
-                self.scalpels.push(SubScalpel {
-                    id,
-                    scalpel: None,
-                    blade: None,
-                    last: None,
-                    record: None,
-                });
-                self.scalpels.len() - 1
-            }
-        }
+        super::incision::slot(
+            &mut self.scalpels,
+            |s| s.id == id,
+            || SubScalpel {
+                id,
+                scalpel: None,
+                blade: None,
+                last: None,
+                record: None,
+            },
+        )
     }
 
     /// The record of the cut in progress of the scalpel being moved.

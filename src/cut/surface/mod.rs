@@ -464,18 +464,16 @@ impl SurfaceCutter {
     }
 
     fn scalpel_slot(&mut self, id: ScalpelId) -> usize {
-        match self.scalpels.iter().position(|s| s.id == id) {
-            Some(k) => k,
-            None => {
-                self.scalpels.push(ScalpelState {
-                    id,
-                    blade: None,
-                    exits: Vec::new(),
-                    forbidden: Vec::new(),
-                });
-                self.scalpels.len() - 1
-            }
-        }
+        super::incision::slot(
+            &mut self.scalpels,
+            |s| s.id == id,
+            || ScalpelState {
+                id,
+                blade: None,
+                exits: Vec::new(),
+                forbidden: Vec::new(),
+            },
+        )
     }
 
     /// The incisions in progress of the scalpel being moved (their indices in
