@@ -73,6 +73,29 @@ fn nan_texture_coordinate() {
 }
 
 #[test]
+fn sliver_triangle() {
+    // The fourth corner is 10⁻⁷ from the line of the first triangle's base:
+    // not zero area, but an angle within rounding of 0°.
+    let pts = vec![p(0.0, 0.0), p(2.0, 0.0), p(1.0, 1.0), p(1.0, -1e-7)];
+    match build(&pts, &[[0, 1, 2], [0, 3, 1]]) {
+        Err(
+            e @ MeshError::SliverTriangle {
+                triangle: 1,
+                angles_deg,
+                ..
+            },
+        ) => {
+            assert!(angles_deg.iter().any(|&a| a > 179.99), "{angles_deg:?}");
+            assert!(e.to_string().contains("dissolve"), "{e}");
+        }
+        other => panic!("expected a sliver, got {other:?}"),
+    }
+    // A thin triangle that is not within rounding of flat is accepted.
+    let pts = vec![p(0.0, 0.0), p(2.0, 0.0), p(1.0, 1.0), p(1.0, -1e-3)];
+    build(&pts, &[[0, 1, 2], [0, 3, 1]]).unwrap();
+}
+
+#[test]
 fn zero_area_triangle() {
     let pts = vec![p(0.0, 0.0), p(1.0, 0.0), p(2.0, 0.0), p(0.0, 1.0)];
     assert!(matches!(

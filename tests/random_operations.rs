@@ -265,11 +265,15 @@ fn regression_inversion_checks_use_the_exact_orientation_of_nearly_flat_triangle
     }
     let (a, b, c, exact) =
         found.expect("a nearly flat triangle whose rounded cross product has the wrong sign");
-    let m = SurfaceMesh::from_triangles(
-        &[a.extend(0.0), b.extend(0.0), c.extend(0.0)],
-        &[if exact > 0.0 { [0, 1, 2] } else { [0, 2, 1] }],
-    )
-    .expect("not degenerate in exact arithmetic");
+    // So flat a triangle is a sliver (validate() rejects it, and no operation
+    // makes one): a valid triangle's corners are moved there.
+    let corners = if exact > 0.0 { [a, b, c] } else { [a, c, b] };
+    let mut m =
+        SurfaceMesh::from_triangles(&[DVec3::ZERO, DVec3::X, DVec3::Y], &[[0, 1, 2]]).unwrap();
+    let f = m.faces().next().unwrap();
+    for (v, p) in m.face_vertices(f).into_iter().zip(corners) {
+        m.set_position(v, p.extend(0.0));
+    }
     let f = m.faces().next().unwrap();
     assert_eq!(m.reference_normal(f).z, 1.0);
     assert!(

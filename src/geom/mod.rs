@@ -75,6 +75,33 @@ pub fn triangle_normal(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
 /// A triangle at this limit has a smallest angle of about 2·10⁻¹⁰ rad.
 pub const FLAT_TRIANGLE_RELATIVE_AREA: f64 = 1e-10;
 
+/// The smallest angle, in degrees, that a triangle of a valid mesh may have:
+/// one below it is within rounding of 0° (and its largest angle of 180°), a
+/// *degenerate* triangle that a finite-element solver or a renderer cannot
+/// use. [`crate::mesh::SurfaceMesh::validate`] reports it, and no cutter step
+/// leaves one (issue 11). About 1.7·10⁻⁵ rad: a triangle of unit edges whose
+/// third corner is 10⁻⁵ from the opposite edge.
+pub const DEGENERATE_ANGLE_DEG: f64 = 1e-3;
+
+/// Whether triangle `abc` has an angle below [`DEGENERATE_ANGLE_DEG`] (or is
+/// flat).
+pub fn has_degenerate_angle(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    // The smallest angle α lies opposite the shortest edge, between the two
+    // longer ones (lengths l₁ ≤ l₂), and sin α = 2·area / (l₁ l₂); α ≤ 60°, so
+    // α < θ exactly when (2·area)² < sin²θ · l₁² · l₂². No trigonometry: this
+    // runs on every operation's validity test.
+    let mut sq = [
+        (b - a).length_squared(),
+        (c - b).length_squared(),
+        (a - c).length_squared(),
+    ];
+    sq.sort_unstable_by(f64::total_cmp);
+    let doubled_area_sq = triangle_normal(a, b, c).length_squared();
+    let s = DEGENERATE_ANGLE_DEG.to_radians().sin();
+    // Written so that NaN counts as degenerate.
+    doubled_area_sq.partial_cmp(&(s * s * sq[1] * sq[2])) != Some(std::cmp::Ordering::Greater)
+}
+
 /// Whether triangle `abc` is degenerate (zero area or flatter than
 /// [`FLAT_TRIANGLE_RELATIVE_AREA`]).
 ///
@@ -99,14 +126,16 @@ pub fn is_degenerate_triangle(a: DVec3, b: DVec3, c: DVec3) -> bool {
 /// In the plane (all z = 0, reference along +z) this is the exact test
 /// `orient2d(a, b, c) > 0`. On a surface it asks that the triangle's normal
 /// make an acute angle with `reference` and that the triangle is not
-/// degenerate. Used to refuse operations that would invert or flatten a
-/// triangle.
+/// degenerate. Either way a triangle with an angle below
+/// [`DEGENERATE_ANGLE_DEG`] does not count as oriented: every operation of
+/// the kernel refuses to make one, as it refuses to invert a triangle.
 pub fn keeps_orientation(a: DVec3, b: DVec3, c: DVec3, reference: DVec3) -> bool {
     if a.z == 0.0 && b.z == 0.0 && c.z == 0.0 && reference.x == 0.0 && reference.y == 0.0 {
         let o = orient2d(a.truncate(), b.truncate(), c.truncate());
-        return if reference.z > 0.0 { o > 0.0 } else { o < 0.0 };
+        let turns = if reference.z > 0.0 { o > 0.0 } else { o < 0.0 };
+        return turns && !has_degenerate_angle(a, b, c);
     }
-    if is_degenerate_triangle(a, b, c) {
+    if is_degenerate_triangle(a, b, c) || has_degenerate_angle(a, b, c) {
         return false;
     }
     triangle_normal(a, b, c).dot(reference) > 0.0

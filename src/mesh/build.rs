@@ -173,6 +173,13 @@ impl SurfaceMesh {
                     vertices: soup.triangles[t],
                 });
             }
+            if geom::has_degenerate_angle(a, b, c) {
+                return Err(MeshError::SliverTriangle {
+                    triangle: t,
+                    vertices: soup.triangles[t],
+                    angles_deg: geom::triangle_angles(a, b, c).map(f64::to_degrees),
+                });
+            }
             let mut key = *tri;
             key.sort();
             if let Some(&first) = seen_tri.get(&key) {

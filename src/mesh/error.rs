@@ -55,6 +55,20 @@ pub enum MeshError {
         /// Its input vertex indices.
         vertices: [u32; 3],
     },
+    /// A triangle has an angle within rounding of 0° (below
+    /// [`crate::geom::DEGENERATE_ANGLE_DEG`]): a sliver, as good as zero area.
+    #[error(
+        "triangle {triangle} (vertices {vertices:?}) is a sliver with angles {angles_deg:?} degrees; below {}° counts as degenerate: dissolve it (most modelling tools can 'merge by distance' and 'dissolve degenerate')",
+        crate::geom::DEGENERATE_ANGLE_DEG
+    )]
+    SliverTriangle {
+        /// Input triangle index.
+        triangle: usize,
+        /// Its input vertex indices.
+        vertices: [u32; 3],
+        /// Its angles at the three corners, in degrees.
+        angles_deg: [f64; 3],
+    },
     /// Two triangles have the same three corners.
     #[error("triangles {first} and {second} have the same corners; remove one of them")]
     DuplicateTriangle {

@@ -70,6 +70,19 @@ pub enum ValidationError {
     /// A triangle has zero (or vanishing) area.
     #[error("{0:?} is degenerate (zero area)")]
     Degenerate(FaceId),
+    /// A triangle has an angle within rounding of 0° (below
+    /// [`geom::DEGENERATE_ANGLE_DEG`]), so its largest is within rounding of
+    /// 180°: a sliver no solver or renderer can use.
+    #[error(
+        "{face:?} is a sliver: its angles are {:.6}°, {:.6}° and {:.6}° (below {}° is degenerate)",
+        angles_deg[0], angles_deg[1], angles_deg[2], geom::DEGENERATE_ANGLE_DEG
+    )]
+    Sliver {
+        /// The triangle.
+        face: FaceId,
+        /// Its angles at its three corners, in degrees.
+        angles_deg: [f64; 3],
+    },
     /// In a planar mesh, a triangle is oriented against the others.
     #[error("{0:?} is inverted")]
     Inverted(FaceId),
@@ -310,6 +323,12 @@ impl SurfaceMesh {
             if geom::is_degenerate_triangle(a, b, c) {
                 return Err(ValidationError::Degenerate(f));
             }
+            if geom::has_degenerate_angle(a, b, c) {
+                return Err(ValidationError::Sliver {
+                    face: f,
+                    angles_deg: geom::triangle_angles(a, b, c).map(f64::to_degrees),
+                });
+            }
             if planar {
                 let o = geom::orient2d(a.truncate(), b.truncate(), c.truncate()).signum();
                 if sign == 0.0 {
@@ -347,6 +366,42 @@ mod tests {
             .unwrap();
         m.set_position(v, DVec3::new(2.0, 0.0, 0.0));
         assert!(matches!(m.validate(), Err(ValidationError::Degenerate(_))));
+    }
+
+    #[test]
+    fn a_sliver_is_caught_with_its_angles() {
+        // Two triangles on the segment (0,0)-(2,0); the third corner of the
+        // second is 10⁻⁷ below it: angles of about 10⁻⁵ degrees, and 180°.
+        let sliver = |d: f64| {
+            let p = [
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(2.0, 0.0, 0.0),
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::new(1.0, -d, 0.0),
+            ];
+            SurfaceMesh::from_triangles(&p, &[[0, 1, 2], [0, 3, 1]])
+        };
+        let mut m = sliver(1e-2).unwrap();
+        let v = m.vertices().find(|&v| m.position(v).y < 0.0).unwrap();
+        m.set_position(v, DVec3::new(1.0, -1e-7, 0.0));
+        match m.validate() {
+            Err(ValidationError::Sliver { angles_deg, .. }) => {
+                let lo = angles_deg.into_iter().fold(f64::INFINITY, f64::min);
+                let hi = angles_deg.into_iter().fold(0.0, f64::max);
+                assert!(
+                    lo < geom::DEGENERATE_ANGLE_DEG && hi > 179.99,
+                    "{angles_deg:?}"
+                );
+            }
+            other => panic!("expected a sliver, got {other:?}"),
+        }
+        // Built from triangles, it is a typed error naming the triangle.
+        assert!(matches!(
+            sliver(1e-7),
+            Err(crate::mesh::MeshError::SliverTriangle { triangle: 1, .. })
+        ));
+        // Farther from the line, it is a valid (if thin) triangle.
+        sliver(1e-3).unwrap().validate().unwrap();
     }
 
     #[test]

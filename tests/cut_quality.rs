@@ -1,0 +1,289 @@
+//! Issue 11: no cutter step ever leaves a degenerate triangle (an angle within
+//! rounding of 0°, below `geom::DEGENERATE_ANGLE_DEG`), whatever the stroke:
+//! one-sample jumps, strokes along grid lines and exactly through nodes,
+//! zigzags, spirals, trembling, zero-length moves and doubling back, on grids,
+//! random meshes, the bell and Spot, for both cutters. `validate()` rejects a
+//! sliver, and it runs after every step.
+
+mod common;
+
+use bevy_incision::cut::{
+    Blade, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, ThresholdScale,
+};
+use bevy_incision::geom::DEGENERATE_ANGLE_DEG;
+use bevy_incision::mesh::generate::{SplitMix64, bell, grid, random};
+use bevy_incision::mesh::{SurfaceMesh, io, metrics};
+use glam::{DVec2, DVec3};
+use std::f64::consts::TAU;
+
+/// The smallest angle of `mesh` (degrees), after checking that it is valid.
+fn checked(mesh: &SurfaceMesh, what: &str) -> f64 {
+    if let Err(e) = mesh.validate() {
+        panic!("{what}: {e}");
+    }
+    let q = metrics::quality(mesh);
+    assert!(q.min_angle_deg >= DEGENERATE_ANGLE_DEG, "{what}: {q:?}");
+    q.min_angle_deg
+}
+
+/// The kinds of stroke over the square [0, size]², each a list of samples.
+fn planar_strokes(rng: &mut SplitMix64, size: f64) -> Vec<(&'static str, Vec<DVec2>)> {
+    let r = |rng: &mut SplitMix64| rng.next_f64();
+    let mid = size / 2.0;
+    let k = (r(rng) * size).floor().max(1.0);
+    let mut out = Vec::new();
+    // One sample from outside to outside, across the whole mesh.
+    let y0 = r(rng) * size;
+    out.push((
+        "one-sample jump",
+        vec![DVec2::new(-1.0, y0), DVec2::new(size + 1.0, size - y0)],
+    ));
+    // Exactly along a grid line, in steps that land on its nodes.
+    out.push((
+        "along a grid line",
+        (0..=4 * (size as usize + 2))
+            .map(|i| DVec2::new(-1.0 + 0.25 * i as f64, k))
+            .collect(),
+    ));
+    // Exactly through nodes, along a diagonal.
+    out.push((
+        "through nodes",
+        (0..=2 * (size as usize + 2))
+            .map(|i| {
+                let t = -1.0 + 0.5 * i as f64;
+                DVec2::new(t, t + k - mid.floor())
+            })
+            .collect(),
+    ));
+    // A zigzag of sharp turns.
+    let amp = 0.2 + r(rng);
+    out.push((
+        "zigzag",
+        (0..=40)
+            .map(|i| {
+                let x = -1.0 + (size + 2.0) * i as f64 / 40.0;
+                DVec2::new(x, mid + if i % 2 == 0 { amp } else { -amp })
+            })
+            .collect(),
+    ));
+    // A spiral from outside in to the centre and back out.
+    let turns = 2.0 + 2.0 * r(rng);
+    out.push((
+        "spiral",
+        (0..=400)
+            .map(|i| {
+                let s = i as f64 / 400.0;
+                let radius = (0.1 + 0.9 * (1.0 - s)) * (mid + 0.5);
+                DVec2::from_angle(TAU * turns * s) * radius + DVec2::splat(mid)
+            })
+            .chain([DVec2::new(mid, -1.0)])
+            .collect(),
+    ));
+    // In and back the same way (doubling back), with zero-length moves and a
+    // tremble of 10⁻⁹ at the turn.
+    let y = k + 0.5 * r(rng);
+    let mut back: Vec<DVec2> = (0..=20)
+        .map(|i| DVec2::new(-0.5 + 0.1 * i as f64 * size / 2.0, y))
+        .collect();
+    let turn = *back.last().unwrap();
+    back.push(turn);
+    for j in 0..10 {
+        back.push(turn + DVec2::from_angle(j as f64) * 1e-9);
+    }
+    back.extend(
+        (0..=20)
+            .rev()
+            .map(|i| DVec2::new(-0.5 + 0.1 * i as f64 * size / 2.0, y)),
+    );
+    out.push(("doubling back", back));
+    out
+}
+
+fn play_planar(mut cutter: Box<dyn Cutter>, size: f64, seeds: std::ops::Range<u64>) -> f64 {
+    let mut lowest = f64::INFINITY;
+    let fresh = cutter.mesh().clone();
+    for seed in seeds {
+        let mut rng = SplitMix64(seed);
+        for (kind, stroke) in planar_strokes(&mut rng, size) {
+            for (i, &p) in stroke.iter().enumerate() {
+                cutter.move_scalpel(p);
+                let what = format!("seed {seed}, {kind}, sample {i} at {p}");
+                lowest = lowest.min(checked(cutter.mesh(), &what));
+            }
+            cutter.lift();
+            lowest = lowest.min(checked(
+                cutter.mesh(),
+                &format!("seed {seed}, {kind}, lifted"),
+            ));
+        }
+    }
+    // The strokes cut.
+    assert!(cutter.mesh().face_count() != fresh.face_count() || !cutter.incisions().is_empty());
+    lowest
+}
+
+#[test]
+fn a_single_sample_from_outside_to_outside_leaves_no_sliver() {
+    // The issue's first case: one move across grid:5x5 once left a triangle
+    // with angles of 0.0° and 180.0°.
+    for (from, to) in [
+        (DVec2::new(-1.0, 2.3), DVec2::new(6.0, 2.7)),
+        (DVec2::new(-1.0, -1.0), DVec2::new(6.0, 6.0)),
+        (DVec2::new(-1.0, 2.0), DVec2::new(6.0, 2.0)),
+    ] {
+        for cutter in [
+            Box::new(DelaunayCutter::new(grid(5, 5), CutParams::default())) as Box<dyn Cutter>,
+            Box::new(SubdivisionCutter::new(grid(5, 5))),
+        ] {
+            let mut cutter = cutter;
+            cutter.move_scalpel(from);
+            cutter.move_scalpel(to);
+            checked(cutter.mesh(), &format!("{from} to {to}"));
+            assert!(!cutter.incisions().is_empty(), "{from} to {to} did not cut");
+            cutter.lift();
+            checked(cutter.mesh(), &format!("{from} to {to}, lifted"));
+        }
+    }
+}
+
+#[test]
+fn a_spiral_over_grid_19x19_leaves_no_sliver() {
+    // The issue's second case: a spiral stroke left 0.1° and 179.8°.
+    let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
+    for i in 0..=1200 {
+        let s = i as f64 / 1200.0;
+        let p = DVec2::splat(9.5) + DVec2::from_angle(TAU * 4.0 * s) * (10.5 - 9.0 * s);
+        c.move_scalpel(p);
+        checked(c.mesh(), &format!("sample {i}"));
+    }
+    c.lift();
+    checked(c.mesh(), "lifted");
+    assert!(!c.incisions().is_empty());
+}
+
+#[test]
+fn degenerate_strokes_on_grids_and_random_meshes_leave_no_sliver() {
+    let mut lowest = f64::INFINITY;
+    for scale in [ThresholdScale::MeanEdgeLength, ThresholdScale::Local] {
+        let params = CutParams {
+            scale,
+            ..CutParams::default()
+        };
+        lowest = lowest.min(play_planar(
+            Box::new(DelaunayCutter::new(grid(5, 5), params)),
+            5.0,
+            0..6,
+        ));
+        lowest = lowest.min(play_planar(
+            Box::new(DelaunayCutter::new(grid(10, 10), params)),
+            10.0,
+            0..6,
+        ));
+        let mut m = random(300, 4);
+        // random() spans the unit square; scale it to [0, 10]².
+        for v in m.vertices().collect::<Vec<_>>() {
+            let p = m.position(v);
+            m.set_position(v, p * 10.0);
+        }
+        lowest = lowest.min(play_planar(
+            Box::new(DelaunayCutter::new(m, params)),
+            10.0,
+            0..6,
+        ));
+    }
+    lowest = lowest.min(play_planar(
+        Box::new(SubdivisionCutter::new(grid(10, 10))),
+        10.0,
+        0..6,
+    ));
+    println!("smallest angle seen over the degenerate planar strokes: {lowest:.4} degrees");
+}
+
+/// Blade strokes on a surface: vertical blades along straight lines through
+/// the lattice nodes of `bell:14`, along them, zigzags and one-sample jumps.
+fn blade_strokes(rng: &mut SplitMix64) -> Vec<Vec<Blade>> {
+    let r = |rng: &mut SplitMix64| rng.next_f64();
+    let vertical = |x: f64, y: f64| Blade::new(DVec3::new(x, y, 2.0), DVec3::new(x, y, -0.5));
+    let node = |i: f64| -1.0 + 2.0 * i / 14.0;
+    let k = node((1.0 + r(rng) * 12.0).floor());
+    vec![
+        // Along a lattice line, landing on its nodes.
+        (0..=32)
+            .map(|i| vertical(node(-1.0 + 0.5 * i as f64), k))
+            .collect(),
+        // Through nodes, diagonally.
+        (0..=32)
+            .map(|i| {
+                let t = node(-1.0 + 0.5 * i as f64);
+                vertical(t, t)
+            })
+            .collect(),
+        // One sample across.
+        vec![vertical(-1.5, k), vertical(1.5, -k)],
+        // A zigzag, the blade tilted.
+        (0..=30)
+            .map(|i| {
+                let x = -1.4 + 2.8 * i as f64 / 30.0;
+                let y = 0.3 * if i % 2 == 0 { 1.0 } else { -1.0 };
+                let tip = DVec3::new(x, y, -0.2);
+                Blade::new(tip + DVec3::new(0.4, 0.2, 1.0) * 2.0, tip)
+            })
+            .collect(),
+    ]
+}
+
+#[test]
+fn blades_on_the_bell_along_and_through_lattice_nodes_leave_no_sliver() {
+    let mut lowest = f64::INFINITY;
+    for seed in 0..4 {
+        let mut rng = SplitMix64(seed);
+        let strokes = blade_strokes(&mut rng);
+        let mut c = SurfaceCutter::new(bell(14), CutParams::default());
+        let mut s = SubdivisionCutter::new(bell(14));
+        for (k, stroke) in strokes.iter().enumerate() {
+            for (i, &b) in stroke.iter().enumerate() {
+                c.move_blade(b);
+                s.move_blade(b);
+                let what = format!("seed {seed}, stroke {k}, sample {i}");
+                lowest = lowest.min(checked(c.mesh(), &what));
+                lowest = lowest.min(checked(Cutter::mesh(&s), &format!("subdivision, {what}")));
+            }
+            c.lift();
+            s.lift_blade();
+            checked(c.mesh(), "lifted");
+            checked(Cutter::mesh(&s), "subdivision, lifted");
+        }
+        assert!(!c.incisions().is_empty());
+    }
+    println!("smallest angle seen over the blade strokes on the bell: {lowest:.4} degrees");
+}
+
+#[test]
+fn a_tip_dragged_over_spot_leaves_no_sliver() {
+    let spot = io::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/spot/spot_triangulated.obj"
+    ))
+    .unwrap();
+    let before = metrics::quality(&spot).min_angle_deg;
+    let mut c = SurfaceCutter::new(spot.clone(), CutParams::default());
+    // Through Spot's flank, in the direction of its normal there, zigzagging.
+    let f = spot.faces().nth(1234).unwrap();
+    let [a, b, cc] = spot.face_positions(f);
+    let centre = (a + b + cc) / 3.0;
+    let n = (b - a).cross(cc - a).normalize();
+    let u = (b - a).normalize();
+    let v = n.cross(u);
+    let h = c.mean_edge_length();
+    let mut lowest = f64::INFINITY;
+    for i in 0..=60 {
+        let t = i as f64 / 60.0;
+        let at = centre + u * (t * 8.0 * h) + v * (if i % 6 < 3 { 0.5 } else { -0.5 } * h);
+        c.move_blade(Blade::new(at + n * 3.0 * h, at - n * 0.5 * h));
+        lowest = lowest.min(checked(c.mesh(), &format!("sample {i}")));
+    }
+    c.lift();
+    checked(c.mesh(), "lifted");
+    assert!(!c.incisions().is_empty(), "the tip did not enter Spot");
+    println!("smallest angle on Spot: {before:.3} before, {lowest:.3} after the zigzag");
+}
