@@ -287,3 +287,74 @@ fn a_tip_dragged_over_spot_leaves_no_sliver() {
     assert!(!c.incisions().is_empty(), "the tip did not enter Spot");
     println!("smallest angle on Spot: {before:.3} before, {lowest:.3} after the zigzag");
 }
+
+fn trajectory(name: &str) -> bevy_incision::cut::trajectory::Trajectory {
+    bevy_incision::cut::trajectory::Trajectory::load(format!(
+        "{}/docs/trajectories/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+fn spot() -> SurfaceMesh {
+    io::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/spot/spot_triangulated.obj"
+    ))
+    .unwrap()
+}
+
+#[test]
+fn relaxation_betters_the_cut_without_adding_nodes_or_leaving_the_surface() {
+    use bevy_incision::cut::{replay, replay_blade};
+    // The paper's method (CutParams::paper) against ours on the paper's
+    // strokes and Spot's: the cut's worst angle gets better, the mesh does not
+    // grow, and on a surface the cut mesh stays as close to the surface
+    // before cutting (the relaxed nodes are put back on it).
+    let planar = [("fig5_16.json", 5), ("fig5_8.json", 19)];
+    for (name, n) in planar {
+        let t = trajectory(name);
+        let mut paper = DelaunayCutter::new(grid(n, n), CutParams::paper());
+        let mut ours = DelaunayCutter::new(grid(n, n), CutParams::default());
+        let a = replay(&mut paper, &t, true, |_, _| {});
+        let b = replay(&mut ours, &t, true, |_, _| {});
+        assert!(a.valid && b.valid, "{name}");
+        let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
+        assert!(
+            pb.0 >= pa.0 && pb.1 <= pa.1,
+            "{name}: paper {pa:?}, ours {pb:?}"
+        );
+        assert!(b.end_triangles <= a.end_triangles, "{name}: {a:?} / {b:?}");
+    }
+    for (name, mesh) in [("fig5_19.json", bell(14)), ("spot_cut.json", spot())] {
+        let t = trajectory(name);
+        let mut paper = SurfaceCutter::new(mesh.clone(), CutParams::paper());
+        let mut ours = SurfaceCutter::new(mesh.clone(), CutParams::default());
+        let mut relaxed = 0;
+        let a = replay_blade(&mut paper, &t, true, |_, r| {
+            assert!(
+                !r.events
+                    .iter()
+                    .any(|e| matches!(e, bevy_incision::cut::CutEvent::Relaxed(_)))
+            );
+        });
+        let b = replay_blade(&mut ours, &t, true, |_, r| {
+            relaxed += r
+                .events
+                .iter()
+                .filter(|e| matches!(e, bevy_incision::cut::CutEvent::Relaxed(_)))
+                .count();
+        });
+        assert!(a.valid && b.valid && relaxed > 0, "{name}");
+        let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
+        assert!(pb.0 > pa.0, "{name}: paper {pa:?}, ours {pb:?}");
+        assert!(b.end_triangles <= a.end_triangles, "{name}: {a:?} / {b:?}");
+        let limit = CutParams::default().flip_deviation;
+        assert!(
+            b.max_surface_deviation_over_h <= a.max_surface_deviation_over_h.max(limit),
+            "{name}: paper {}, ours {}",
+            a.max_surface_deviation_over_h,
+            b.max_surface_deviation_over_h
+        );
+    }
+}

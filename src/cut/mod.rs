@@ -10,6 +10,7 @@ pub(crate) mod annihilation;
 mod incision;
 mod params;
 mod planar;
+pub(crate) mod relax;
 pub(crate) mod remesh;
 mod replay;
 mod report;

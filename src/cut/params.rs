@@ -58,6 +58,16 @@ pub struct CutParams {
     /// close to the line of an edge.
     #[serde(default = "default_min_submove")]
     pub min_submove: f64,
+    /// Relaxation behind the scalpel (our addition, issue 11; see
+    /// `cut::relax`): rounds of moving the free nodes around the nodes an
+    /// incision left, once the scalpel has passed them, to improve their
+    /// worst triangle. 0 turns it off, as in the paper.
+    #[serde(default = "default_relaxation")]
+    pub relaxation: usize,
+}
+
+fn default_relaxation() -> usize {
+    3
 }
 
 fn default_flip_deviation() -> f64 {
@@ -80,11 +90,23 @@ impl Default for CutParams {
             max_submoves: 64,
             flip_deviation: default_flip_deviation(),
             min_submove: default_min_submove(),
+            relaxation: default_relaxation(),
         }
     }
 }
 
 impl CutParams {
+    /// The paper's method as it is written: the defaults with our additions
+    /// to the cut's quality (issue 11: relaxation behind the scalpel, the
+    /// path followed at its bends) turned off. For reproducing the paper's
+    /// figures and measuring what the additions give.
+    pub fn paper() -> Self {
+        Self {
+            relaxation: 0,
+            ..Self::default()
+        }
+    }
+
     /// The paper's defaults with `eps_edge` set to `fraction` of h̄.
     pub fn with_eps_edge(fraction: f64) -> Self {
         Self {

@@ -31,6 +31,7 @@
 
 use super::annihilation;
 use super::incision::{IncisionRecord, ScalpelId};
+use super::relax;
 use super::remesh::{self, Plane};
 use super::report::{CutEvent, Refusal, StepReport};
 use super::restrictions::{self, separates_active, separates_from_other};
@@ -102,6 +103,9 @@ pub struct DelaunayCutter {
     cur: usize,
     incisions: Vec<IncisionRecord>,
     pub(crate) index: EntryIndex,
+    /// Nodes an incision left, whose surroundings are relaxed once no active
+    /// node is next to them (see [`relax`]).
+    behind: Vec<VertexId>,
 }
 
 impl DelaunayCutter {
@@ -120,6 +124,7 @@ impl DelaunayCutter {
             cur: 0,
             incisions: Vec::new(),
             index,
+            behind: Vec::new(),
         };
         cutter.cur = cutter.slot(ScalpelId::DEFAULT);
         cutter
@@ -547,6 +552,42 @@ impl DelaunayCutter {
         }
     }
 
+    /// Relaxation behind the scalpel ([`relax`], our addition): the nodes
+    /// this step's incisions left (and the active nodes it ended) wait until
+    /// no active node is next to them; then the free nodes around them are
+    /// moved to better their triangles, each followed by Delaunay flips.
+    fn relax_behind(&mut self, report: &mut StepReport, before: &[VertexId]) {
+        if self.params.relaxation == 0 {
+            return;
+        }
+        let active = self.active_nodes();
+        relax::note_behind(&mut self.behind, report, before, &active);
+        let ready = relax::take_ready(&mut self.behind, &self.mesh, &active);
+        if ready.is_empty() {
+            return;
+        }
+        let nodes = relax::free_nodes_around(&self.mesh, &ready, &active);
+        let mut moved = 0;
+        for _ in 0..self.params.relaxation {
+            let mut any = false;
+            for &v in &nodes {
+                if relax::is_free(&self.mesh, v, &active)
+                    && relax::relax_node(&mut self.mesh, v, None)
+                {
+                    moved += 1;
+                    any = true;
+                    self.legalize_around(report, v);
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        if moved > 0 {
+            report.push(CutEvent::Relaxed(moved));
+        }
+    }
+
     /// Figure 5.13 in the plane ([`annihilation::annihilate`]): an incision
     /// that meets another head-on becomes one cut with it, and both end.
     /// Returns whether it did.
@@ -606,6 +647,15 @@ impl DelaunayCutter {
     /// active node (§5.3.2). Other scalpels' incisions stay as they are.
     pub fn move_scalpel_of(&mut self, scalpel: ScalpelId, p: DVec2) -> StepReport {
         self.cur = self.slot(scalpel);
+        let before = self.active_nodes();
+        let mut report = self.move_scalpel_inner(p);
+        self.relax_behind(&mut report, &before);
+        self.index.sync_if_long(&mut self.mesh);
+        self.check();
+        report
+    }
+
+    fn move_scalpel_inner(&mut self, p: DVec2) -> StepReport {
         let mut report = StepReport::default();
         if !p.is_finite() {
             report.push(CutEvent::Refused(Refusal::NotFinite));
@@ -656,8 +706,6 @@ impl DelaunayCutter {
             self.incisions[r].scalpel.push(p.extend(0.0));
         }
         report.dent |= matches!(self.st().phase, Phase::Dent { .. });
-        self.index.sync_if_long(&mut self.mesh);
-        self.check();
         report.active = self.cur_active();
         report
     }
@@ -665,12 +713,14 @@ impl DelaunayCutter {
     /// Lifts `scalpel`: its incision ends where it is.
     pub fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
         self.cur = self.slot(scalpel);
+        let before = self.active_nodes();
         let mut report = StepReport::default();
         self.end_contact(&mut report);
         let st = self.st_mut();
         st.at = None;
         st.forbidden.clear();
         st.forbidden_at = None;
+        self.relax_behind(&mut report, &before);
         self.index.sync_if_long(&mut self.mesh);
         self.check();
         report

@@ -103,6 +103,9 @@ pub enum CutEvent {
     Withdrawn,
     /// The incision is finished (the scalpel exited or was lifted).
     Finished,
+    /// Relaxation behind the scalpel (our addition, issue 11): this many
+    /// moves of free nodes near the incision, to better their triangles.
+    Relaxed(usize),
     /// Step-size control split the move into this many sub-moves.
     SubMoves(usize),
     /// Nothing more could be done this step.

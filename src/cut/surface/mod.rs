@@ -213,6 +213,9 @@ pub struct SurfaceCutter {
     sc: usize,
     index: EntryIndex,
     reference: std::sync::Arc<ReferenceSurface>,
+    /// Nodes the incisions left, whose surroundings are relaxed once no
+    /// active node is next to them ([`crate::cut::relax`]).
+    behind: Vec<VertexId>,
 }
 
 const OUTSIDE: SurfacePhase = SurfacePhase::Outside;
@@ -240,6 +243,7 @@ impl SurfaceCutter {
             cur: 0,
             sc: 0,
             index,
+            behind: Vec::new(),
         }
     }
 
@@ -362,6 +366,12 @@ impl SurfaceCutter {
     /// its sweep meets the surface away from them, new incisions start. Other
     /// scalpels' incisions stay as they are.
     pub fn move_blade_of(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
+        let before = self.active_nodes();
+        let report = self.move_blade_inner(scalpel, blade);
+        self.end_step(report, scalpel, &before)
+    }
+
+    fn move_blade_inner(&mut self, scalpel: ScalpelId, blade: Blade) -> StepReport {
         let mut report = StepReport::default();
         self.sc = self.scalpel_slot(scalpel);
         if !blade.is_finite() {
@@ -375,7 +385,7 @@ impl SurfaceCutter {
                 .mine()
                 .iter()
                 .any(|&k| self.active[k].phase.is_entering());
-            return self.end_step(report, scalpel);
+            return report;
         };
         let clear = 2.0 * self.params.eps_exit * self.h_mean;
         self.scalpels[self.sc].keep_exits(|at| blade.distance_to(at) <= clear);
@@ -440,11 +450,12 @@ impl SurfaceCutter {
             .mine()
             .iter()
             .any(|&k| self.active[k].phase.is_entering());
-        self.end_step(report, scalpel)
+        report
     }
 
     /// Lifts `scalpel`: its incisions end where they are.
     pub fn lift_scalpel(&mut self, scalpel: ScalpelId) -> StepReport {
+        let before = self.active_nodes();
         let mut report = StepReport::default();
         self.sc = self.scalpel_slot(scalpel);
         for k in self.mine() {
@@ -454,7 +465,7 @@ impl SurfaceCutter {
         let state = &mut self.scalpels[self.sc];
         state.blade = None;
         state.keep_exits(|_| false);
-        self.end_step(report, scalpel)
+        self.end_step(report, scalpel, &before)
     }
 
     // ----- bookkeeping ------------------------------------------------------
@@ -485,9 +496,16 @@ impl SurfaceCutter {
             .collect()
     }
 
-    /// Drops the incisions that ended, and finishes the report.
-    fn end_step(&mut self, mut report: StepReport, scalpel: ScalpelId) -> StepReport {
+    /// Drops the incisions that ended, relaxes behind the scalpels, and
+    /// finishes the report. `before`: the active nodes when the call began.
+    fn end_step(
+        &mut self,
+        mut report: StepReport,
+        scalpel: ScalpelId,
+        before: &[VertexId],
+    ) -> StepReport {
         self.active.retain(|i| i.phase != OUTSIDE);
+        self.relax_behind(&mut report, before);
         self.index.sync_if_long(&mut self.mesh);
         self.check();
         report.active = self.active_node_of(scalpel);

@@ -50,6 +50,26 @@ impl ReferenceSurface {
         }
     }
 
+    /// The point of the surface nearest `p`.
+    pub(super) fn closest_point(&self, p: DVec3) -> DVec3 {
+        let mut r = 0.25 * self.h;
+        loop {
+            let mut best = (f64::INFINITY, p);
+            self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
+                let [a, b, c] = self.triangles[i as usize];
+                let q = geom::closest_point_on_triangle(p, a, b, c).0;
+                let d = (q - p).length();
+                if d < best.0 {
+                    best = (d, q);
+                }
+            });
+            if best.0 <= r || r > 1e3 * self.h {
+                return best.1;
+            }
+            r *= 4.0;
+        }
+    }
+
     /// Whether flipping `e` keeps the mesh near the surface: the new
     /// diagonal's midpoint is within `limit` of it, or no farther than the
     /// old diagonal's.

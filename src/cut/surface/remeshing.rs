@@ -4,9 +4,9 @@
 
 use super::chart::vertex_normal;
 use super::{PathPoint, SurfaceCutter, SurfacePhase};
-use crate::cut::remesh;
 use crate::cut::report::{CutEvent, StepReport};
 use crate::cut::restrictions;
+use crate::cut::{relax, remesh};
 use crate::mesh::VertexId;
 use crate::mesh::delaunay::legalize;
 use glam::DVec3;
@@ -59,6 +59,46 @@ impl SurfaceCutter {
     /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
     /// that moves the surface more than `flip_deviation` or joins two active
     /// nodes.
+    /// Relaxation behind the scalpel ([`relax`](crate::cut::relax), our
+    /// addition): once no active node is next to the nodes the incisions
+    /// left, the free nodes around them are moved to better their triangles,
+    /// each put back on the surface before cutting and followed by flips.
+    pub(super) fn relax_behind(&mut self, report: &mut StepReport, before: &[VertexId]) {
+        if self.params.relaxation == 0 {
+            return;
+        }
+        let active = self.active_nodes();
+        relax::note_behind(&mut self.behind, report, before, &active);
+        let ready = relax::take_ready(&mut self.behind, &self.mesh, &active);
+        if ready.is_empty() {
+            return;
+        }
+        let nodes = relax::free_nodes_around(&self.mesh, &ready, &active);
+        let surface = OnReference {
+            reference: std::sync::Arc::clone(&self.reference),
+            limit: self.params.flip_deviation * self.h_mean,
+        };
+        let mut moved = 0;
+        for _ in 0..self.params.relaxation {
+            let mut any = false;
+            for &v in &nodes {
+                if relax::is_free(&self.mesh, v, &active)
+                    && relax::relax_node(&mut self.mesh, v, Some(&surface))
+                {
+                    moved += 1;
+                    any = true;
+                    self.legalize_around(report, v);
+                }
+            }
+            if !any {
+                break;
+            }
+        }
+        if moved > 0 {
+            report.push(CutEvent::Relaxed(moved));
+        }
+    }
+
     pub(super) fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
         let seeds = remesh::star_edges(&self.mesh, a);
         let forbidden = &self.scalpels[self.sc].forbidden;
@@ -206,5 +246,42 @@ impl SurfaceCutter {
         let centre = sum / k;
         (self.mesh.position(n) - centre).dot(normal).abs()
             <= 2.0 * self.params.flip_deviation * self.h_mean
+    }
+}
+
+/// The reference surface as relaxation sees it: a moved node goes back onto
+/// it, and its triangles stay within `flip_deviation` of it (the limit flips
+/// keep), or no farther than they were.
+struct OnReference {
+    reference: std::sync::Arc<super::reference::ReferenceSurface>,
+    limit: f64,
+}
+
+impl OnReference {
+    /// How far the triangles at `v` stray from the surface with `v` at `p`:
+    /// the largest distance of their centroids and of the midpoints of the
+    /// edges at `v`.
+    fn stray(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
+        let mut worst: f64 = 0.0;
+        for h in mesh.outgoing(v) {
+            let b = mesh.position(mesh.target(h));
+            worst = worst.max(self.reference.distance(0.5 * (p + b)));
+            if mesh.face(h).is_some() {
+                let c = mesh.position(mesh.target(mesh.next(h)));
+                worst = worst.max(self.reference.distance((p + b + c) / 3.0));
+            }
+        }
+        worst
+    }
+}
+
+impl relax::Surface for OnReference {
+    fn onto(&self, p: DVec3) -> DVec3 {
+        self.reference.closest_point(p)
+    }
+
+    fn keeps_shape(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> bool {
+        let after = self.stray(mesh, v, p);
+        after <= self.limit || after <= self.stray(mesh, v, mesh.position(v))
     }
 }

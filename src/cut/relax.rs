@@ -1,0 +1,333 @@
+//! Relaxation behind the scalpel: our addition to the paper (issue 11), used
+//! by both Delaunay cutters.
+//!
+//! The paper's remeshing (§5.2.2) only flips edges and removes nodes, so the
+//! triangles an incision leaves keep the angles its nodes happened to give
+//! them (7.4° after Figure 5.16's stroke). Once the incision split has passed
+//! a region (its nodes are no longer next to an active node), the **free
+//! nodes** around the incision's new nodes (internal, not on a texture seam,
+//! not at a locked edge, not next to an active node) are moved to improve the
+//! worst triangle around them: to the optimal-Delaunay position (the
+//! area-weighted mean of their triangles' circumcentres), else to the centroid
+//! of their neighbours, else halfway to either, whichever makes the worst
+//! triangle of their star better and inverts none. Each move is followed by
+//! Delaunay flips (by the cutter, with its own restrictions). On a curved
+//! surface the moved node is put back on the surface before cutting, so
+//! relaxation does not change the skin's shape; its texture coordinate is
+//! interpolated where it lands. No node is added or removed.
+
+use super::report::{CutEvent, StepReport};
+use crate::mesh::{SurfaceMesh, VertexId};
+use glam::{DVec2, DVec3};
+
+/// The mean ratio of triangle `abc`: 4√3·area / (sum of squared edges), 1 for
+/// an equilateral triangle, 0 for a flat one. Small when an angle is small or
+/// large.
+pub(crate) fn mean_ratio(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let s = (b - a).length_squared() + (c - b).length_squared() + (a - c).length_squared();
+    if s <= 0.0 {
+        return 0.0;
+    }
+    2.0 * 3f64.sqrt() * (b - a).cross(c - a).length() / s
+}
+
+/// The worst mean ratio of the triangles at `v`, with `v` at `p`.
+fn star_quality(mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
+    mesh.vertex_faces(v)
+        .map(|f| {
+            let [a, b, c] = mesh
+                .face_vertices(f)
+                .map(|x| if x == v { p } else { mesh.position(x) });
+            mean_ratio(a, b, c)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The free nodes at and around `seeds` (their neighbours), each once: nodes
+/// relaxation may move.
+pub(crate) fn free_nodes_around(
+    mesh: &SurfaceMesh,
+    seeds: &[VertexId],
+    frozen: &[VertexId],
+) -> Vec<VertexId> {
+    let mut out: Vec<VertexId> = Vec::new();
+    for &s in seeds {
+        if !mesh.is_vertex_alive(s) {
+            continue;
+        }
+        for n in std::iter::once(s).chain(mesh.neighbours(s)) {
+            if !out.contains(&n) && is_free(mesh, n, frozen) {
+                out.push(n);
+            }
+        }
+    }
+    out
+}
+
+/// Adds to `behind` the nodes a step's incisions left: those its report
+/// names (entry fix-up, incision split, exit, annihilation and branch nodes)
+/// and the active nodes of `before` that are active no more.
+pub(crate) fn note_behind(
+    behind: &mut Vec<VertexId>,
+    report: &StepReport,
+    before: &[VertexId],
+    active: &[VertexId],
+) {
+    for e in &report.events {
+        match e {
+            CutEvent::EntryFixUp { nodes } | CutEvent::IncisionSplit { nodes, .. } => {
+                behind.extend_from_slice(nodes)
+            }
+            CutEvent::ExitPredicted { node, .. }
+            | CutEvent::Annihilated { node, .. }
+            | CutEvent::Branched { node, .. } => behind.push(*node),
+            _ => {}
+        }
+    }
+    behind.extend(before.iter().filter(|v| !active.contains(v)));
+    behind.sort_unstable();
+    behind.dedup();
+}
+
+/// Takes from `behind` the nodes no active node is next to any more (and
+/// drops those gone), leaving the others to wait.
+pub(crate) fn take_ready(
+    behind: &mut Vec<VertexId>,
+    mesh: &SurfaceMesh,
+    active: &[VertexId],
+) -> Vec<VertexId> {
+    let mut ready = Vec::new();
+    behind.retain(|&v| {
+        if !mesh.is_vertex_alive(v) {
+            return false;
+        }
+        if active.contains(&v) || mesh.neighbours(v).any(|n| active.contains(&n)) {
+            return true;
+        }
+        ready.push(v);
+        false
+    });
+    ready
+}
+
+/// Whether relaxation may move `v`: internal, not on a texture seam, with no
+/// locked edge, not an active node or next to one.
+pub(crate) fn is_free(mesh: &SurfaceMesh, v: VertexId, frozen: &[VertexId]) -> bool {
+    !mesh.is_boundary_vertex(v)
+        && !mesh.is_seam_vertex(v)
+        && !frozen.contains(&v)
+        && !mesh.neighbours(v).any(|n| frozen.contains(&n))
+        && !mesh.outgoing(v).any(|h| mesh.is_locked(h.edge()))
+}
+
+/// A 2D frame at a node: its tangent plane (the plane itself in a planar
+/// mesh).
+struct Frame {
+    o: DVec3,
+    u: DVec3,
+    w: DVec3,
+}
+
+impl Frame {
+    fn at(mesh: &SurfaceMesh, v: VertexId) -> Self {
+        let n = mesh
+            .vertex_faces(v)
+            .map(|f| mesh.face_normal(f))
+            .sum::<DVec3>()
+            .normalize_or(DVec3::Z);
+        let axis = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let u = n.cross(axis).cross(n).normalize();
+        Self {
+            o: mesh.position(v),
+            u,
+            w: n.cross(u),
+        }
+    }
+
+    fn p2(&self, x: DVec3) -> DVec2 {
+        let d = x - self.o;
+        DVec2::new(d.dot(self.u), d.dot(self.w))
+    }
+}
+
+/// The circumcentre of the 2D triangle `(0, p, q)`.
+fn circumcentre(p: DVec2, q: DVec2) -> Option<DVec2> {
+    let d = 2.0 * p.perp_dot(q);
+    if d.abs() <= f64::MIN_POSITIVE {
+        return None;
+    }
+    let (pp, qq) = (p.length_squared(), q.length_squared());
+    Some(DVec2::new(q.y * pp - p.y * qq, p.x * qq - q.x * pp) / d)
+}
+
+/// The surface before cutting, for relaxation on a curved surface.
+pub(crate) trait Surface {
+    /// The point of the surface nearest `p`.
+    fn onto(&self, p: DVec3) -> DVec3;
+    /// Whether `v` at `p` keeps its triangles as close to the surface as
+    /// the cutter allows (or no farther than they are).
+    fn keeps_shape(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> bool;
+}
+
+/// Moves the free node `v` where its worst triangle gets better (see the
+/// module's documentation). On a curved surface `surface` puts the node back
+/// on the surface before cutting; `None` for a planar mesh (z = 0). Returns
+/// whether it moved.
+pub(crate) fn relax_node(
+    mesh: &mut SurfaceMesh,
+    v: VertexId,
+    surface: Option<&dyn Surface>,
+) -> bool {
+    let planar = surface.is_none();
+    let frame = Frame::at(mesh, v);
+    // The star, in the frame: each face with its two other corners (in order).
+    let star: Vec<(crate::mesh::FaceId, [VertexId; 2])> = mesh
+        .outgoing(v)
+        .filter_map(|h| {
+            let f = mesh.face(h)?;
+            Some((f, [mesh.target(h), mesh.target(mesh.next(h))]))
+        })
+        .collect();
+    if star.len() < 3 {
+        return false;
+    }
+    let p2 = |x: VertexId| {
+        if planar {
+            (mesh.position(x) - frame.o).truncate()
+        } else {
+            frame.p2(mesh.position(x))
+        }
+    };
+    let (mut area, mut odt, mut centroid) = (0.0, DVec2::ZERO, DVec2::ZERO);
+    for &(_, [b, c]) in &star {
+        let (pb, pc) = (p2(b), p2(c));
+        centroid += pb;
+        let a = 0.5 * pb.perp_dot(pc);
+        if let Some(cc) = circumcentre(pb, pc)
+            && a > 0.0
+        {
+            odt += cc * a;
+            area += a;
+        }
+    }
+    centroid /= star.len() as f64;
+    let mut candidates = vec![centroid, centroid * 0.5];
+    if area > 0.0 {
+        let odt = odt / area;
+        candidates.splice(0..0, [odt, odt * 0.5]);
+    }
+    let here = mesh.position(v);
+    let before = star_quality(mesh, v, here);
+    for c in candidates {
+        // The star triangle the candidate lies in, and where that is in 3D.
+        let Some((f, w)) = star.iter().find_map(|&(f, [b, cc])| {
+            let (pb, pc) = (p2(b), p2(cc));
+            let d = pb.perp_dot(pc);
+            if d <= 0.0 {
+                return None;
+            }
+            let wb = c.perp_dot(pc) / d;
+            let wc = pb.perp_dot(c) / d;
+            let wa = 1.0 - wb - wc;
+            (wa >= 0.0 && wb >= 0.0 && wc >= 0.0).then_some((f, [wa, wb, wc]))
+        }) else {
+            continue;
+        };
+        let target = match surface {
+            None => (frame.o.truncate() + c).extend(0.0),
+            Some(s) => {
+                let [_, b, cc] = star_corners(mesh, f, v);
+                s.onto(here * w[0] + mesh.position(b) * w[1] + mesh.position(cc) * w[2])
+            }
+        };
+        if !target.is_finite()
+            || !mesh.can_move_vertex(v, target)
+            || surface.is_some_and(|s| !s.keeps_shape(mesh, v, target))
+        {
+            continue;
+        }
+        let after = star_quality(mesh, v, target);
+        if after <= before * (1.0 + 1e-9) {
+            continue;
+        }
+        let uv = mesh.has_uvs().then(|| {
+            let [ha, hb, hc] = star_halfedges(mesh, f, v);
+            mesh.corner_uv(ha) * w[0] + mesh.corner_uv(hb) * w[1] + mesh.corner_uv(hc) * w[2]
+        });
+        mesh.set_position(v, target);
+        if let Some(uv) = uv {
+            let spokes: Vec<_> = mesh.outgoing(v).collect();
+            for h in spokes {
+                if mesh.face(h).is_some() {
+                    mesh.set_corner_uv(h, uv);
+                }
+            }
+        }
+        return true;
+    }
+    false
+}
+
+/// The corners of `f` starting at `v`.
+fn star_corners(mesh: &SurfaceMesh, f: crate::mesh::FaceId, v: VertexId) -> [VertexId; 3] {
+    star_halfedges(mesh, f, v).map(|h| mesh.origin(h))
+}
+
+/// The half-edges of `f` starting at the one leaving `v`.
+fn star_halfedges(
+    mesh: &SurfaceMesh,
+    f: crate::mesh::FaceId,
+    v: VertexId,
+) -> [crate::mesh::HalfEdgeId; 3] {
+    let hs = mesh.face_halfedges(f);
+    let k = hs.iter().position(|&h| mesh.origin(h) == v).unwrap_or(0);
+    [hs[k], hs[(k + 1) % 3], hs[(k + 2) % 3]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::grid;
+
+    #[test]
+    fn a_node_pulled_aside_is_moved_back_to_improve_its_star() {
+        let mut m = grid(4, 4);
+        let v = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::new(2.0, 2.0, 0.0))
+            .unwrap();
+        m.set_position(v, DVec3::new(2.7, 2.1, 0.0));
+        let before = star_quality(&m, v, m.position(v));
+        assert!(relax_node(&mut m, v, None));
+        let after = star_quality(&m, v, m.position(v));
+        assert!(after > before, "{before} -> {after}");
+        m.validate().unwrap();
+        // The node lands nearer its lattice place, and has no reason to move
+        // on from a star that is already at its best.
+        assert!((m.position(v) - DVec3::new(2.0, 2.0, 0.0)).length() < 0.7);
+        let mut moves = 0;
+        while moves < 50 && relax_node(&mut m, v, None) {
+            moves += 1;
+        }
+        assert!(moves < 50, "relaxation does not settle");
+    }
+
+    #[test]
+    fn boundary_seam_and_frozen_nodes_are_not_free() {
+        let m = grid(3, 3);
+        let centre = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::new(1.0, 1.0, 0.0))
+            .unwrap();
+        let corner = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::ZERO)
+            .unwrap();
+        let free = free_nodes_around(&m, &[corner], &[]);
+        assert!(
+            free.contains(&centre) && !free.contains(&corner),
+            "{free:?}"
+        );
+        assert!(free_nodes_around(&m, &[corner], &[centre]).is_empty());
+    }
+}
