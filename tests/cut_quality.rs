@@ -315,7 +315,11 @@ fn relaxation_betters_the_cut_without_adding_nodes_or_leaving_the_surface() {
     for (name, n) in planar {
         let t = trajectory(name);
         let mut paper = DelaunayCutter::new(grid(n, n), CutParams::paper());
-        let mut ours = DelaunayCutter::new(grid(n, n), CutParams::default());
+        let relaxed = CutParams {
+            relaxation: CutParams::default().relaxation,
+            ..CutParams::paper()
+        };
+        let mut ours = DelaunayCutter::new(grid(n, n), relaxed);
         let a = replay(&mut paper, &t, true, |_, _| {});
         let b = replay(&mut ours, &t, true, |_, _| {});
         assert!(a.valid && b.valid, "{name}");
@@ -355,6 +359,30 @@ fn relaxation_betters_the_cut_without_adding_nodes_or_leaving_the_surface() {
             "{name}: paper {}, ours {}",
             a.max_surface_deviation_over_h,
             b.max_surface_deviation_over_h
+        );
+    }
+}
+
+#[test]
+fn the_incision_follows_the_path_within_a_quarter_of_h_and_grows_the_mesh_less_than_the_paper() {
+    use bevy_incision::cut::replay;
+    // Figure 5.16's wavy stroke (eps_edge = h/3) and Figure 5.8's: with the
+    // paper's method the incision strays 0.53 h from the wave; following the
+    // path at its bends keeps it within h/4, and the mesh still grows less
+    // than the paper's (+10 and +57 triangles).
+    for (name, n, paper_growth) in [("fig5_16.json", 5, 10), ("fig5_8.json", 19, 57)] {
+        let t = trajectory(name);
+        let mut paper = DelaunayCutter::new(grid(n, n), CutParams::paper());
+        let mut ours = DelaunayCutter::new(grid(n, n), CutParams::default());
+        let a = replay(&mut paper, &t, true, |_, _| {});
+        let b = replay(&mut ours, &t, true, |_, _| {});
+        assert!(a.valid && b.valid, "{name}");
+        let hb = b.hausdorff_over_h.unwrap();
+        assert!(hb <= 0.25, "{name}: {hb}");
+        assert!(hb <= a.hausdorff_over_h.unwrap(), "{name}: {a:?} / {b:?}");
+        assert!(
+            b.end_triangles - b.start_triangles <= paper_growth,
+            "{name}: {b:?}"
         );
     }
 }

@@ -64,6 +64,20 @@ pub struct CutParams {
     /// worst triangle. 0 turns it off, as in the paper.
     #[serde(default = "default_relaxation")]
     pub relaxation: usize,
+    /// Following the path (our addition, issue 11): in the plane, where the
+    /// stored scalpel path strays from the incision's last straight piece
+    /// (the cut edges) by more than this fraction of the length scale, an
+    /// incision node is put where it strays most (if that is `eps_edge` from
+    /// the incision's last node and from the active node), so a curve stays a
+    /// curve. `None`, as in the paper: nodes only where the Delaunay test
+    /// asks. (On a curved surface the cutter already splits where the path
+    /// strays from the chord by `flip_deviation`, a tighter limit.)
+    #[serde(default = "default_bend_tolerance")]
+    pub bend_tolerance: Option<f64>,
+}
+
+fn default_bend_tolerance() -> Option<f64> {
+    Some(0.25)
 }
 
 fn default_relaxation() -> usize {
@@ -91,6 +105,7 @@ impl Default for CutParams {
             flip_deviation: default_flip_deviation(),
             min_submove: default_min_submove(),
             relaxation: default_relaxation(),
+            bend_tolerance: default_bend_tolerance(),
         }
     }
 }
@@ -103,6 +118,7 @@ impl CutParams {
     pub fn paper() -> Self {
         Self {
             relaxation: 0,
+            bend_tolerance: None,
             ..Self::default()
         }
     }

@@ -463,17 +463,21 @@ impl DelaunayCutter {
         let pa = self.pos2(a);
         let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
         let (p1, p2) = (self.pos2(quad.o1), self.pos2(quad.o2));
-        if geom::is_delaunay_edge_2d(pa, c, p1, p2) {
-            return false;
-        }
         let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
             return false;
         };
-        let mut hit: Option<(usize, DVec2)> = None;
-        for (i, w) in path.windows(2).enumerate() {
-            if let Some((_, x)) = segment_crossing(w[0], w[1], p1, p2) {
-                hit = Some((i, x));
-                break;
+        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
+        let bend = if legal { self.bend(path, c, a) } else { None };
+        if legal && bend.is_none() {
+            return false;
+        }
+        let mut hit: Option<(usize, DVec2)> = bend.map(|i| (i, path[i]));
+        if !legal {
+            for (i, w) in path.windows(2).enumerate() {
+                if let Some((_, x)) = segment_crossing(w[0], w[1], p1, p2) {
+                    hit = Some((i, x));
+                    break;
+                }
             }
         }
         let Some((seg, x)) = hit.or_else(|| segment_crossing(c, pa, p1, p2).map(|(_, x)| (0, x)))
@@ -497,6 +501,29 @@ impl DelaunayCutter {
         }
         self.record().realized.push(x.extend(0.0));
         true
+    }
+
+    /// Following the path (our addition, [`CutParams::bend_tolerance`]): the
+    /// index of the point of the stored `path` that strays most from the
+    /// incision's last straight piece, from `c` to the active node `a`, when
+    /// it strays more than the tolerance and lies `eps_edge` from both ends.
+    fn bend(&self, path: &[DVec2], c: DVec2, a: VertexId) -> Option<usize> {
+        let tol = self.params.bend_tolerance? * self.scale_at(a);
+        let eps = self.params.eps_edge * self.scale_at(a);
+        let pa = self.pos2(a);
+        let (d, i) = path
+            .iter()
+            .enumerate()
+            .skip(1)
+            .take(path.len().saturating_sub(2))
+            .map(|(i, &p)| {
+                let q =
+                    geom::point_segment_distance(p.extend(0.0), c.extend(0.0), pa.extend(0.0)).0;
+                (q, i)
+            })
+            .max_by(|x, y| x.0.total_cmp(&y.0))?;
+        let x = path[i];
+        (d > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
     }
 
     /// Figure 5.7: exit prediction, dissection and contraction.
