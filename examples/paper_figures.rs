@@ -36,6 +36,12 @@
 //!   branches round both legs (`fig5_14.svg`); Figure 5.18, a branch into
 //!   three on a coarse monkey saddle (`fig5_18.svg`).
 //!
+//! Every Delaunay run is made twice (issue 11): with the paper's method as it
+//! is written ([`CutParams::paper`]: `"method": "paper"`) and with ours, the
+//! defaults (`"method": "ours"`: relaxation behind the scalpel, the path
+//! followed at its bends). The pictures are of ours; Figures 5.16 (h̄/3) and
+//! 5.8 are also drawn with the paper's method (`*_paper.svg`).
+//!
 //! The strokes are the trajectories in `docs/trajectories/`, generated here
 //! and written there too when that folder exists.
 
@@ -363,11 +369,30 @@ fn main() -> ExitCode {
             let _ = std::fs::write(traj_dir.join(format!("{name}.json")), t.to_json());
         }
     }
-    let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
+    let line_of = |experiment: &str, mesh: &str, cutter: &str, method: &str, s: &ReplayStats| {
         println!(
-            "{{\"experiment\": \"{experiment}\", \"mesh\": \"{mesh}\", \"cutter\": \"{cutter}\", {}}}",
+            "{{\"experiment\": \"{experiment}\", \"mesh\": \"{mesh}\", \"cutter\": \"{cutter}\", \"method\": \"{method}\", {}}}",
             s.json_fields()
         );
+    };
+    // Ours (the defaults); subdivision has no method but its own.
+    let line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
+        let method = if cutter == "subdivision" {
+            "subdivision"
+        } else {
+            "ours"
+        };
+        line_of(experiment, mesh, cutter, method, s)
+    };
+    // The same Delaunay run with the paper's method.
+    let paper_line = |experiment: &str, mesh: &str, cutter: &str, s: &ReplayStats| {
+        line_of(experiment, mesh, cutter, "paper", s)
+    };
+    let paper = |p: CutParams| CutParams {
+        relaxation: 0,
+        bend_tolerance: None,
+        boundary_slide: None,
+        ..p
     };
 
     // Figure 5.16.
@@ -386,8 +411,24 @@ fn main() -> ExitCode {
         )),
         &t16,
     );
+    let d3p = run(
+        Box::new(DelaunayCutter::new(
+            grid(5, 5),
+            paper(CutParams::with_eps_edge(1.0 / 3.0)),
+        )),
+        &t16,
+    );
+    let d8p = run(
+        Box::new(DelaunayCutter::new(
+            grid(5, 5),
+            paper(CutParams::with_eps_edge(1.0 / 8.0)),
+        )),
+        &t16,
+    );
     line("fig5.16", "grid:5x5", "subdivision", &sub.stats);
+    paper_line("fig5.16", "grid:5x5", "delaunay eps_edge=h/3", &d3p.stats);
     line("fig5.16", "grid:5x5", "delaunay eps_edge=h/3", &d3.stats);
+    paper_line("fig5.16", "grid:5x5", "delaunay eps_edge=h/8", &d8p.stats);
     line("fig5.16", "grid:5x5", "delaunay eps_edge=h/8", &d8.stats);
     let grown = |r: &Run| r.stats.end_triangles as i64 - r.stats.start_triangles as i64;
     write(
@@ -411,6 +452,18 @@ fn main() -> ExitCode {
                 "Delaunay, eps_edge = h̄/3: {:+} triangles, smallest angle {:.1}°",
                 grown(&d3),
                 d3.stats.min_angle_deg
+            ),
+        ),
+    );
+    write(
+        "fig5_16_delaunay_h3_paper.svg",
+        picture(
+            &d3p,
+            &t16,
+            format!(
+                "The paper's method, h̄/3: {:+} triangles, smallest angle {:.1}°",
+                grown(&d3p),
+                d3p.stats.min_angle_deg
             ),
         ),
     );
@@ -470,7 +523,26 @@ fn main() -> ExitCode {
         &t8,
     );
     let big_sub = run(Box::new(SubdivisionCutter::new(grid(19, 19))), &t8);
+    let bigp = run(
+        Box::new(DelaunayCutter::new(
+            grid(19, 19),
+            paper(CutParams::with_eps_edge(1.0 / 3.0)),
+        )),
+        &t8,
+    );
+    paper_line("fig5.8", "grid:19x19", "delaunay eps_edge=h/3", &bigp.stats);
     line("fig5.8", "grid:19x19", "delaunay eps_edge=h/3", &big.stats);
+    write(
+        "fig5_8_paper.svg",
+        picture(
+            &bigp,
+            &t8,
+            format!(
+                "The paper's method, h̄/3, on 722 triangles: {:+} triangles",
+                grown(&bigp)
+            ),
+        ),
+    );
     line("fig5.8", "grid:19x19", "subdivision", &big_sub.stats);
     write(
         "fig5_8.svg",
@@ -489,6 +561,11 @@ fn main() -> ExitCode {
         Box::new(DelaunayCutter::new(grid(19, 19), CutParams::default())),
         &t13p,
     );
+    let plane13p = run(
+        Box::new(DelaunayCutter::new(grid(19, 19), CutParams::paper())),
+        &t13p,
+    );
+    paper_line("fig5_13_plane", "grid:19x19", "delaunay", &plane13p.stats);
     line("fig5_13_plane", "grid:19x19", "delaunay", &plane13.stats);
     write(
         "fig5_13_plane.svg",
@@ -506,6 +583,9 @@ fn main() -> ExitCode {
     let t19 = fig5_19_strokes();
     let mut surface = SurfaceCutter::new(bell(14), CutParams::default());
     let stats = replay_blade(&mut surface, &t19, true, |_, _| {});
+    let mut surface_paper = SurfaceCutter::new(bell(14), CutParams::paper());
+    let stats_paper = replay_blade(&mut surface_paper, &t19, true, |_, _| {});
+    paper_line("fig5.19", "bell:14", "delaunay", &stats_paper);
     line("fig5.19", "bell:14", "delaunay", &stats);
     let b19 = Run {
         mesh: surface.into_mesh(),
@@ -574,8 +654,15 @@ fn main() -> ExitCode {
     );
     let mut tilted = SurfaceCutter::new(bell(14), CutParams::default());
     let tilted_stats = replay_blade(&mut tilted, &bell_tilted_stroke(), true, |_, _| {});
+    let mut tilted_paper = SurfaceCutter::new(bell(14), CutParams::paper());
+    let tilted_paper_stats =
+        replay_blade(&mut tilted_paper, &bell_tilted_stroke(), true, |_, _| {});
+    paper_line("bell_tilted", "bell:14", "delaunay", &tilted_paper_stats);
     line("bell_tilted", "bell:14", "delaunay", &tilted_stats);
 
+    let mut spot_paper = SurfaceCutter::new(spot.clone(), CutParams::paper());
+    let spot_paper_stats = replay_blade(&mut spot_paper, &spot_traj, true, |_, _| {});
+    paper_line("skin", "assets/spot", "delaunay", &spot_paper_stats);
     let mut spot_cutter = SurfaceCutter::new(spot, CutParams::default());
     let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
     line("skin", "assets/spot", "delaunay", &spot_stats);
@@ -635,10 +722,13 @@ fn main() -> ExitCode {
     ];
     let mut several_valid = true;
     for (name, spec, mesh, t, projection) in several {
+        let mut p = SurfaceCutter::new(mesh.clone(), CutParams::paper());
+        let paper_stats = replay_blade(&mut p, &t, true, |_, _| {});
+        paper_line(name, spec, "delaunay", &paper_stats);
         let mut c = SurfaceCutter::new(mesh, CutParams::default());
         let stats = replay_blade(&mut c, &t, true, |_, _| {});
         line(name, spec, "delaunay", &stats);
-        several_valid &= stats.valid;
+        several_valid &= stats.valid && paper_stats.valid;
         let overlays = match projection {
             Projection::Top => t
                 .polylines()
@@ -672,10 +762,15 @@ fn main() -> ExitCode {
         );
     }
 
-    let all_valid = [&sub, &d3, &d8, &big, &big_sub, &plane13, &b19, &sub19]
-        .iter()
-        .all(|r| r.stats.valid)
+    let all_valid = [
+        &sub, &d3, &d8, &d3p, &d8p, &big, &bigp, &big_sub, &plane13, &plane13p, &b19, &sub19,
+    ]
+    .iter()
+    .all(|r| r.stats.valid)
+        && stats_paper.valid
         && tilted_stats.valid
+        && tilted_paper_stats.valid
+        && spot_paper_stats.valid
         && spot_stats.valid
         && several_valid;
     if all_valid {

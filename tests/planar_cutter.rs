@@ -415,11 +415,16 @@ fn delaunay_adds_fewer_and_better_triangles_than_subdivision() {
             v(x, 2.5 + (std::f64::consts::TAU * x / 2.5).sin())
         })
         .collect();
-    let mut d = delaunay_5x5();
+    // The paper's method (§5.4: about a sixth of subdivision's growth) and
+    // ours, which follows the wave within h/4 and pays for it in nodes.
+    let mut d = DelaunayCutter::new(grid(5, 5), CutParams::paper());
     play(&mut d, std::slice::from_ref(&path), DILATION_SLACK);
+    let mut ours = delaunay_5x5();
+    play(&mut ours, std::slice::from_ref(&path), DILATION_SLACK);
     let mut s = SubdivisionCutter::new(grid(5, 5));
     play(&mut s, &[path], 1e-9);
     let (qd, qs) = (metrics::quality(d.mesh()), metrics::quality(s.mesh()));
+    let qo = metrics::quality(ours.mesh());
     let grown = |q: &metrics::MeshQuality| q.triangles as i64 - 50;
     assert!(grown(&qs) > 0);
     assert!(
@@ -428,7 +433,14 @@ fn delaunay_adds_fewer_and_better_triangles_than_subdivision() {
         qd.triangles,
         qs.triangles
     );
+    assert!(
+        2 * grown(&qo) <= grown(&qs),
+        "{} vs {}",
+        qo.triangles,
+        qs.triangles
+    );
     assert!(qd.min_angle_deg > qs.min_angle_deg);
+    assert!(qo.min_angle_deg > qs.min_angle_deg);
 }
 
 #[test]

@@ -74,6 +74,19 @@ pub struct CutParams {
     /// strays from the chord by `flip_deviation`, a tighter limit.)
     #[serde(default = "default_bend_tolerance")]
     pub bend_tolerance: Option<f64>,
+    /// Sliding boundary nodes (our addition, issue 11): where an entry or an
+    /// exit point lies on a straight stretch of the boundary within this
+    /// fraction of the length scale of a boundary node (but farther than the
+    /// paper's snapping distance), that node slides along the boundary to
+    /// the point instead of a node being inserted beside it, which would
+    /// leave a short boundary edge and a thin triangle on it. `None`, as in
+    /// the paper.
+    #[serde(default = "default_boundary_slide")]
+    pub boundary_slide: Option<f64>,
+}
+
+fn default_boundary_slide() -> Option<f64> {
+    Some(1.0 / 3.0)
 }
 
 fn default_bend_tolerance() -> Option<f64> {
@@ -106,6 +119,7 @@ impl Default for CutParams {
             min_submove: default_min_submove(),
             relaxation: default_relaxation(),
             bend_tolerance: default_bend_tolerance(),
+            boundary_slide: default_boundary_slide(),
         }
     }
 }
@@ -113,12 +127,14 @@ impl Default for CutParams {
 impl CutParams {
     /// The paper's method as it is written: the defaults with our additions
     /// to the cut's quality (issue 11: relaxation behind the scalpel, the
-    /// path followed at its bends) turned off. For reproducing the paper's
+    /// path followed at its bends, boundary nodes slid to entry and exit
+    /// points) turned off. For reproducing the paper's
     /// figures and measuring what the additions give.
     pub fn paper() -> Self {
         Self {
             relaxation: 0,
             bend_tolerance: None,
+            boundary_slide: None,
             ..Self::default()
         }
     }

@@ -545,7 +545,9 @@ impl DelaunayCutter {
         ) else {
             return;
         };
-        let Some((z, forbidden)) = remesh::exit_through(report, &mut self.mesh, a, l, y, reach)
+        let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
+        let Some((z, forbidden)) =
+            remesh::exit_through(report, &mut self.mesh, a, l, y, reach, slide)
         else {
             return;
         };

@@ -169,8 +169,11 @@ pub(crate) fn enter_boundary(
         (mesh.position(u) - x).length(),
         (mesh.position(w) - x).length(),
     );
+    let slide = params.boundary_slide.map(|f| f * scale);
     let (node, snapped) = if du.min(dw) < eps {
         (if du <= dw { u } else { w }, true)
+    } else if let Some(n) = slide.and_then(|limit| slide_boundary_node(mesh, h, x, limit)) {
+        (n, true)
     } else if mesh.can_split_edge(h.edge(), x).is_ok() {
         (mesh.split_edge(h.edge(), x), false)
     } else {
@@ -183,6 +186,59 @@ pub(crate) fn enter_boundary(
         snapped,
     });
     Some(node)
+}
+
+/// Sliding a boundary node ([`CutParams::boundary_slide`], our addition):
+/// the end of boundary half-edge `h` nearest `x` (a point on it), when it is
+/// within `limit` of `x`, lies on a straight stretch of a planar boundary
+/// (exactly in line with its two boundary neighbours), is not on a texture
+/// seam and has no locked edge, is moved along the boundary to `x` if no
+/// triangle inverts or becomes degenerate. Its texture coordinate follows
+/// along the edge. Returns the node.
+pub(crate) fn slide_boundary_node(
+    mesh: &mut SurfaceMesh,
+    h: HalfEdgeId,
+    x: DVec3,
+    limit: f64,
+) -> Option<VertexId> {
+    let (u, w) = (mesh.origin(h), mesh.target(h));
+    let (pu, pw) = (mesh.position(u), mesh.position(w));
+    let (n, other, pn, po) = if (pu - x).length() <= (pw - x).length() {
+        (u, w, pu, pw)
+    } else {
+        (w, u, pw, pu)
+    };
+    if (pn - x).length() > limit || !mesh.is_boundary_vertex(n) || mesh.is_seam_vertex(n) {
+        return None;
+    }
+    // Its two boundary neighbours: along its outgoing boundary half-edge and
+    // the one coming in.
+    let out = mesh.vertex_halfedge(n);
+    if mesh.face(out).is_some() {
+        return None;
+    }
+    let (next, prev) = (mesh.target(out), mesh.origin(mesh.prev(out)));
+    let (a, b) = (mesh.position(prev), mesh.position(next));
+    let planar = [a, b, pn, x].iter().all(|p| p.z == 0.0);
+    if !planar
+        || orient2d(a.truncate(), pn.truncate(), b.truncate()) != 0.0
+        || mesh.outgoing(n).any(|s| mesh.is_locked(s.edge()))
+        || !mesh.can_move_vertex(n, x)
+    {
+        return None;
+    }
+    let t = ((x - pn).length() / (po - pn).length().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    let uv = mesh.vertex_uv(n).lerp(mesh.vertex_uv(other), t);
+    mesh.set_position(n, x);
+    if mesh.has_uvs() {
+        let spokes: Vec<HalfEdgeId> = mesh.outgoing(n).collect();
+        for s in spokes {
+            if mesh.face(s).is_some() {
+                mesh.set_corner_uv(s, uv);
+            }
+        }
+    }
+    Some(n)
 }
 
 /// Figure 5.6, the entry fix-up: nodes are added at the entry point `x` in
@@ -336,6 +392,7 @@ pub(crate) fn exit_through(
     l: HalfEdgeId,
     y: DVec3,
     reach: f64,
+    slide: Option<f64>,
 ) -> Option<(VertexId, Vec<EdgeId>)> {
     let (u, w) = (mesh.origin(l), mesh.target(l));
     let snap = 0.5 * reach;
@@ -343,6 +400,8 @@ pub(crate) fn exit_through(
         u
     } else if (mesh.position(w) - y).length() < snap {
         w
+    } else if let Some(n) = slide.and_then(|limit| slide_boundary_node(mesh, l, y, limit)) {
+        n
     } else if mesh.can_split_edge(l.edge(), y).is_ok() {
         mesh.split_edge(l.edge(), y)
     } else {

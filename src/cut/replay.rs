@@ -38,6 +38,13 @@ pub struct ReplayStats {
     /// changed none): the cut's own quality, which the whole mesh's figures
     /// hide behind the untouched triangles.
     pub cut_angles_deg: Option<(f64, f64)>,
+    /// [`ReplayStats::cut_angles_deg`] of the triangles farther than h̄/6 (the
+    /// default `eps_entry`) from every incision's ends (its first and last
+    /// realized points: entry, and exit or where it was lifted), and of those
+    /// nearer ([`metrics::changed_angles_near_deg`]).
+    pub cut_angles_away_deg: Option<(f64, f64)>,
+    /// See [`ReplayStats::cut_angles_away_deg`].
+    pub cut_angles_near_ends_deg: Option<(f64, f64)>,
     /// The first validation error, if any.
     pub invalid_reason: Option<String>,
     /// Median time of a scalpel call, microseconds.
@@ -182,7 +189,20 @@ fn stats(
         .reduce(f64::max);
     let mut sorted = times.clone();
     sorted.sort_by(f64::total_cmp);
+    let ends: Vec<glam::DVec3> = incisions
+        .iter()
+        .flat_map(|r| r.realized.first().into_iter().chain(r.realized.last()))
+        .copied()
+        .collect();
+    let [away, near] = metrics::changed_angles_near_deg(
+        original,
+        mesh,
+        &ends,
+        super::CutParams::default().eps_entry * h,
+    );
     ReplayStats {
+        cut_angles_away_deg: away,
+        cut_angles_near_ends_deg: near,
         start_triangles: original.face_count(),
         end_triangles: q.triangles,
         min_angle_deg: q.min_angle_deg,
@@ -206,7 +226,7 @@ impl ReplayStats {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
         let angle = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.3}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"cut_min_angle_away_deg\": {}, \"cut_max_angle_away_deg\": {}, \"cut_min_angle_near_ends_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
@@ -218,6 +238,9 @@ impl ReplayStats {
             self.valid,
             angle(self.cut_angles_deg.map(|a| a.0)),
             angle(self.cut_angles_deg.map(|a| a.1)),
+            angle(self.cut_angles_away_deg.map(|a| a.0)),
+            angle(self.cut_angles_away_deg.map(|a| a.1)),
+            angle(self.cut_angles_near_ends_deg.map(|a| a.0)),
             self.step_us_median,
             self.step_us_max
         )

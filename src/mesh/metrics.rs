@@ -64,6 +64,39 @@ pub fn changed_angles_deg(before: &SurfaceMesh, after: &SurfaceMesh) -> Option<(
     (lo <= hi).then(|| (lo.to_degrees(), hi.to_degrees()))
 }
 
+/// [`changed_angles_deg`] in two parts: the triangles the cut created or
+/// changed that come within `radius` of one of the points `ends` (an
+/// incision's entry and exit), and the others. Issue 11 asks for more of the
+/// others (20° to 130°) than of the first (10°), where the boundary gives the
+/// cutter little room.
+pub fn changed_angles_near_deg(
+    before: &SurfaceMesh,
+    after: &SurfaceMesh,
+    ends: &[DVec3],
+    radius: f64,
+) -> [Option<(f64, f64)>; 2] {
+    let key = |m: &SurfaceMesh, f| {
+        let mut c = m.face_positions(f).map(|p| p.to_array().map(f64::to_bits));
+        c.sort_unstable();
+        c
+    };
+    let old: std::collections::HashSet<[[u64; 3]; 3]> =
+        before.faces().map(|f| key(before, f)).collect();
+    let mut out = [(f64::INFINITY, f64::NEG_INFINITY); 2];
+    for f in after.faces().filter(|&f| !old.contains(&key(after, f))) {
+        let [a, b, c] = after.face_positions(f);
+        let near = ends
+            .iter()
+            .any(|&e| (closest_point_on_triangle(e, a, b, c).0 - e).length() <= radius);
+        let slot = &mut out[near as usize];
+        for x in after.face_angles(f) {
+            slot.0 = slot.0.min(x);
+            slot.1 = slot.1.max(x);
+        }
+    }
+    out.map(|(lo, hi)| (lo <= hi).then(|| (lo.to_degrees(), hi.to_degrees())))
+}
+
 /// The smallest triangle angle of `mesh`, in degrees (∞ for an empty mesh):
 /// [`quality`]'s `min_angle_deg` at a third of the cost, one angle per
 /// triangle (the one opposite its shortest edge), for figures reported every

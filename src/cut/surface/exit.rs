@@ -26,7 +26,9 @@ impl SurfaceCutter {
         else {
             return;
         };
-        let Some((z, forbidden)) = remesh::exit_through(report, &mut self.mesh, a, l, y, reach)
+        let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
+        let Some((z, forbidden)) =
+            remesh::exit_through(report, &mut self.mesh, a, l, y, reach, slide)
         else {
             return;
         };
