@@ -69,18 +69,25 @@ fn bench_steps(c: &mut Criterion) {
         ("grid:224x224", 224),
     ] {
         let mesh = grid(n, n);
-        let mut delaunay = DelaunayCutter::new(mesh.clone(), CutParams::default());
-        let start = prepare(&mut delaunay, n);
-        assert!(delaunay.active_node().is_some(), "the cut is in progress");
-        group.bench_function(BenchmarkId::new("delaunay", name), |b| {
-            b.iter_custom(|iters| {
-                time_steps(iters, start, || {
-                    let mut c = delaunay.clone();
-                    c.reserve(4096);
-                    c
+        // Ours (the defaults) and the paper's method (issue 11's additions
+        // off), side by side: what they cost per step.
+        for (method, params) in [
+            ("delaunay", CutParams::default()),
+            ("delaunay paper", CutParams::paper()),
+        ] {
+            let mut delaunay = DelaunayCutter::new(mesh.clone(), params);
+            let start = prepare(&mut delaunay, n);
+            assert!(delaunay.active_node().is_some(), "the cut is in progress");
+            group.bench_function(BenchmarkId::new(method, name), |b| {
+                b.iter_custom(|iters| {
+                    time_steps(iters, start, || {
+                        let mut c = delaunay.clone();
+                        c.reserve(4096);
+                        c
+                    })
                 })
-            })
-        });
+            });
+        }
         let mut subdivision = SubdivisionCutter::new(mesh);
         let start = prepare(&mut subdivision, n);
         assert!(subdivision.cut_tip().is_some(), "the cut is in progress");

@@ -83,20 +83,27 @@ fn bench_surface_steps(c: &mut Criterion) {
     for n in [22usize, 224, 707] {
         let mesh = bell(n);
         let name = format!("bell:{n} ({} triangles)", mesh.face_count());
-        let mut cutter = SurfaceCutter::new(mesh, CutParams::default());
-        let start = prepare(&mut cutter);
-        assert!(cutter.active_node().is_some(), "the cut is in progress");
-        let step = 0.25 * cutter.mean_edge_length();
-        let run = ((1.0 / step) as u64).clamp(1, 1000);
-        group.bench_function(BenchmarkId::new("delaunay", name), |b| {
-            b.iter_custom(|iters| {
-                time_steps(iters, start, step, run, || {
-                    let mut c = cutter.clone();
-                    c.reserve(4096);
-                    c
+        // Ours (the defaults) and the paper's method (issue 11's additions
+        // off), side by side: what relaxation behind the scalpel costs.
+        for (method, params) in [
+            ("delaunay", CutParams::default()),
+            ("delaunay paper", CutParams::paper()),
+        ] {
+            let mut cutter = SurfaceCutter::new(mesh.clone(), params);
+            let start = prepare(&mut cutter);
+            assert!(cutter.active_node().is_some(), "the cut is in progress");
+            let step = 0.25 * cutter.mean_edge_length();
+            let run = ((1.0 / step) as u64).clamp(1, 1000);
+            group.bench_function(BenchmarkId::new(method, &name), |b| {
+                b.iter_custom(|iters| {
+                    time_steps(iters, start, step, run, || {
+                        let mut c = cutter.clone();
+                        c.reserve(4096);
+                        c
+                    })
                 })
-            })
-        });
+            });
+        }
     }
     group.finish();
 }
