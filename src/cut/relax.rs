@@ -164,10 +164,16 @@ fn circumcentre(p: DVec2, q: DVec2) -> Option<DVec2> {
 pub(crate) trait Surface {
     /// The point of the surface nearest `p`.
     fn onto(&self, p: DVec3) -> DVec3;
-    /// Whether `v` at `p` keeps its triangles as close to the surface as
-    /// the cutter allows (or no farther than they are).
-    fn keeps_shape(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> bool;
+    /// How far the triangles at `v` stray from the surface with `v` at `p`.
+    fn stray(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> f64;
+    /// How far they may stray (or no farther than they do).
+    fn limit(&self) -> f64;
 }
+
+/// A star whose worst triangle has at least this mean ratio is left alone
+/// (a right isosceles triangle has 0.87, one of 30°, 60° and 90° 0.75): it
+/// is good already, and the work goes to the stars that need it.
+const GOOD_ENOUGH: f64 = 0.75;
 
 /// Moves the free node `v` where its worst triangle gets better (see the
 /// module's documentation). On a curved surface `surface` puts the node back
@@ -179,6 +185,11 @@ pub(crate) fn relax_node(
     surface: Option<&dyn Surface>,
 ) -> bool {
     let planar = surface.is_none();
+    let here = mesh.position(v);
+    let before = star_quality(mesh, v, here);
+    if before >= GOOD_ENOUGH {
+        return false;
+    }
     let frame = Frame::at(mesh, v);
     // The star, in the frame: each face with its two other corners (in order).
     let star: Vec<(crate::mesh::FaceId, [VertexId; 2])> = mesh
@@ -216,8 +227,7 @@ pub(crate) fn relax_node(
         let odt = odt / area;
         candidates.splice(0..0, [odt, odt * 0.5]);
     }
-    let here = mesh.position(v);
-    let before = star_quality(mesh, v, here);
+    let mut stray_before: Option<f64> = None;
     for c in candidates {
         // The star triangle the candidate lies in, and where that is in 3D.
         let Some((f, w)) = star.iter().find_map(|&(f, [b, cc])| {
@@ -240,15 +250,20 @@ pub(crate) fn relax_node(
                 s.onto(here * w[0] + mesh.position(b) * w[1] + mesh.position(cc) * w[2])
             }
         };
-        if !target.is_finite()
-            || !mesh.can_move_vertex(v, target)
-            || surface.is_some_and(|s| !s.keeps_shape(mesh, v, target))
-        {
+        if !target.is_finite() || !mesh.can_move_vertex(v, target) {
             continue;
         }
         let after = star_quality(mesh, v, target);
         if after <= before * (1.0 + 1e-9) {
             continue;
+        }
+        if let Some(s) = surface {
+            let stray = s.stray(mesh, v, target);
+            if stray > s.limit()
+                && stray > *stray_before.get_or_insert_with(|| s.stray(mesh, v, here))
+            {
+                continue;
+            }
         }
         let uv = mesh.has_uvs().then(|| {
             let [ha, hb, hc] = star_halfedges(mesh, f, v);

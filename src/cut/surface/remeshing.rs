@@ -280,8 +280,11 @@ impl relax::Surface for OnReference {
         self.reference.closest_point(p)
     }
 
-    fn keeps_shape(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> bool {
-        let after = self.stray(mesh, v, p);
-        after <= self.limit || after <= self.stray(mesh, v, mesh.position(v))
+    fn stray(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
+        OnReference::stray(self, mesh, v, p)
+    }
+
+    fn limit(&self) -> f64 {
+        self.limit
     }
 }
