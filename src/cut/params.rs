@@ -94,7 +94,7 @@ fn default_bend_tolerance() -> Option<f64> {
 }
 
 fn default_relaxation() -> usize {
-    3
+    1
 }
 
 fn default_flip_deviation() -> f64 {

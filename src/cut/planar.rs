@@ -41,6 +41,10 @@ use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
 use glam::DVec2;
 
+/// How many points of the stored path the bend test measures at most
+/// ([`CutParams::bend_tolerance`]).
+const BEND_PROBES: usize = 24;
+
 /// Where the cutter is in its cycle.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Phase {
@@ -511,12 +515,15 @@ impl DelaunayCutter {
         let tol = self.params.bend_tolerance? * self.scale_at(a);
         let eps = self.params.eps_edge * self.scale_at(a);
         let pa = self.pos2(a);
-        let (d, i) = path
-            .iter()
-            .enumerate()
-            .skip(1)
-            .take(path.len().saturating_sub(2))
-            .map(|(i, &p)| {
+        // The path is sampled far more finely than the tolerance: at most
+        // BEND_PROBES of its inner points are measured, evenly spread, so a
+        // step costs the same however long the path since the last node.
+        let inner = path.len().saturating_sub(2);
+        let stride = inner.div_ceil(BEND_PROBES).max(1);
+        let (d, i) = (1..=inner)
+            .step_by(stride)
+            .map(|i| {
+                let p = path[i];
                 let q =
                     geom::point_segment_distance(p.extend(0.0), c.extend(0.0), pa.extend(0.0)).0;
                 (q, i)
@@ -596,22 +603,14 @@ impl DelaunayCutter {
             return;
         }
         let nodes = relax::free_nodes_around(&self.mesh, &ready, &active);
-        let mut moved = 0;
-        for _ in 0..self.params.relaxation {
-            let mut any = false;
-            for &v in &nodes {
-                if relax::is_free(&self.mesh, v, &active)
-                    && relax::relax_node(&mut self.mesh, v, None)
-                {
-                    moved += 1;
-                    any = true;
-                    self.legalize_around(report, v);
-                }
-            }
-            if !any {
-                break;
+        let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
+        while let Some(v) = rounds.next(&self.mesh, &active) {
+            if relax::relax_node(&mut self.mesh, v, None) {
+                rounds.moved(&self.mesh, v);
+                self.legalize_around(report, v);
             }
         }
+        let moved = rounds.moved;
         if moved > 0 {
             report.push(CutEvent::Relaxed(moved));
         }

@@ -110,6 +110,68 @@ pub(crate) fn take_ready(
     ready
 }
 
+/// The rounds of relaxation over `nodes`, as the cutters drive them: the
+/// first round visits every node, each later one only the nodes next to one
+/// that moved in the round before (the others' stars did not change), until
+/// a round moves none or `rounds` are done.
+pub(crate) struct Rounds {
+    nodes: Vec<VertexId>,
+    visit: Vec<bool>,
+    next_visit: Vec<bool>,
+    round: usize,
+    rounds: usize,
+    at: usize,
+    /// Nodes moved so far.
+    pub(crate) moved: usize,
+}
+
+impl Rounds {
+    pub(crate) fn new(nodes: Vec<VertexId>, rounds: usize) -> Self {
+        let n = nodes.len();
+        Self {
+            nodes,
+            visit: vec![true; n],
+            next_visit: vec![false; n],
+            round: 0,
+            rounds,
+            at: 0,
+            moved: 0,
+        }
+    }
+
+    /// The next node to try, free in `mesh` with the active nodes `active`.
+    pub(crate) fn next(&mut self, mesh: &SurfaceMesh, active: &[VertexId]) -> Option<VertexId> {
+        while self.round < self.rounds {
+            while self.at < self.nodes.len() {
+                let k = self.at;
+                self.at += 1;
+                let v = self.nodes[k];
+                if self.visit[k] && mesh.is_vertex_alive(v) && is_free(mesh, v, active) {
+                    return Some(v);
+                }
+            }
+            self.round += 1;
+            self.at = 0;
+            std::mem::swap(&mut self.visit, &mut self.next_visit);
+            self.next_visit.iter_mut().for_each(|x| *x = false);
+            if !self.visit.iter().any(|&x| x) {
+                break;
+            }
+        }
+        None
+    }
+
+    /// `v` (the node last given) moved: its neighbours are visited again.
+    pub(crate) fn moved(&mut self, mesh: &SurfaceMesh, v: VertexId) {
+        self.moved += 1;
+        for (k, &n) in self.nodes.iter().enumerate() {
+            if n == v || mesh.neighbours(v).any(|x| x == n) {
+                self.next_visit[k] = true;
+            }
+        }
+    }
+}
+
 /// Whether relaxation may move `v`: internal, not on a texture seam, with no
 /// locked edge, not an active node or next to one.
 pub(crate) fn is_free(mesh: &SurfaceMesh, v: VertexId, frozen: &[VertexId]) -> bool {
@@ -247,7 +309,13 @@ pub(crate) fn relax_node(
             None => (frame.o.truncate() + c).extend(0.0),
             Some(s) => {
                 let [_, b, cc] = star_corners(mesh, f, v);
-                s.onto(here * w[0] + mesh.position(b) * w[1] + mesh.position(cc) * w[2])
+                let lifted = here * w[0] + mesh.position(b) * w[1] + mesh.position(cc) * w[2];
+                // The point in the mesh first (no search of the surface): a
+                // candidate that does not better the star there is dropped.
+                if star_quality(mesh, v, lifted) <= before * (1.0 + 1e-9) {
+                    continue;
+                }
+                s.onto(lifted)
             }
         };
         if !target.is_finite() || !mesh.can_move_vertex(v, target) {

@@ -9,6 +9,12 @@ use crate::geom::{
 use crate::mesh::{EdgeId, SurfaceMesh};
 use glam::DVec3;
 
+/// The first search radius around a point, as a fraction of h̄: the points
+/// asked about (chord midpoints, centroids, relaxed nodes) lie within a few
+/// hundredths of h̄ of the surface, and a small box holds few triangles; the
+/// box grows fourfold until the nearest point found lies inside it.
+const SEARCH_START: f64 = 0.06;
+
 /// The surface before cutting, for keeping the cut mesh close to it: flips
 /// that would move the mesh farther than `flip_deviation` from it (and
 /// farther than it already is) are skipped.
@@ -36,7 +42,7 @@ impl ReferenceSurface {
 
     /// The distance from `p` to the surface.
     pub(super) fn distance(&self, p: DVec3) -> f64 {
-        let mut r = 0.25 * self.h;
+        let mut r = SEARCH_START * self.h;
         loop {
             let mut best = f64::INFINITY;
             self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
@@ -52,7 +58,7 @@ impl ReferenceSurface {
 
     /// The point of the surface nearest `p`.
     pub(super) fn closest_point(&self, p: DVec3) -> DVec3 {
-        let mut r = 0.25 * self.h;
+        let mut r = SEARCH_START * self.h;
         loop {
             let mut best = (f64::INFINITY, p);
             self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
