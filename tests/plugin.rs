@@ -240,7 +240,11 @@ fn the_plugin_cuts_exactly_what_the_cutter_alone_cuts() {
     alone.lift();
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     assert_eq!(triangles(state.mesh()), triangles(alone.mesh()));
-    assert!(alone.mesh().face_count() > 50);
+    // And it did cut (a cut need not add triangles: nodes are removed in
+    // front of the scalpel and boundary nodes slide to the entry and exit).
+    let (uncut, _) = flatten(surface_from_bevy_mesh(&flat_grid_mesh(5)).unwrap()).unwrap();
+    assert!(!alone.incisions().is_empty());
+    assert_ne!(triangles(&uncut), triangles(alone.mesh()));
 }
 
 fn triangles(m: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {

@@ -484,10 +484,24 @@ impl DelaunayCutter {
                 }
             }
         }
-        let Some((seg, x)) = hit.or_else(|| segment_crossing(c, pa, p1, p2).map(|(_, x)| (0, x)))
+        let Some((mut seg, mut x)) =
+            hit.or_else(|| segment_crossing(c, pa, p1, p2).map(|(_, x)| (0, x)))
         else {
             return false;
         };
+        if !legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
+            // Our addition: a split this close behind the last incision node
+            // would leave a short incision edge and thin triangles on it; the
+            // nodes go a little farther along the path, if it is long enough.
+            if (x - c).length() < gap
+                && (pa - c).length() > 2.0 * gap
+                && let Some(i) = path.iter().position(|p| (*p - c).length() >= gap)
+                && i + 1 < path.len()
+            {
+                seg = i;
+                x = path[i];
+            }
+        }
         let normal = (c - pa).perp().normalize_or_zero();
         let delta = self.params.split_dilation * self.h_mean;
         let dilated = [

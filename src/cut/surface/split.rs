@@ -135,9 +135,23 @@ impl SurfaceCutter {
             path_crossing(&chart, path, p1, p2)
                 .or_else(|| path_crossing(&chart, &[back, tip], p1, p2).map(|(_, x)| (0, x)))
         };
-        let Some((seg, x)) = crossing else {
+        let Some((mut seg, mut x)) = crossing else {
             return false;
         };
+        if !legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
+            // Our addition, as in the plane: a split this close behind the
+            // last incision node would leave a short incision edge and thin
+            // triangles on it; the nodes go a little farther along the path.
+            let tip = self.mesh.position(a);
+            if (x.at - back.at).length() < gap
+                && (tip - back.at).length() > 2.0 * gap
+                && let Some(i) = path.iter().position(|p| (p.at - back.at).length() >= gap)
+                && i + 1 < path.len()
+            {
+                seg = i;
+                x = path[i];
+            }
+        }
         let normal = chart.dir3((c - pa).perp().normalize_or_zero());
         let delta = self.params.split_dilation * self.h_mean;
         let dilated = [x.at + normal * delta, x.at - normal * delta];
