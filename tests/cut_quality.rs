@@ -388,27 +388,32 @@ fn the_incision_follows_the_path_within_a_quarter_of_h_and_grows_the_mesh_less_t
 }
 
 #[test]
-fn figure_5_16_and_spot_meet_every_quality_target_of_issue_11() {
+fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
     use bevy_incision::cut::{replay, replay_blade};
-    // Figure 5.16 at eps_edge = h/3: the triangles the cut made or changed
+    // Figures 5.16 and 5.8 at eps_edge = h/3: the triangles the cut made or changed
     // have angles of 20° to 130° (10° within eps_entry of the entry and exit;
     // sliding the boundary nodes there to the entry and exit points keeps
     // those too), the incision is within h/4 of the path, and the mesh grows
-    // by at most the paper's +10 and a fifth of subdivision's.
-    let t = trajectory("fig5_16.json");
-    let mut ours = DelaunayCutter::new(grid(5, 5), CutParams::with_eps_edge(1.0 / 3.0));
-    let mut sub = SubdivisionCutter::new(grid(5, 5));
-    let s = replay(&mut ours, &t, true, |_, _| {});
-    let b = replay(&mut sub, &t, true, |_, _| {});
-    let (lo, hi) = s.cut_angles_away_deg.unwrap();
-    assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
-    assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
-    assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
-    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
-    assert!(
-        grown(&s) <= 10 && 5 * grown(&s) <= grown(&b),
-        "{s:?} / {b:?}"
-    );
+    // by at most the paper's (+10 and +57) and a fifth of subdivision's.
+    for (name, n, paper_growth) in [("fig5_16.json", 5, 10), ("fig5_8.json", 19, 57)] {
+        let t = trajectory(name);
+        let mut ours = DelaunayCutter::new(grid(n, n), CutParams::with_eps_edge(1.0 / 3.0));
+        let mut sub = SubdivisionCutter::new(grid(n, n));
+        let s = replay(&mut ours, &t, true, |_, _| {});
+        let b = replay(&mut sub, &t, true, |_, _| {});
+        let (lo, hi) = s.cut_angles_away_deg.unwrap();
+        assert!(lo >= 20.0 && hi <= 130.0, "{name}: {s:?}");
+        assert!(
+            s.cut_angles_near_ends_deg.unwrap().0 >= 10.0,
+            "{name}: {s:?}"
+        );
+        assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{name}: {s:?}");
+        let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+        assert!(
+            grown(&s) <= paper_growth && 5 * grown(&s) <= grown(&b),
+            "{name}: {s:?} / {b:?}"
+        );
+    }
 
     // Spot's scripted cut: no angle below Spot's own smallest before it.
     let spot = spot();

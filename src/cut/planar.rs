@@ -504,12 +504,31 @@ impl DelaunayCutter {
         }
         let normal = (c - pa).perp().normalize_or_zero();
         let delta = self.params.split_dilation * self.h_mean;
-        let dilated = [
-            (x + normal * delta).extend(0.0),
-            (x - normal * delta).extend(0.0),
-        ];
-        if remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, x.extend(0.0)).is_none()
-        {
+        // A bend far off the cut edges may not fit (the split would invert a
+        // triangle): then the node goes halfway back toward the cut edges,
+        // up to three times, so the incision follows the path as far as it
+        // can.
+        let on_chord = {
+            let d = pa - c;
+            c + d * ((x - c).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0)
+        };
+        let tries = if bend.is_some() { 4 } else { 1 };
+        let mut split = false;
+        for k in 0..tries {
+            let y = on_chord + (x - on_chord) * 0.5f64.powi(k);
+            let dilated = [
+                (y + normal * delta).extend(0.0),
+                (y - normal * delta).extend(0.0),
+            ];
+            if remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, y.extend(0.0))
+                .is_some()
+            {
+                x = y;
+                split = true;
+                break;
+            }
+        }
+        if !split {
             return false;
         }
         if let Phase::Incising { path, .. } = &mut self.scalpels[self.cur].phase {
