@@ -429,3 +429,34 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
     assert!(s.cut_angles_deg.unwrap().0 >= before, "{s:?}");
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
 }
+
+#[test]
+fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
+    use bevy_incision::cut::replay_blade;
+    // The bell set-ups do not meet issue 11's targets yet (the thin triangles
+    // lie between incision nodes); ours must still not lose to the paper's
+    // method there: a better worst angle, no more triangles, as close to the
+    // surface.
+    for name in [
+        "fig5_19.json",
+        "bell_tilted.json",
+        "bell_two_scalpels.json",
+        "fig5_13.json",
+    ] {
+        let t = trajectory(name);
+        let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
+        let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+        let a = replay_blade(&mut paper, &t, true, |_, _| {});
+        let b = replay_blade(&mut ours, &t, true, |_, _| {});
+        assert!(a.valid && b.valid, "{name}");
+        let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
+        assert!(pb.0 >= pa.0, "{name}: paper {pa:?}, ours {pb:?}");
+        assert!(b.end_triangles <= a.end_triangles, "{name}: {a:?} / {b:?}");
+        assert!(
+            b.max_surface_deviation_over_h
+                <= a.max_surface_deviation_over_h
+                    .max(CutParams::default().flip_deviation),
+            "{name}"
+        );
+    }
+}

@@ -195,6 +195,7 @@ impl SurfaceCutter {
                     }
                     report.push(CutEvent::SnappedTo { node: n, at });
                     a = n;
+                    self.undo_split_next_to(a);
                     self.legalize_around(report, a);
                 }
                 continue;
@@ -215,6 +216,51 @@ impl SurfaceCutter {
                 self.legalize_around(report, a);
             }
         }
+    }
+
+    /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
+    /// method): when the active node `a` has just snapped to a node within
+    /// h̄/2 of the incision's last split, that split is taken back (its two
+    /// nodes are contracted into `a`), so the incision goes straight from
+    /// the node before to the snapped node instead of through two nodes a
+    /// few hundredths of h̄ apart, with slivers between them.
+    fn undo_split_next_to(&mut self, a: VertexId) {
+        if self.params.bend_tolerance.is_none()
+            || !matches!(self.inc().phase, SurfacePhase::Incising { .. })
+        {
+            return;
+        }
+        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
+            return;
+        };
+        let gap = 0.5 * self.scale_at(a);
+        let pa = self.mesh.position(a);
+        let (p1, p2) = (self.mesh.position(quad.c1), self.mesh.position(quad.c2));
+        let split_at = 0.5 * (p1 + p2);
+        let id = self.active[self.cur].id;
+        let rec = &self.incisions[id.index()];
+        // The far ends of the cut edges are the last split's nodes (not the
+        // entry's): the record's last point, with one before it.
+        let is_last_split = rec.realized.len() >= 2
+            && rec
+                .realized
+                .last()
+                .is_some_and(|&x| (x - split_at).length() <= 1e-9 + 1e-3 * self.h_mean);
+        if !is_last_split || (p1 - pa).length() >= gap || (p2 - pa).length() >= gap {
+            return;
+        }
+        if self.mesh.can_collapse(quad.bi).is_err() {
+            return;
+        }
+        self.mesh.collapse(quad.bi);
+        let bo = self.mesh.vertex_halfedge(a);
+        if self.mesh.face(bo).is_none()
+            && self.mesh.target(bo) == quad.c2
+            && self.mesh.can_collapse(bo.twin()).is_ok()
+        {
+            self.mesh.collapse(bo.twin());
+        }
+        self.incisions[id.index()].realized.pop();
     }
 
     fn set_active(&mut self, n: VertexId) {
