@@ -159,6 +159,9 @@ pub struct ActiveIncision {
     /// An active node the incision was snapped onto: it stays where it is and
     /// the incision continues from it with a new active node.
     pinned: Option<VertexId>,
+    /// The node the active node last snapped to, until the next split: no
+    /// split goes right before it (our addition, issue 11).
+    snapped: Option<VertexId>,
 }
 
 /// What the cutter keeps of one scalpel between its calls.
@@ -543,6 +546,7 @@ impl SurfaceCutter {
             owner,
             phase,
             pinned: None,
+            snapped: None,
         });
         self.cur = self.active.len() - 1;
     }

@@ -194,6 +194,7 @@ impl SurfaceCutter {
                         self.inc_mut().pinned = Some(n);
                     }
                     report.push(CutEvent::SnappedTo { node: n, at });
+                    self.inc_mut().snapped = Some(n);
                     a = n;
                     self.undo_split_next_to(a);
                     self.legalize_around(report, a);

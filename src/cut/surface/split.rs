@@ -138,6 +138,15 @@ impl SurfaceCutter {
         let Some((mut seg, mut x)) = crossing else {
             return false;
         };
+        // Our addition (issue 11): no split right before a node the active
+        // node has just snapped to (§5.3.1), whichever rule asks for it; the
+        // cut edges to that node stay as they are.
+        if let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a))
+            && self.inc().snapped == Some(a)
+            && (x.at - self.mesh.position(a)).length() < gap
+        {
+            return false;
+        }
         if !legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
             // Our addition, as in the plane: a split this close behind the
             // last incision node would leave a short incision edge and thin
@@ -167,6 +176,7 @@ impl SurfaceCutter {
             *path = rest;
         }
         self.record().realized.push(x.at);
+        self.inc_mut().snapped = None;
         true
     }
 }
