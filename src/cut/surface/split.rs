@@ -161,6 +161,29 @@ impl SurfaceCutter {
                 x = path[i];
             }
         }
+        if legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
+            // The same for a split where the path strays from the chord: the
+            // point that strays most among those h̄/2 from the last incision
+            // node, or none yet.
+            if (x.at - back.at).length() < gap {
+                let tip = self.mesh.position(a);
+                let far = path
+                    .iter()
+                    .enumerate()
+                    .skip(1)
+                    .take(path.len().saturating_sub(2))
+                    .filter(|(_, p)| (p.at - back.at).length() >= gap)
+                    .map(|(i, p)| (geom::point_segment_distance(p.at, back.at, tip).0, i))
+                    .max_by(|a, b| a.0.total_cmp(&b.0));
+                match far {
+                    Some((d, i)) if d > limit => {
+                        seg = i;
+                        x = path[i];
+                    }
+                    _ => return false,
+                }
+            }
+        }
         let normal = chart.dir3((c - pa).perp().normalize_or_zero());
         let delta = self.params.split_dilation * self.h_mean;
         let dilated = [x.at + normal * delta, x.at - normal * delta];
