@@ -461,3 +461,23 @@ fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
         );
     }
 }
+
+#[test]
+fn an_entry_near_a_boundary_node_slides_that_node_there_instead_of_adding_one() {
+    // grid:5x5 has boundary nodes at (0, 2) and (0, 3); an entry at (0, 2.3)
+    // is beyond the paper's snapping distance (h/6) but within h/3 of (0, 2):
+    // with ours that node slides to the entry point; with the paper's method
+    // a node is inserted beside it.
+    for (params, slides) in [(CutParams::default(), true), (CutParams::paper(), false)] {
+        let mut c = DelaunayCutter::new(grid(5, 5), params);
+        let before = c.mesh().vertex_count();
+        c.move_scalpel(DVec2::new(-0.5, 2.3));
+        c.move_scalpel(DVec2::new(0.05, 2.3));
+        checked(c.mesh(), "entered");
+        let at = |p: DVec3| c.mesh().vertices().any(|v| c.mesh().position(v) == p);
+        // (The entered node is the active node now, dragged to the scalpel.)
+        assert!(c.active_node().is_some());
+        assert_eq!(at(DVec3::new(0.0, 2.0, 0.0)), !slides, "slides: {slides}");
+        assert_eq!(c.mesh().vertex_count(), before + usize::from(!slides));
+    }
+}
