@@ -188,10 +188,15 @@ pub(crate) fn enter_boundary(
     Some(node)
 }
 
+/// How straight a surface's boundary must be at a node for it to slide
+/// there ([`slide_boundary_node`]): the sine of the angle it turns by.
+const STRAIGHT_BOUNDARY_SIN: f64 = 0.02;
+
 /// Sliding a boundary node ([`CutParams::boundary_slide`], our addition):
 /// the end of boundary half-edge `h` nearest `x` (a point on it), when it is
-/// within `limit` of `x`, lies on a straight stretch of a planar boundary
-/// (exactly in line with its two boundary neighbours), is not on a texture
+/// within `limit` of `x`, lies on a straight stretch of the boundary (in the
+/// plane exactly in line with its two boundary neighbours; on a surface
+/// within about a degree of it), is not on a texture
 /// seam and has no locked edge, is moved along the boundary to `x` if no
 /// triangle inverts or becomes degenerate. Its texture coordinate follows
 /// along the edge. Returns the node.
@@ -220,8 +225,15 @@ pub(crate) fn slide_boundary_node(
     let (next, prev) = (mesh.target(out), mesh.origin(mesh.prev(out)));
     let (a, b) = (mesh.position(prev), mesh.position(next));
     let planar = [a, b, pn, x].iter().all(|p| p.z == 0.0);
-    if !planar
-        || orient2d(a.truncate(), pn.truncate(), b.truncate()) != 0.0
+    // Straight: exactly, in the plane; on a surface, turning by less than
+    // STRAIGHT_BOUNDARY_SIN (about a degree), so the boundary barely moves.
+    let straight = if planar {
+        orient2d(a.truncate(), pn.truncate(), b.truncate()) == 0.0
+    } else {
+        let (u, w) = (pn - a, b - pn);
+        u.dot(w) > 0.0 && u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
+    };
+    if !straight
         || mesh.outgoing(n).any(|s| mesh.is_locked(s.edge()))
         || !mesh.can_move_vertex(n, x)
     {
