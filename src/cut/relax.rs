@@ -284,11 +284,12 @@ pub(crate) fn relax_node(
         }
     }
     centroid /= star.len() as f64;
-    let mut candidates = vec![centroid, centroid * 0.5];
-    if area > 0.0 {
+    let candidates = if area > 0.0 {
         let odt = odt / area;
-        candidates.splice(0..0, [odt, odt * 0.5]);
-    }
+        vec![odt, odt * 0.5]
+    } else {
+        vec![centroid, centroid * 0.5]
+    };
     let mut stray_before: Option<f64> = None;
     for c in candidates {
         // The star triangle the candidate lies in, and where that is in 3D.
