@@ -8,9 +8,11 @@
 //! nodes** around the incision's new nodes (internal, not on a texture seam,
 //! not at a locked edge, not next to an active node) are moved to improve the
 //! worst triangle around them: to the optimal-Delaunay position (the
-//! area-weighted mean of their triangles' circumcentres), else to the centroid
-//! of their neighbours, else halfway to either, whichever makes the worst
-//! triangle of their star better and inverts none. Each move is followed by
+//! area-weighted mean of their triangles' circumcentres; the centroid of
+//! their neighbours where no circumcentre can be weighed), else halfway to
+//! it, whichever makes the worst triangle of their star better and inverts
+//! none (two candidates: each is checked against the surface on a curved
+//! mesh, which is what relaxation costs). Each move is followed by
 //! Delaunay flips (by the cutter, with its own restrictions). On a curved
 //! surface the moved node is put back on the surface before cutting, so
 //! relaxation does not change the skin's shape; its texture coordinate is
