@@ -630,12 +630,7 @@ impl DelaunayCutter {
             return;
         }
         let active = self.active_nodes();
-        relax::note_behind(&mut self.behind, report, before, &active);
-        let ready = relax::take_ready(&mut self.behind, &self.mesh, &active);
-        if ready.is_empty() {
-            return;
-        }
-        let nodes = relax::free_nodes_around(&self.mesh, &ready, &active);
+        let nodes = relax::nodes_to_relax(&mut self.behind, &self.mesh, report, before, &active);
         let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
         while let Some(v) = rounds.next(&self.mesh, &active) {
             if relax::relax_node(&mut self.mesh, v, None) {

@@ -91,6 +91,24 @@ pub(crate) fn note_behind(
     behind.dedup();
 }
 
+/// What both cutters do first after a step: note the nodes it left
+/// ([`note_behind`]), take those ready ([`take_ready`]) and give the free
+/// nodes around them, to be relaxed in [`Rounds`].
+pub(crate) fn nodes_to_relax(
+    behind: &mut Vec<VertexId>,
+    mesh: &SurfaceMesh,
+    report: &StepReport,
+    before: &[VertexId],
+    active: &[VertexId],
+) -> Vec<VertexId> {
+    note_behind(behind, report, before, active);
+    let ready = take_ready(behind, mesh, active);
+    if ready.is_empty() {
+        return Vec::new();
+    }
+    free_nodes_around(mesh, &ready, active)
+}
+
 /// Takes from `behind` the nodes no active node is next to any more (and
 /// drops those gone), leaving the others to wait.
 pub(crate) fn take_ready(

@@ -56,9 +56,6 @@ impl SurfaceCutter {
         }
     }
 
-    /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
-    /// that moves the surface more than `flip_deviation` or joins two active
-    /// nodes.
     /// Relaxation behind the scalpel ([`relax`](crate::cut::relax), our
     /// addition): once no active node is next to the nodes the incisions
     /// left, the free nodes around them are moved to better their triangles,
@@ -68,37 +65,26 @@ impl SurfaceCutter {
             return;
         }
         let active = self.active_nodes();
-        relax::note_behind(&mut self.behind, report, before, &active);
-        let ready = relax::take_ready(&mut self.behind, &self.mesh, &active);
-        if ready.is_empty() {
-            return;
-        }
-        let nodes = relax::free_nodes_around(&self.mesh, &ready, &active);
+        let nodes = relax::nodes_to_relax(&mut self.behind, &self.mesh, report, before, &active);
         let surface = OnReference {
             reference: std::sync::Arc::clone(&self.reference),
             limit: self.params.flip_deviation * self.h_mean,
         };
-        let mut moved = 0;
-        for _ in 0..self.params.relaxation {
-            let mut any = false;
-            for &v in &nodes {
-                if relax::is_free(&self.mesh, v, &active)
-                    && relax::relax_node(&mut self.mesh, v, Some(&surface))
-                {
-                    moved += 1;
-                    any = true;
-                    self.legalize_around(report, v);
-                }
-            }
-            if !any {
-                break;
+        let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
+        while let Some(v) = rounds.next(&self.mesh, &active) {
+            if relax::relax_node(&mut self.mesh, v, Some(&surface)) {
+                rounds.moved(&self.mesh, v);
+                self.legalize_around(report, v);
             }
         }
-        if moved > 0 {
-            report.push(CutEvent::Relaxed(moved));
+        if rounds.moved > 0 {
+            report.push(CutEvent::Relaxed(rounds.moved));
         }
     }
 
+    /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
+    /// that moves the surface more than `flip_deviation` or joins two active
+    /// nodes.
     pub(super) fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
         let seeds = remesh::star_edges(&self.mesh, a);
         let forbidden = &self.scalpels[self.sc].forbidden;
