@@ -142,6 +142,32 @@ fn boundary_edges(mesh: &Mesh) -> Vec<[Vec3; 2]> {
 }
 
 #[test]
+fn a_scalpel_spawned_with_only_its_component_gets_a_transform_and_cuts() {
+    // `Scalpel` requires `Transform` (issue 13): spawned bare, it stands at
+    // the origin, and moving the transform it was given cuts as usual. The
+    // names a game needs are in the prelude.
+    use bevy_incision::prelude::{SurfaceCutState as State, Uncuttable as NotCuttable};
+    let mut app = app();
+    let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);
+    let scalpel = app.world_mut().spawn(Scalpel::default()).id();
+    app.update();
+    assert_eq!(
+        app.world().get::<Transform>(scalpel),
+        Some(&Transform::default())
+    );
+    move_to(&mut app, scalpel, above(-1.0, 2.5, Vec3::ZERO));
+    for (x, y) in stroke(2.5) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+    }
+    move_to(&mut app, scalpel, Vec3::new(6.0, 2.0, -2.5));
+    assert!(app.world().get::<NotCuttable>(surface).is_none());
+    let state = app.world().get::<State>(surface).unwrap();
+    assert_eq!(state.incisions().len(), 1);
+    assert!(state.incisions()[0].finished);
+    assert_eq!(drain::<IncisionFinished>(&mut app).len(), 1);
+}
+
+#[test]
 fn a_scalpel_dragged_across_a_flat_grid_cuts_it() {
     let mut app = app();
     let surface = spawn_surface(&mut app, flat_grid_mesh(5), Vec3::ZERO);

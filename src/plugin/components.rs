@@ -12,6 +12,7 @@ use bevy::ecs::reflect::ReflectComponent;
 use bevy::mesh::Mesh;
 use bevy::reflect::Reflect;
 use bevy::reflect::std_traits::ReflectDefault;
+use bevy::transform::components::Transform;
 use glam::{DVec2, DVec3};
 
 /// Which cutting method a surface uses.
@@ -90,9 +91,11 @@ impl CuttableSurface {
 /// A scalpel: a blade in its entity's local space from the origin (the head)
 /// to `-Y * length` (the tip). Wherever the blade crosses a cuttable surface
 /// between two runs of the plugin it cuts; lifted out of the surface, the
-/// incision ends.
+/// incision ends. It requires a [`Transform`], so a scalpel spawned with
+/// none gets one at the origin (and a `GlobalTransform` with it).
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
 #[reflect(Component, Default)]
+#[require(Transform)]
 pub struct Scalpel {
     /// The blade's length, in the entity's local units.
     pub length: f32,

@@ -115,7 +115,8 @@ impl Plugin for IncisionPlugin {
 pub mod prelude {
     pub use super::{
         CutRejected, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
-        IncisionStarted, IncisionSystems, RejectReason, Scalpel, SurfaceRemeshed,
+        IncisionStarted, IncisionSystems, RejectReason, Scalpel, SurfaceCutState, SurfaceRemeshed,
+        Uncuttable,
     };
     pub use crate::cut::IncisionId;
 }
