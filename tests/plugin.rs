@@ -142,6 +142,35 @@ fn boundary_edges(mesh: &Mesh) -> Vec<[Vec3; 2]> {
 }
 
 #[test]
+fn every_cut_parameter_can_be_set_from_the_surface_component() {
+    // Issue 13: CuttableSurface carries every CutParams field, so a game can
+    // ask for the paper's method, or any tuning, on a surface.
+    let custom = CutParams {
+        eps_edge: 0.2,
+        eps_entry: 0.1,
+        eps_exit: 0.12,
+        scale: bevy_incision::cut::ThresholdScale::Local,
+        edge_angle_deg: 15.0,
+        split_dilation: 2e-3,
+        max_submoves: 32,
+        flip_deviation: 0.05,
+        min_submove: 0.02,
+        relaxation: 2,
+        bend_tolerance: Some(0.3),
+        boundary_slide: None,
+    };
+    for p in [CutParams::default(), CutParams::paper(), custom] {
+        let surface = CuttableSurface::with_params(CutterChoice::Delaunay, p);
+        assert_eq!(surface.params(), p);
+    }
+    assert_eq!(CuttableSurface::default().params(), CutParams::default());
+    assert_ne!(
+        CuttableSurface::with_params(CutterChoice::Delaunay, CutParams::paper()),
+        CuttableSurface::default()
+    );
+}
+
+#[test]
 fn a_scalpel_spawned_with_only_its_component_gets_a_transform_and_cuts() {
     // `Scalpel` requires `Transform` (issue 13): spawned bare, it stands at
     // the origin, and moving the transform it was given cuts as usual. The

@@ -55,23 +55,56 @@ pub struct CuttableSurface {
     /// kernel mesh is unchanged (and the surface's own boundary stays put).
     /// 0 by default.
     pub opening: f64,
+    /// The rest of [`CutParams`], each as documented there: the angle of
+    /// the scale-independent node removal (degrees).
+    pub edge_angle_deg: f64,
+    /// How far the two nodes of an incision split are drawn apart (over h̄).
+    pub split_dilation: f64,
+    /// Step-size control: at most this many sub-moves per scalpel move.
+    pub max_submoves: usize,
+    /// On curved surfaces: how far (over h̄) a flip may move the surface.
+    pub flip_deviation: f64,
+    /// On curved surfaces: the smallest sub-move (over h̄).
+    pub min_submove: f64,
+    /// Rounds of relaxation behind the scalpel (0: none, as in the paper).
+    pub relaxation: usize,
+    /// How far (over h̄) the path may stray from the incision before a node
+    /// follows it (`None`: as in the paper).
+    pub bend_tolerance: Option<f64>,
+    /// How near (over h̄) a boundary node slides to an entry or exit point
+    /// (`None`: as in the paper).
+    pub boundary_slide: Option<f64>,
 }
 
 impl Default for CuttableSurface {
     fn default() -> Self {
-        let p = CutParams::default();
-        Self {
-            cutter: CutterChoice::Delaunay,
-            eps_edge: p.eps_edge,
-            eps_entry: p.eps_entry,
-            eps_exit: p.eps_exit,
-            scale_independent: false,
-            opening: 0.0,
-        }
+        Self::with_params(CutterChoice::Delaunay, CutParams::default())
     }
 }
 
 impl CuttableSurface {
+    /// A surface cut by `cutter` with every parameter from `params`
+    /// ([`CutParams::paper`] for the paper's method as written), no visual
+    /// opening.
+    pub fn with_params(cutter: CutterChoice, params: CutParams) -> Self {
+        Self {
+            cutter,
+            eps_edge: params.eps_edge,
+            eps_entry: params.eps_entry,
+            eps_exit: params.eps_exit,
+            scale_independent: params.scale == ThresholdScale::Local,
+            opening: 0.0,
+            edge_angle_deg: params.edge_angle_deg,
+            split_dilation: params.split_dilation,
+            max_submoves: params.max_submoves,
+            flip_deviation: params.flip_deviation,
+            min_submove: params.min_submove,
+            relaxation: params.relaxation,
+            bend_tolerance: params.bend_tolerance,
+            boundary_slide: params.boundary_slide,
+        }
+    }
+
     /// The cutter parameters these settings give.
     pub fn params(&self) -> CutParams {
         CutParams {
@@ -83,7 +116,14 @@ impl CuttableSurface {
             } else {
                 ThresholdScale::MeanEdgeLength
             },
-            ..CutParams::default()
+            edge_angle_deg: self.edge_angle_deg,
+            split_dilation: self.split_dilation,
+            max_submoves: self.max_submoves,
+            flip_deviation: self.flip_deviation,
+            min_submove: self.min_submove,
+            relaxation: self.relaxation,
+            bend_tolerance: self.bend_tolerance,
+            boundary_slide: self.boundary_slide,
         }
     }
 }
