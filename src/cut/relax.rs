@@ -360,12 +360,7 @@ pub(crate) fn relax_node(
         });
         mesh.set_position(v, target);
         if let Some(uv) = uv {
-            let spokes: Vec<_> = mesh.outgoing(v).collect();
-            for h in spokes {
-                if mesh.face(h).is_some() {
-                    mesh.set_corner_uv(h, uv);
-                }
-            }
+            mesh.set_vertex_uv(v, uv);
         }
         return true;
     }

@@ -242,14 +242,7 @@ pub(crate) fn slide_boundary_node(
     let t = ((x - pn).length() / (po - pn).length().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
     let uv = mesh.vertex_uv(n).lerp(mesh.vertex_uv(other), t);
     mesh.set_position(n, x);
-    if mesh.has_uvs() {
-        let spokes: Vec<HalfEdgeId> = mesh.outgoing(n).collect();
-        for s in spokes {
-            if mesh.face(s).is_some() {
-                mesh.set_corner_uv(s, uv);
-            }
-        }
-    }
+    mesh.set_vertex_uv(n, uv);
     Some(n)
 }
 

@@ -47,21 +47,9 @@ pub fn quality(mesh: &SurfaceMesh) -> MeshQuality {
 /// that `before` does not have (the same three corner positions, in any
 /// order): what a cut created or changed. `None` when there are none.
 pub fn changed_angles_deg(before: &SurfaceMesh, after: &SurfaceMesh) -> Option<(f64, f64)> {
-    let key = |m: &SurfaceMesh, f| {
-        let mut c = m.face_positions(f).map(|p| p.to_array().map(f64::to_bits));
-        c.sort_unstable();
-        c
-    };
-    let old: std::collections::HashSet<[[u64; 3]; 3]> =
-        before.faces().map(|f| key(before, f)).collect();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for f in after.faces().filter(|&f| !old.contains(&key(after, f))) {
-        for a in after.face_angles(f) {
-            lo = lo.min(a);
-            hi = hi.max(a);
-        }
-    }
-    (lo <= hi).then(|| (lo.to_degrees(), hi.to_degrees()))
+    // With no ends, every changed triangle is "away" from them.
+    let [all, _] = changed_angles_near_deg(before, after, &[], 0.0);
+    all
 }
 
 /// [`changed_angles_deg`] in two parts: the triangles the cut created or

@@ -319,6 +319,21 @@ impl SurfaceMesh {
             .unwrap_or_default()
     }
 
+    /// Sets the texture coordinate of every corner of `v` (nothing for a
+    /// mesh without texture coordinates). For a vertex off any seam, such as
+    /// one a cutter made or moved.
+    pub fn set_vertex_uv(&mut self, v: VertexId, uv: DVec2) {
+        if !self.has_uvs {
+            return;
+        }
+        let spokes: Vec<HalfEdgeId> = self.outgoing(v).collect();
+        for h in spokes {
+            if self.face(h).is_some() {
+                self.set_corner_uv(h, uv);
+            }
+        }
+    }
+
     /// Whether the corners of `v` carry more than one texture coordinate.
     pub fn is_seam_vertex(&self, v: VertexId) -> bool {
         if !self.has_uvs {

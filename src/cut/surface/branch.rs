@@ -227,7 +227,7 @@ impl SurfaceCutter {
             }
             self.mesh.split_edge(e, y)
         };
-        self.set_vertex_uv(n, uv);
+        self.mesh.set_vertex_uv(n, uv);
         Some(n)
     }
 

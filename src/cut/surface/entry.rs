@@ -480,8 +480,8 @@ impl SurfaceCutter {
         let Some([x1, x2]) = remesh::fix_up_dent(report, &mut self.mesh, a, entry.at) else {
             return;
         };
-        self.set_vertex_uv(x1, entry.uv);
-        self.set_vertex_uv(x2, entry.uv);
+        self.mesh.set_vertex_uv(x1, entry.uv);
+        self.mesh.set_vertex_uv(x2, entry.uv);
         let here = PathPoint {
             at: self.mesh.position(a),
             uv: self.mesh.vertex_uv(a),
@@ -535,7 +535,7 @@ impl SurfaceCutter {
             }
             self.mesh.split_edge(h.edge(), y)
         };
-        self.set_vertex_uv(e, entry.uv);
+        self.mesh.set_vertex_uv(e, entry.uv);
         let Some(ea) = self.mesh.find_halfedge(e, a) else {
             report.push(CutEvent::Refused(Refusal::FixUpDeferred));
             return;

@@ -166,7 +166,7 @@ impl SurfaceCutter {
             return false;
         }
         let n = self.mesh.insert_in_face(f, target.at);
-        self.set_vertex_uv(n, uv);
+        self.mesh.set_vertex_uv(n, uv);
         self.cut_on_to(report, a, n, PathPoint { at: target.at, uv })
     }
 
@@ -255,7 +255,7 @@ impl SurfaceCutter {
                 if let Some(uv) = new_uv
                     && !self.mesh.is_seam_vertex(a)
                 {
-                    self.set_vertex_uv(a, old_uv.lerp(uv, t));
+                    self.mesh.set_vertex_uv(a, old_uv.lerp(uv, t));
                 }
                 let uv = self.mesh.vertex_uv(a);
                 if let Some(path) = self.path_mut() {

@@ -566,18 +566,6 @@ impl SurfaceCutter {
         self.mesh.face_point(f, w).1
     }
 
-    fn set_vertex_uv(&mut self, v: VertexId, uv: DVec2) {
-        if !self.mesh.has_uvs() {
-            return;
-        }
-        let spokes: Vec<_> = self.mesh.outgoing(v).collect();
-        for h in spokes {
-            if self.mesh.face(h).is_some() {
-                self.mesh.set_corner_uv(h, uv);
-            }
-        }
-    }
-
     fn check(&self) {
         super::check_mesh(&self.mesh);
     }

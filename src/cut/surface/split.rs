@@ -72,7 +72,7 @@ impl SurfaceCutter {
             return;
         }
         let m = self.mesh.split_edge(ha.edge(), x.at);
-        self.set_vertex_uv(m, x.uv);
+        self.mesh.set_vertex_uv(m, x.uv);
         let (Some(em), Some(ma)) = (self.mesh.find_halfedge(e, m), self.mesh.find_halfedge(m, a))
         else {
             return;
@@ -141,13 +141,15 @@ impl SurfaceCutter {
         // Our addition (issue 11): no split right before a node the active
         // node has just snapped to (§5.3.1), whichever rule asks for it; the
         // cut edges to that node stay as they are.
-        if let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a))
+        // Our additions keep splits h̄/2 from other incision nodes.
+        let gap = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a));
+        if let Some(gap) = gap
             && self.inc().snapped == Some(a)
             && (x.at - self.mesh.position(a)).length() < gap
         {
             return false;
         }
-        if !legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
+        if !legal && let Some(gap) = gap {
             // Our addition, as in the plane: a split this close behind the
             // last incision node would leave a short incision edge and thin
             // triangles on it; the nodes go a little farther along the path.
@@ -161,20 +163,15 @@ impl SurfaceCutter {
                 x = path[i];
             }
         }
-        if legal && let Some(gap) = self.params.bend_tolerance.map(|_| 0.5 * self.scale_at(a)) {
+        if legal && let Some(gap) = gap {
             // The same for a split where the path strays from the chord: the
             // point that strays most among those h̄/2 from the last incision
             // node, or none yet.
             if (x.at - back.at).length() < gap {
                 let tip = self.mesh.position(a);
-                let far = path
-                    .iter()
-                    .enumerate()
-                    .skip(1)
-                    .take(path.len().saturating_sub(2))
-                    .filter(|(_, p)| (p.at - back.at).length() >= gap)
-                    .map(|(i, p)| (geom::point_segment_distance(p.at, back.at, tip).0, i))
-                    .max_by(|a, b| a.0.total_cmp(&b.0));
+                let far = farthest_from_chord_where(path, back.at, tip, |p| {
+                    (p.at - back.at).length() >= gap
+                });
                 match far {
                     Some((d, i)) if d > limit => {
                         seg = i;
@@ -191,8 +188,8 @@ impl SurfaceCutter {
         else {
             return false;
         };
-        self.set_vertex_uv(n1, x.uv);
-        self.set_vertex_uv(n2, x.uv);
+        self.mesh.set_vertex_uv(n1, x.uv);
+        self.mesh.set_vertex_uv(n2, x.uv);
         if let Some(path) = self.path_mut() {
             let mut rest = vec![x];
             rest.extend_from_slice(&path[(seg + 1).min(path.len())..]);
@@ -231,10 +228,21 @@ fn path_crossing(
 /// The inner point of `path` farthest from the chord `from`–`to`: its
 /// distance and index (none for a path of fewer than three points).
 fn farthest_from_chord(path: &[PathPoint], from: DVec3, to: DVec3) -> Option<(f64, usize)> {
+    farthest_from_chord_where(path, from, to, |_| true)
+}
+
+/// [`farthest_from_chord`] among the inner points `keep` accepts.
+fn farthest_from_chord_where(
+    path: &[PathPoint],
+    from: DVec3,
+    to: DVec3,
+    keep: impl Fn(&PathPoint) -> bool,
+) -> Option<(f64, usize)> {
     path.iter()
         .enumerate()
         .skip(1)
         .take(path.len().saturating_sub(2))
+        .filter(|(_, p)| keep(p))
         .map(|(i, p)| (geom::point_segment_distance(p.at, from, to).0, i))
         .max_by(|a, b| a.0.total_cmp(&b.0))
 }
