@@ -182,3 +182,53 @@ fn replaying_two_blades_through_both_legs_of_a_fold_counts_their_incisions() {
     // Both legs cut twice, side to side: five pieces.
     assert_eq!(c.mesh().boundary_loops().len(), 5);
 }
+
+#[test]
+fn a_held_scalpel_keeps_its_last_stroke_open_and_numbers_read_back_bit_for_bit() {
+    use bevy_incision::cut::trajectory::Step;
+    // Awkward values (f32 blades widened to f64, thirds, tiny and huge).
+    let xs = [
+        0.1f32 as f64,
+        1.0 / 3.0,
+        1e-300,
+        123456.789e10,
+        -0.0,
+        5e-324,
+    ];
+    let strokes: Vec<(DVec3, DVec3)> = xs
+        .windows(2)
+        .map(|w| (DVec3::new(w[0], w[1], 1.0), DVec3::new(w[1], w[0], -1.0)))
+        .collect();
+    let mut t = Trajectory::several_blades(vec![vec![vec![], strokes.clone()], vec![strokes]]);
+    t.held = vec![0];
+    let back = Trajectory::parse(&t.to_json()).unwrap();
+    assert_eq!(back, t);
+    let bits = |t: &Trajectory| -> Vec<u64> {
+        t.polylines()
+            .iter()
+            .flatten()
+            .flat_map(|p| p.to_array().map(f64::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&back), bits(&t));
+    // Scalpel 0 waits a frame (its empty stroke), then moves five times and
+    // is not lifted; scalpel 1 moves five times and is lifted.
+    let frames = back.frames();
+    assert_eq!(frames.len(), 6);
+    assert_eq!(frames[0][0], (0, Step::Lift));
+    assert!(
+        frames
+            .last()
+            .unwrap()
+            .iter()
+            .all(|&(i, s)| (i == 0) != (s == Step::Lift))
+    );
+    // A held index past the scalpels is refused.
+    let bad = r#"{"kind": "segment", "strokes": [], "held": [1]}"#;
+    assert!(
+        Trajectory::parse(bad)
+            .unwrap_err()
+            .to_string()
+            .contains("\"held\"")
+    );
+}

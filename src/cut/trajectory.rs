@@ -15,7 +15,19 @@
 //! clock: each scalpel's samples and lifts (one after each of its strokes)
 //! are numbered from 0, and step `k` of every scalpel happens in frame `k`,
 //! in the order of the list ([`Trajectory::frames`]). A file with
-//! `"strokes"` is the one-scalpel case.
+//! `"strokes"` is the one-scalpel case. An empty stroke is a scalpel that
+//! waits: its lift is a frame in which it does nothing (a scalpel that
+//! appears later than the first).
+//!
+//! **A cut saved in the middle of a stroke** says which scalpels are still
+//! in contact at its end with `"held": [scalpel, ...]` (indices in the list
+//! of scalpels): their last stroke is not followed by a lift, so that
+//! playing the file leaves their incisions open, to be continued
+//! (`bevy_incision`'s plugin saves and restores a cut this way). Readers of
+//! the older format ignore the field.
+//!
+//! Numbers are written in the shortest form that reads back as the same
+//! `f64`, and read back exactly, so a trajectory survives a save bit for bit.
 
 use glam::{DVec2, DVec3};
 use serde_json::Value;
@@ -56,6 +68,10 @@ pub struct Trajectory {
     /// The strokes of further scalpels moving at the same time (see the
     /// [module docs](self)); empty for one scalpel.
     pub others: Vec<Vec<Vec<Sample>>>,
+    /// The scalpels (indices, the first one 0) still in contact at the end:
+    /// their last stroke has no lift after it (see the [module docs](self)).
+    /// Empty for a finished recording.
+    pub held: Vec<usize>,
 }
 
 /// One step of one scalpel in a frame of [`Trajectory::frames`].
@@ -108,6 +124,7 @@ impl Trajectory {
                 .map(|s| s.into_iter().map(Sample::Point).collect())
                 .collect(),
             others: Vec::new(),
+            held: Vec::new(),
         }
     }
 
@@ -130,6 +147,7 @@ impl Trajectory {
             kind: ScalpelKind::Point,
             strokes,
             others: all.collect(),
+            held: Vec::new(),
         }
     }
 
@@ -150,6 +168,7 @@ impl Trajectory {
             kind: ScalpelKind::Segment,
             strokes: all.next().unwrap_or_default(),
             others: all.collect(),
+            held: Vec::new(),
         }
     }
 
@@ -166,15 +185,21 @@ impl Trajectory {
     /// The trajectory frame by frame: in frame `k`, step `k` of every scalpel
     /// that has one, with the scalpel's index (each scalpel's steps are its
     /// samples with a lift after each stroke). For one scalpel this is its
-    /// samples and lifts in order, one a frame.
+    /// samples and lifts in order, one a frame. A [held](Trajectory::held)
+    /// scalpel's last stroke has no lift.
     pub fn frames(&self) -> Vec<Vec<(usize, Step)>> {
         let steps: Vec<Vec<Step>> = self
             .scalpels()
-            .map(|strokes| {
-                strokes
+            .enumerate()
+            .map(|(i, strokes)| {
+                let mut steps: Vec<Step> = strokes
                     .iter()
                     .flat_map(|s| s.iter().map(|&x| Step::Move(x)).chain([Step::Lift]))
-                    .collect()
+                    .collect();
+                if self.held.contains(&i) && !strokes.is_empty() {
+                    steps.pop();
+                }
+                steps
             })
             .collect();
         let n = steps.iter().map(Vec::len).max().unwrap_or(0);
@@ -263,11 +288,28 @@ impl Trajectory {
             scalpels.push(Self::parse_strokes(strokes, kind, want, first)?);
             first += strokes.len();
         }
+        let count = scalpels.len();
+        let held = match obj.get("held") {
+            None => Vec::new(),
+            Some(h) => h
+                .as_array()
+                .and_then(|a| {
+                    a.iter()
+                        .map(|i| i.as_u64().map(|i| i as usize).filter(|&i| i < count))
+                        .collect::<Option<Vec<usize>>>()
+                })
+                .ok_or_else(|| {
+                    shape(&format!(
+                        "\"held\" is not an array of scalpel indices below {count}"
+                    ))
+                })?,
+        };
         let mut scalpels = scalpels.into_iter();
         Ok(Self {
             kind,
             strokes: scalpels.next().unwrap_or_default(),
             others: scalpels.collect(),
+            held,
         })
     }
 
@@ -346,11 +388,15 @@ impl Trajectory {
             ScalpelKind::Point => "point",
             ScalpelKind::Segment => "segment",
         };
-        if self.others.is_empty() {
-            serde_json::json!({"kind": kind, "strokes": strokes(&self.strokes)}).to_string()
+        let mut out = if self.others.is_empty() {
+            serde_json::json!({"kind": kind, "strokes": strokes(&self.strokes)})
         } else {
             let all: Vec<Vec<Value>> = self.scalpels().map(strokes).collect();
-            serde_json::json!({"kind": kind, "scalpels": all}).to_string()
+            serde_json::json!({"kind": kind, "scalpels": all})
+        };
+        if !self.held.is_empty() {
+            out["held"] = serde_json::json!(self.held);
         }
+        out.to_string()
     }
 }

@@ -47,7 +47,9 @@ pub fn angle_at(p: DVec3, q: DVec3, r: DVec3) -> f64 {
     if cross == 0.0 && dot == 0.0 {
         return 0.0;
     }
-    cross.atan2(dot)
+    // libm's atan2 rounds the same on every platform, so a cut replays bit
+    // for bit everywhere (the standard library calls the system's).
+    libm::atan2(cross, dot)
 }
 
 /// Twice the signed area of the planar triangle `abc` (positive when
@@ -97,7 +99,7 @@ pub fn has_degenerate_angle(a: DVec3, b: DVec3, c: DVec3) -> bool {
     ];
     sq.sort_unstable_by(f64::total_cmp);
     let doubled_area_sq = triangle_normal(a, b, c).length_squared();
-    let s = DEGENERATE_ANGLE_DEG.to_radians().sin();
+    let s = libm::sin(DEGENERATE_ANGLE_DEG.to_radians());
     // Written so that NaN counts as degenerate.
     doubled_area_sq.partial_cmp(&(s * s * sq[1] * sq[2])) != Some(std::cmp::Ordering::Greater)
 }
