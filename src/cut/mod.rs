@@ -15,6 +15,7 @@ pub(crate) mod remesh;
 mod replay;
 mod report;
 pub(crate) mod restrictions;
+pub mod score;
 mod subdivision;
 mod surface;
 pub mod trajectory;
