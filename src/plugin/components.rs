@@ -13,7 +13,7 @@ use bevy::mesh::Mesh;
 use bevy::reflect::Reflect;
 use bevy::reflect::std_traits::ReflectDefault;
 use bevy::transform::components::Transform;
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
 /// Which cutting method a surface uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
@@ -164,33 +164,48 @@ pub enum SurfaceEngine {
     Surface(Box<dyn BladeCutter + Send + Sync>),
 }
 
-/// What the sweep saw of one scalpel for one surface.
+/// What the sweep saw of one scalpel for one surface in one frame: what the
+/// cutter is given, and what a [`RecordCut`](super::RecordCut) keeps.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Probe {
-    /// The scalpel is gone (despawned).
-    Gone,
-    /// A flat surface: where the blade crosses its plane, if it does.
-    Point(Option<DVec2>),
-    /// A curved surface: the blade in the surface's local coordinates.
+pub(crate) enum Observed {
+    /// The blade, in the surface entity's local coordinates (on a flat
+    /// surface the cutter gets the point where it crosses the plane, if it
+    /// does).
     Blade(Blade),
+    /// The scalpel is gone (despawned), or a played-back stroke was lifted.
+    Gone,
+}
+
+/// One scalpel as a surface knows it. Its index in
+/// [`SurfaceCutState::scalpels`] is its [`ScalpelId`](crate::cut::ScalpelId)
+/// in the cutter and its number in a recorded trajectory, so that a
+/// recording plays back into the same cutter calls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ScalpelSlot {
+    /// The live scalpel entity that drives it; `None` for a scalpel of a
+    /// played-back trajectory.
+    pub entity: Option<Entity>,
+    /// Whether the cutter has been moved and not lifted since.
+    pub active: bool,
 }
 
 /// The cutting state of a surface: its cutter (which owns the kernel mesh),
-/// the frame it works in, and which scalpel is in contact. Inspect it with a
+/// the frame it works in, and the scalpels it follows. Inspect it with a
 /// query; the plugin adds and removes it.
 #[derive(Component)]
 pub struct SurfaceCutState {
     pub(crate) engine: SurfaceEngine,
     pub(crate) frame: PlaneFrame,
+    /// The entity's own copy of the mesh asset, which the cut is written
+    /// into, and the mesh the user gave (kept for [`ResetCut`](super::ResetCut)).
     pub(crate) mesh: Handle<Mesh>,
-    pub(crate) contact: Option<Entity>,
-    pub(crate) tracks: Vec<(Entity, DVec2)>,
-    pub(crate) blade_tracks: Vec<(Entity, Blade)>,
-    pub(crate) pending: Vec<(Entity, Probe)>,
-    pub(crate) busy_reported: Vec<Entity>,
-    /// The scalpel of each incision (by its index), and the incisions in
-    /// progress.
-    pub(crate) owners: Vec<Entity>,
+    pub(crate) original: Handle<Mesh>,
+    pub(crate) scalpels: Vec<ScalpelSlot>,
+    /// What the sweep saw this frame, by scalpel index, in index order.
+    pub(crate) pending: Vec<(usize, Observed)>,
+    /// The scalpel (its index) of each incision (by the incision's index),
+    /// and the incisions in progress.
+    pub(crate) owners: Vec<usize>,
     pub(crate) open: Vec<crate::cut::IncisionId>,
     pub(crate) dirty: bool,
     /// The visual opening (an absolute distance) and the vertices of the
@@ -199,73 +214,77 @@ pub struct SurfaceCutState {
     pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
     /// Where the kernel mesh is in the mesh asset's buffers, once written.
     pub(crate) mirror: Option<super::mirror::Mirror>,
+    /// For the [`CutScore`](super::CutScore): the faces the cut created or
+    /// changed, the triangle count before it, the strokes (a scalpel
+    /// starting to cut after cutting nothing) and the seconds with an
+    /// incision open; `rescore` when any of it changed.
+    pub(crate) touched: std::collections::HashSet<crate::mesh::FaceId>,
+    pub(crate) faces_before: usize,
+    pub(crate) mean_edge: f64,
+    pub(crate) strokes: usize,
+    pub(crate) seconds: f64,
+    pub(crate) rescore: bool,
 }
 
 impl SurfaceCutState {
-    /// The state of a flat surface, cut in its plane frame.
-    pub(crate) fn planar(
+    /// The state of a surface built from `mesh` (the asset of `original`):
+    /// a planar cutter for a flat mesh, the surface cutter (or subdivision)
+    /// for a curved one. Its `mesh` (the copy the cut is written into) is
+    /// for the caller to set.
+    pub(crate) fn build(
         surface: &CuttableSurface,
-        mesh: SurfaceMesh,
-        frame: PlaneFrame,
-        handle: Handle<Mesh>,
-    ) -> Self {
-        let cutter: Box<dyn Cutter + Send + Sync> = match surface.cutter {
-            CutterChoice::Delaunay => Box::new(DelaunayCutter::new(mesh, surface.params())),
-            CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
+        mesh: &Mesh,
+        original: Handle<Mesh>,
+    ) -> Result<Self, String> {
+        use super::convert::{Flatten, flatten, surface_from_bevy_mesh};
+        let kernel = surface_from_bevy_mesh(mesh).map_err(|e| e.to_string())?;
+        let params = surface.params();
+        let (engine, frame) = match flatten(kernel.clone()) {
+            Ok((flat, frame)) => {
+                let cutter: Box<dyn Cutter + Send + Sync> = match surface.cutter {
+                    CutterChoice::Delaunay => Box::new(DelaunayCutter::new(flat, params)),
+                    CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(flat)),
+                };
+                (SurfaceEngine::Planar(cutter), frame)
+            }
+            Err(Flatten::Curved) => {
+                let cutter: Box<dyn BladeCutter + Send + Sync> = match surface.cutter {
+                    CutterChoice::Delaunay => Box::new(SurfaceCutter::new(kernel, params)),
+                    CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(kernel)),
+                };
+                (SurfaceEngine::Surface(cutter), PlaneFrame::IDENTITY)
+            }
+            Err(Flatten::Invalid(why)) => return Err(why),
         };
-        Self::with(SurfaceEngine::Planar(cutter), frame, handle, surface)
-    }
-
-    /// The state of a curved surface, cut by the surface cutter in local
-    /// coordinates.
-    pub(crate) fn curved(
-        surface: &CuttableSurface,
-        mesh: SurfaceMesh,
-        handle: Handle<Mesh>,
-    ) -> Self {
-        let cutter: Box<dyn BladeCutter + Send + Sync> = match surface.cutter {
-            CutterChoice::Delaunay => Box::new(SurfaceCutter::new(mesh, surface.params())),
-            CutterChoice::Subdivision => Box::new(SubdivisionCutter::new(mesh)),
-        };
-        Self::with(
-            SurfaceEngine::Surface(cutter),
-            PlaneFrame::IDENTITY,
-            handle,
-            surface,
-        )
-    }
-
-    fn with(
-        engine: SurfaceEngine,
-        frame: PlaneFrame,
-        handle: Handle<Mesh>,
-        surface: &CuttableSurface,
-    ) -> Self {
         let mut state = Self {
             engine,
             frame,
-            mesh: handle,
-            contact: None,
-            tracks: Vec::new(),
-            blade_tracks: Vec::new(),
+            mesh: Handle::default(),
+            original,
+            scalpels: Vec::new(),
             pending: Vec::new(),
-            busy_reported: Vec::new(),
             owners: Vec::new(),
             open: Vec::new(),
             dirty: false,
             opening: 0.0,
             rim: Default::default(),
             mirror: None,
+            touched: Default::default(),
+            faces_before: 0,
+            mean_edge: 0.0,
+            strokes: 0,
+            seconds: 0.0,
+            rescore: true,
         };
+        state.mean_edge = crate::mesh::metrics::mean_edge_length(state.mesh());
+        state.opening = surface.opening * state.mean_edge;
         let mesh = state.mesh();
-        let opening = surface.opening * crate::mesh::metrics::mean_edge_length(mesh);
-        let rim = mesh
+        state.rim = mesh
             .vertices()
             .filter(|&v| mesh.is_boundary_vertex(v))
             .collect();
-        state.opening = opening;
-        state.rim = rim;
-        state
+        state.faces_before = state.mesh().face_count();
+        Ok(state)
     }
 
     /// The cut mesh, in the surface's frame (see [`SurfaceCutState::to_local`]).
@@ -309,7 +328,8 @@ impl SurfaceCutState {
     /// The incisions made in this surface so far, in the cutter's frame (map
     /// a point with [`SurfaceCutState::to_local`]): for each, the realized
     /// incision (entry, split points, exit) and the scalpel's path inside the
-    /// mesh. A training game scores a cut from these.
+    /// mesh. [`CutScore`](super::CutScore) scores them against a
+    /// [`PlannedIncision`](super::PlannedIncision).
     pub fn incisions(&self) -> &[IncisionRecord] {
         match &self.engine {
             SurfaceEngine::Planar(c) => c.incisions(),
@@ -318,16 +338,28 @@ impl SurfaceCutState {
     }
 
     /// The scalpel entity that made each incision, beside its record (in the
-    /// order of [`SurfaceCutState::incisions`]).
+    /// order of [`SurfaceCutState::incisions`]); `Entity::PLACEHOLDER` for
+    /// an incision of a played-back or restored scalpel that no live
+    /// scalpel took over.
     pub fn incisions_by_scalpel(&self) -> impl Iterator<Item = (Entity, &IncisionRecord)> {
-        self.owners.iter().copied().zip(self.incisions())
+        self.owners
+            .iter()
+            .map(|&i| self.scalpel_entity(i))
+            .zip(self.incisions())
     }
 
-    /// The scalpel cutting this surface now, if its cutter follows one at a
-    /// time (`None` while it cuts nothing, and always for a cutter that
-    /// follows several: see [`SurfaceCutState::incisions_by_scalpel`]).
-    pub fn contact(&self) -> Option<Entity> {
-        self.contact
+    /// The entity of scalpel `index` (`Entity::PLACEHOLDER` for a
+    /// played-back one).
+    pub(crate) fn scalpel_entity(&self, index: usize) -> Entity {
+        self.scalpels
+            .get(index)
+            .and_then(|s| s.entity)
+            .unwrap_or(Entity::PLACEHOLDER)
+    }
+
+    /// The incisions in progress.
+    pub fn open_incisions(&self) -> &[crate::cut::IncisionId] {
+        &self.open
     }
 
     /// A point of the cut mesh in the surface entity's local coordinates.
@@ -340,6 +372,26 @@ impl SurfaceCutState {
     pub fn frame(&self) -> PlaneFrame {
         self.frame
     }
+
+    /// The mesh asset the user gave (the cut is written into the entity's
+    /// own copy, its `Mesh3d` now).
+    pub fn original_mesh(&self) -> &Handle<Mesh> {
+        &self.original
+    }
+}
+
+/// Kept on a surface entity once the plugin has given it its own copy of
+/// the mesh asset, even after [`CuttableSurface`] is removed, so that
+/// inserting it again starts over from the mesh the user gave.
+#[derive(Component, Clone, Debug)]
+pub(crate) struct CutOrigin {
+    /// The handle the user gave.
+    pub original: Handle<Mesh>,
+    /// The entity's own copy, which the cut is written into.
+    pub copy: Handle<Mesh>,
+    /// The original mesh as it was when the plugin first read it (an asset
+    /// kept only in the render world can no longer be read later).
+    pub source: std::sync::Arc<Mesh>,
 }
 
 /// A flat surface's own frame: its plane's origin and axes, so that the

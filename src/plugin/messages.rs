@@ -1,14 +1,20 @@
-//! The plugin's messages.
+//! The plugin's messages. Each is also an [`EntityEvent`] triggered on the
+//! surface entity, for observers (`commands.entity(surface).observe(...)`, or
+//! a global `app.add_observer`), in the order the messages are written, at
+//! the end of the system that writes them.
 
+use super::score::CutScore;
 use crate::cut::IncisionId;
 use bevy::ecs::entity::Entity;
+use bevy::ecs::event::EntityEvent;
 use bevy::ecs::message::Message;
 
 /// A scalpel started an incision in a surface. A blade that meets a curved
 /// surface in several places starts one incision in each.
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Message, EntityEvent, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IncisionStarted {
     /// The surface entity.
+    #[event_target]
     pub surface: Entity,
     /// The scalpel entity.
     pub scalpel: Entity,
@@ -17,10 +23,12 @@ pub struct IncisionStarted {
 }
 
 /// An incision ended: the scalpel left the surface, exited through its
-/// boundary, or was despawned.
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+/// boundary, or was despawned, or the surface was reset, restored, despawned
+/// or stopped being cuttable while it was open.
+#[derive(Message, EntityEvent, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IncisionFinished {
     /// The surface entity.
+    #[event_target]
     pub surface: Entity,
     /// The scalpel entity (it may no longer exist).
     pub scalpel: Entity,
@@ -45,24 +53,38 @@ pub enum RejectReason {
     /// The mesh cannot be cut (the message says what is wrong and where: a
     /// non-manifold edge, a NaN coordinate, …). The mesh is left as it was.
     BadMesh(String),
-    /// Another scalpel is already cutting this surface, whose cutter follows
-    /// one scalpel at a time ([`crate::cut::Cutter::several_scalpels`] false).
-    /// This crate's cutters all follow every scalpel at once, so none sends
-    /// it.
-    Busy {
-        /// The scalpel that is cutting.
-        cutting: Entity,
-    },
+    /// The surface's mesh asset failed to load (the message names the asset
+    /// and says why). Sent once; fix the file or the path and insert the
+    /// component again.
+    LoadFailed(String),
+    /// A trajectory given to [`PlayCut`](super::PlayCut) or
+    /// [`RestoreCut`](super::RestoreCut) cannot drive this surface (a point
+    /// trajectory: those are for the cutters alone, in the plane's
+    /// coordinates; record a blade trajectory with
+    /// [`RecordCut`](super::RecordCut)).
+    BadTrajectory(String),
 }
 
 /// A surface or a cut was refused. Sent once per cause, with a warning in
 /// the log; no system panics.
-#[derive(Message, Clone, Debug, PartialEq, Eq)]
+#[derive(Message, EntityEvent, Clone, Debug, PartialEq, Eq)]
 pub struct CutRejected {
     /// The surface entity.
+    #[event_target]
     pub surface: Entity,
     /// The scalpel, when a cut was refused.
     pub scalpel: Option<Entity>,
     /// Why.
     pub reason: RejectReason,
+}
+
+/// The [`CutScore`] of a surface with a [`PlannedIncision`](super::PlannedIncision)
+/// changed (the scalpel moved, the plan changed, the surface was reset).
+#[derive(Message, EntityEvent, Clone, Debug, PartialEq)]
+pub struct ScoreChanged {
+    /// The surface entity.
+    #[event_target]
+    pub surface: Entity,
+    /// The score now (also the surface's `CutScore` component).
+    pub score: CutScore,
 }

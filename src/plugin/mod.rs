@@ -15,18 +15,66 @@
 //! plane is a point scalpel for the planar cutters. A curved surface is cut
 //! by the surface cutter ([`crate::cut::SurfaceCutter`], §5.3.1), or by the
 //! subdivision baseline's line scalpel, with the blade itself, in the surface
-//! entity's local coordinates. One scalpel cuts a surface at a time.
+//! entity's local coordinates. Every scalpel cuts every surface it crosses,
+//! several at once (§5.3.2).
+//!
+//! The messages are also entity events on the surface, for observers.
+//!
+//! # A training game
+//!
+//! A [`PlannedIncision`] on a surface gets a live [`CutScore`] (each figure
+//! defined in [`crate::cut::score`]), updated with a [`ScoreChanged`] as the
+//! scalpel moves.
+//!
+//! # Recording, saving and restoring a cut
+//!
+//! **Cutting is deterministic.** The cutters use no clock, no randomness
+//! and no hash-ordered iteration, and the plugin gives them the scalpels of
+//! a frame in a fixed order (the order in which the surface first saw them).
+//! So the same mesh, [`CuttableSurface`] settings and sequence of blades give
+//! the identical mesh, on every run and machine. A [`RecordCut`] keeps that
+//! sequence: each frame, each scalpel's blade in the surface entity's local
+//! coordinates, exactly as the cutter got it, and the despawn of a scalpel.
+//! Its [`Trajectory`] (the format `replay` and the scenes' `--script` read,
+//! numbers written so that they read back bit for bit) is therefore a
+//! complete and small save of the cut: **a cut is saved as its trajectory**
+//! rather than as the kernel's state, because that is a few kilobytes
+//! instead of the whole mesh, it needs no versioned format for the
+//! half-edge structure, and the same file replays the attempt to a trainee.
+//! Restoring re-runs the cutter, which costs about what the cut cost.
+//!
+//! - [`RecordCut`]: insert it on a surface to record what its cutter is
+//!   given; [`RecordCut::trajectory`] is the save.
+//! - [`PlayCut`]: resets the surface and plays a trajectory back, one frame
+//!   of it per frame of the app, through the same systems (live scalpels are
+//!   ignored by that surface meanwhile).
+//! - [`RestoreCut`]: resets the surface and runs a whole trajectory at once,
+//!   in the frame it is inserted; scalpels still in contact at the end of a
+//!   save ([`Trajectory::held`]) can be handed to live scalpel entities, which
+//!   then go on with their incisions.
+//! - [`ResetCut`]: puts the surface back to the mesh the user gave, with a
+//!   fresh cutting state.
+//!
+//! Each of these is a component inserted on the surface entity; the plugin
+//! acts on it in [`IncisionSystems::Sweep`](super::IncisionSystems::Sweep)
+//! and removes the request ([`PlayCut`] once played).
 
 mod components;
 pub mod convert;
 mod messages;
 mod mirror;
+mod record;
+mod score;
 mod systems;
 
 pub use components::{
     CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceCutState, Uncuttable,
 };
-pub use messages::{CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed};
+pub use messages::{
+    CutRejected, IncisionFinished, IncisionStarted, RejectReason, ScoreChanged, SurfaceRemeshed,
+};
+pub use record::{PlayCut, RecordCut, ResetCut, RestoreCut};
+pub use score::{CutScore, PlannedIncision};
 
 use bevy::app::{App, Plugin, Update};
 use bevy::ecs::intern::Interned;
@@ -37,8 +85,9 @@ use bevy::ecs::schedule::{IntoScheduleConfigs, ScheduleLabel, SystemSet};
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum IncisionSystems {
     /// Builds the kernel mesh of newly seen [`CuttableSurface`]s, drops the
-    /// state of removed ones, and turns each [`Scalpel`]'s blade into the
-    /// surface's frame: where it crosses the surface, or that it left it.
+    /// state of removed ones, acts on [`ResetCut`], [`RestoreCut`] and
+    /// [`PlayCut`], and turns each [`Scalpel`]'s blade into the surface's
+    /// local coordinates.
     Sweep,
     /// Runs the cutters on what `Sweep` found, and reports incisions that
     /// started or finished ([`IncisionStarted`], [`IncisionFinished`]).
@@ -81,10 +130,14 @@ impl Plugin for IncisionPlugin {
         app.register_type::<CuttableSurface>()
             .register_type::<Scalpel>()
             .register_type::<CutterChoice>()
+            .register_type::<PlannedIncision>()
+            .register_type::<CutScore>()
             .add_message::<IncisionStarted>()
             .add_message::<IncisionFinished>()
             .add_message::<SurfaceRemeshed>()
             .add_message::<CutRejected>()
+            .add_message::<ScoreChanged>()
+            .add_observer(systems::finish_dropped_incisions)
             .configure_sets(
                 self.schedule,
                 (
@@ -100,12 +153,15 @@ impl Plugin for IncisionPlugin {
                     (
                         systems::drop_removed_surfaces,
                         systems::init_surfaces,
+                        record::requests,
                         systems::sweep,
                     )
                         .chain()
                         .in_set(IncisionSystems::Sweep),
                     systems::remesh.in_set(IncisionSystems::Remesh),
-                    systems::regenerate.in_set(IncisionSystems::Regenerate),
+                    (systems::regenerate, score::score_cuts)
+                        .chain()
+                        .in_set(IncisionSystems::Regenerate),
                 ),
             );
     }
@@ -114,9 +170,10 @@ impl Plugin for IncisionPlugin {
 /// What a game needs: `use bevy_incision::prelude::*;`.
 pub mod prelude {
     pub use super::{
-        CutRejected, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
-        IncisionStarted, IncisionSystems, RejectReason, Scalpel, SurfaceCutState, SurfaceRemeshed,
-        Uncuttable,
+        CutRejected, CutScore, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
+        IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut, RejectReason,
+        ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceCutState, SurfaceRemeshed, Uncuttable,
     };
     pub use crate::cut::IncisionId;
+    pub use crate::cut::trajectory::Trajectory;
 }

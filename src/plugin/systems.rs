@@ -1,27 +1,66 @@
 //! The plugin's systems: thin conversions between the ECS and the cutters.
 
 use super::components::{
-    CuttableSurface, Probe, Scalpel, SurfaceCutState, SurfaceEngine, Uncuttable,
+    CutOrigin, CuttableSurface, Observed, PlaneFrame, Scalpel, ScalpelSlot, SurfaceCutState,
+    SurfaceEngine, Uncuttable,
 };
-use super::convert::{Flatten, flatten, surface_from_bevy_mesh};
 use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
 };
 use super::mirror::{Look, Mirror};
-use crate::cut::{Blade, IncisionId, ScalpelId, StepReport};
-use bevy::asset::{Assets, RenderAssetUsages};
+use super::record::{PlayCut, RecordCut};
+use crate::cut::{Blade, IncisionId, ScalpelId};
+use bevy::asset::{AssetServer, Assets, LoadState, RenderAssetUsages};
 use bevy::ecs::entity::Entity;
-use bevy::ecs::lifecycle::RemovedComponents;
+use bevy::ecs::lifecycle::{Remove, RemovedComponents};
 use bevy::ecs::message::MessageWriter;
+use bevy::ecs::observer::On;
 use bevy::ecs::query::{With, Without};
-use bevy::ecs::system::{Commands, Query, ResMut};
+use bevy::ecs::system::{Commands, Query, Res, ResMut, SystemParam};
 use bevy::log::warn;
 use bevy::math::Vec3;
 use bevy::mesh::{Mesh, Mesh3d};
+use bevy::time::Time;
 use bevy::transform::helper::TransformHelper;
+use glam::DVec2;
+
+/// Where the plugin announces incisions: each as a message and as an event
+/// triggered on the surface entity, in order.
+#[derive(SystemParam)]
+pub(crate) struct Outbox<'w, 's> {
+    commands: Commands<'w, 's>,
+    started: MessageWriter<'w, IncisionStarted>,
+    finished: MessageWriter<'w, IncisionFinished>,
+}
+
+impl Outbox<'_, '_> {
+    fn start(&mut self, ev: IncisionStarted) {
+        self.started.write(ev);
+        self.commands.trigger(ev);
+    }
+
+    fn finish(&mut self, ev: IncisionFinished) {
+        self.finished.write(ev);
+        self.commands.trigger(ev);
+    }
+
+    /// Ends (in the messages) every incision of `state` still open: the
+    /// surface is reset, restored, removed or despawned.
+    pub(crate) fn finish_open(&mut self, surface: Entity, state: &mut SurfaceCutState) {
+        for id in std::mem::take(&mut state.open) {
+            let scalpel = state.scalpel_entity(state.owners[id.index()]);
+            self.finish(IncisionFinished {
+                surface,
+                scalpel,
+                incision: id,
+            });
+        }
+    }
+}
 
 /// Drops the cutting state of entities whose [`CuttableSurface`] was removed;
-/// their mesh stays as cut.
+/// their mesh stays as cut (inserting the component again starts over from
+/// the mesh the user gave).
 pub(crate) fn drop_removed_surfaces(
     mut commands: Commands,
     mut removed: RemovedComponents<CuttableSurface>,
@@ -37,72 +76,119 @@ pub(crate) fn drop_removed_surfaces(
     }
 }
 
-/// Cuttable surfaces not yet seen (no state, not refused).
-type NewSurfaces = (Without<SurfaceCutState>, Without<Uncuttable>);
-
-/// Builds the cutting state of newly seen surfaces once their mesh has
-/// loaded, and gives each its own copy of the mesh asset.
-pub(crate) fn init_surfaces(
-    mut commands: Commands,
-    surfaces: Query<(Entity, &CuttableSurface, &Mesh3d), NewSurfaces>,
-    mut meshes: ResMut<Assets<Mesh>>,
-    mut rejected: MessageWriter<CutRejected>,
+/// A surface's cutting state goes (the component removed, or the entity
+/// despawned): its open incisions end.
+pub(crate) fn finish_dropped_incisions(
+    ev: On<Remove, SurfaceCutState>,
+    mut states: Query<&mut SurfaceCutState>,
+    mut out: Outbox,
 ) {
-    for (e, surface, mesh3d) in &surfaces {
-        let Some(mut mesh) = meshes.get(&mesh3d.0).cloned() else {
-            continue;
-        };
-        // The plugin's own copy stays readable in the main world, where
-        // Regenerate writes the cut into it.
-        mesh.asset_usage |= RenderAssetUsages::MAIN_WORLD;
-        let reject = |reason: RejectReason,
-                      commands: &mut Commands,
-                      rejected: &mut MessageWriter<CutRejected>| {
-            let text = match &reason {
-                RejectReason::BadMesh(why) => why.clone(),
-                RejectReason::Busy { cutting } => format!("scalpel {cutting} is cutting it"),
-            };
-            warn!("bevy_incision: entity {e} cannot be cut: {text}");
-            rejected.write(CutRejected {
-                surface: e,
-                scalpel: None,
-                reason,
-            });
-            commands.entity(e).insert(Uncuttable(text));
-        };
-        let kernel = match surface_from_bevy_mesh(&mesh) {
-            Ok(k) => k,
-            Err(err) => {
-                reject(
-                    RejectReason::BadMesh(err.to_string()),
-                    &mut commands,
-                    &mut rejected,
-                );
-                continue;
-            }
-        };
-        let state = match flatten(kernel.clone()) {
-            Ok((flat, frame)) => SurfaceCutState::planar(surface, flat, frame, meshes.add(mesh)),
-            Err(Flatten::Curved) => SurfaceCutState::curved(surface, kernel, meshes.add(mesh)),
-            Err(Flatten::Invalid(why)) => {
-                reject(RejectReason::BadMesh(why), &mut commands, &mut rejected);
-                continue;
-            }
-        };
-        commands
-            .entity(e)
-            .insert((Mesh3d(state.mesh.clone()), state));
+    if let Ok(mut state) = states.get_mut(ev.entity) {
+        out.finish_open(ev.entity, &mut state);
     }
 }
 
-/// Turns each scalpel's blade into each surface's frame: for a flat surface,
-/// where it crosses the plane, or that it does not; for a curved one, the
-/// blade itself in the surface's local coordinates (the surface cutter runs
-/// the sweep solve against its hierarchy of triangles). Ends the contact of
-/// despawned scalpels.
+/// Cuttable surfaces not yet seen (no state, not refused).
+type NewSurfaces = (Without<SurfaceCutState>, Without<Uncuttable>);
+
+/// Refuses a surface: a warning, a [`CutRejected`] message and event, and
+/// [`Uncuttable`] on it.
+fn reject(
+    e: Entity,
+    reason: RejectReason,
+    commands: &mut Commands,
+    rejected: &mut MessageWriter<CutRejected>,
+) {
+    let text = match &reason {
+        RejectReason::BadMesh(why)
+        | RejectReason::LoadFailed(why)
+        | RejectReason::BadTrajectory(why) => why.clone(),
+    };
+    warn!("bevy_incision: entity {e} cannot be cut: {text}");
+    let message = CutRejected {
+        surface: e,
+        scalpel: None,
+        reason,
+    };
+    rejected.write(message.clone());
+    commands.trigger(message);
+    commands.entity(e).insert(Uncuttable(text));
+}
+
+/// Builds the cutting state of newly seen surfaces once their mesh has
+/// loaded (or refuses one whose mesh failed to load), and gives each its own
+/// copy of the mesh asset. A surface that had a copy before (its
+/// [`CuttableSurface`] removed and inserted again) starts over from the
+/// mesh the user gave, in the same copy.
+pub(crate) fn init_surfaces(
+    mut commands: Commands,
+    surfaces: Query<(Entity, &CuttableSurface, &Mesh3d, Option<&CutOrigin>), NewSurfaces>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    server: Option<Res<AssetServer>>,
+    mut rejected: MessageWriter<CutRejected>,
+) {
+    for (e, surface, mesh3d, origin) in &surfaces {
+        let (source, mesh, copy) = match origin {
+            Some(o) if o.copy == mesh3d.0 => (
+                o.original.clone(),
+                Some((*o.source).clone()),
+                Some(o.copy.clone()),
+            ),
+            _ => (mesh3d.0.clone(), meshes.get(&mesh3d.0).cloned(), None),
+        };
+        let Some(mesh) = mesh else {
+            if let Some(server) = &server
+                && let Some(LoadState::Failed(err)) = server.get_load_state(&source)
+            {
+                let name = server
+                    .get_path(&source)
+                    .map_or_else(|| format!("{:?}", source.id()), |p| p.to_string());
+                let why = format!("the mesh asset \"{name}\" failed to load: {err}");
+                reject(
+                    e,
+                    RejectReason::LoadFailed(why),
+                    &mut commands,
+                    &mut rejected,
+                );
+            }
+            continue;
+        };
+        let mut state = match SurfaceCutState::build(surface, &mesh, source.clone()) {
+            Ok(state) => state,
+            Err(why) => {
+                reject(e, RejectReason::BadMesh(why), &mut commands, &mut rejected);
+                continue;
+            }
+        };
+        // The plugin's own copy stays readable in the main world, where
+        // Regenerate writes the cut into it.
+        let mut own = mesh.clone();
+        own.asset_usage |= RenderAssetUsages::MAIN_WORLD;
+        let copy = match copy {
+            Some(h) if meshes.insert(&h, own.clone()).is_ok() => h,
+            _ => meshes.add(own),
+        };
+        state.mesh = copy.clone();
+        commands.entity(e).insert((
+            Mesh3d(copy.clone()),
+            CutOrigin {
+                original: source,
+                copy,
+                source: std::sync::Arc::new(mesh),
+            },
+            state,
+        ));
+    }
+}
+
+/// The blade of each scalpel in the local coordinates of each surface (the
+/// surface cutter runs the sweep solve against its hierarchy of triangles;
+/// for a flat surface [`step`] takes where it crosses the plane), in the
+/// order the surface first saw the scalpels, and the despawn of scalpels it
+/// followed. A surface playing a [`PlayCut`] takes its blades from that.
 pub(crate) fn sweep(
     scalpels: Query<(Entity, &Scalpel)>,
-    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
+    mut surfaces: Query<(Entity, &mut SurfaceCutState), Without<PlayCut>>,
     transforms: TransformHelper,
 ) {
     for (surface, mut state) in &mut surfaces {
@@ -110,7 +196,7 @@ pub(crate) fn sweep(
             continue;
         };
         let to_local = surface_global.affine().inverse();
-        let frame = state.frame;
+        let state = &mut *state;
         let mut pending = Vec::new();
         for (scalpel, blade) in &scalpels {
             let Ok(g) = transforms.compute_global_transform(scalpel) else {
@@ -118,230 +204,150 @@ pub(crate) fn sweep(
             };
             let head = to_local.transform_point3(g.transform_point(Vec3::ZERO));
             let tail = to_local.transform_point3(g.transform_point(Vec3::NEG_Y * blade.length));
-            if let SurfaceEngine::Surface(_) = state.engine {
-                pending.push((
-                    scalpel,
-                    Probe::Blade(Blade::new(head.as_dvec3(), tail.as_dvec3())),
-                ));
-                continue;
-            }
-            let (h, t) = (
-                frame.to_plane(head.as_dvec3()),
-                frame.to_plane(tail.as_dvec3()),
-            );
-            let crosses = (h.z <= 0.0 && t.z >= 0.0 || h.z >= 0.0 && t.z <= 0.0)
-                && !(h.z == 0.0 && t.z == 0.0);
-            let hit = crosses.then(|| {
-                let s = if h.z == t.z { 0.0 } else { h.z / (h.z - t.z) };
-                (h + (t - h) * s).truncate()
-            });
-            pending.push((scalpel, Probe::Point(hit)));
+            let index = match state
+                .scalpels
+                .iter()
+                .position(|s| s.entity == Some(scalpel))
+            {
+                Some(i) => i,
+                None => {
+                    state.scalpels.push(ScalpelSlot {
+                        entity: Some(scalpel),
+                        active: false,
+                    });
+                    state.scalpels.len() - 1
+                }
+            };
+            let blade = Blade::new(head.as_dvec3(), tail.as_dvec3());
+            pending.push((index, Observed::Blade(blade)));
         }
-        // Scalpels despawned: the one in contact, and any a cutter of several
-        // scalpels follows.
-        let followed = state
-            .contact
-            .into_iter()
-            .chain(state.blade_tracks.iter().map(|t| t.0))
-            .chain(state.tracks.iter().map(|t| t.0));
-        for e in followed {
-            if !scalpels.contains(e) && !pending.contains(&(e, Probe::Gone)) {
-                pending.push((e, Probe::Gone));
+        for (i, slot) in state.scalpels.iter().enumerate() {
+            if slot.active && slot.entity.is_some_and(|e| !scalpels.contains(e)) {
+                pending.push((i, Observed::Gone));
             }
         }
+        pending.sort_by_key(|&(i, _)| i);
         state.pending = pending;
     }
 }
 
-/// Runs the cutters on what the sweep found. Every cutter of this crate
-/// (Delaunay or subdivision, flat or curved) follows every scalpel at once,
-/// each with its own incisions (§5.3.2). A cutter of one scalpel would follow
-/// one at a time: the first that enters the mesh takes the contact. On a
-/// flat surface it keeps it until its blade leaves the plane (so that after
-/// an exit the cutter still sees it, for the forbidden edges and for entering
-/// again through the far side of an earlier incision); on a curved surface
-/// until the incision has ended and the forbidden edges of its exit are
-/// cleared.
-///
-/// Each incision that starts or ends is announced with its scalpel and its
-/// number.
+/// Runs the cutters on what the sweep found, and records it. Every cutter
+/// of this crate (Delaunay or subdivision, flat or curved) follows every
+/// scalpel at once, each with its own incisions (§5.3.2). Each incision that
+/// starts or ends is announced with its scalpel and its number.
 pub(crate) fn remesh(
-    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
-    mut started: MessageWriter<IncisionStarted>,
-    mut finished: MessageWriter<IncisionFinished>,
-    mut rejected: MessageWriter<CutRejected>,
+    mut surfaces: Query<(Entity, &mut SurfaceCutState, Option<&mut RecordCut>)>,
+    time: Option<Res<Time>>,
+    mut out: Outbox,
 ) {
-    for (surface, mut state) in &mut surfaces {
+    let dt = time.map_or(0.0, |t| t.delta_secs_f64());
+    for (surface, mut state, record) in &mut surfaces {
         let state = &mut *state;
+        if !state.open.is_empty() {
+            state.seconds += dt;
+            state.rescore = true;
+        }
         let pending = std::mem::take(&mut state.pending);
-        for (scalpel, probe) in pending {
-            let before = state.incisions().len();
-            let report = match probe {
-                Probe::Gone | Probe::Point(None) => forget(state, scalpel),
-                Probe::Point(Some(p)) => move_point(state, surface, scalpel, p, &mut rejected),
-                Probe::Blade(b) => move_blade(state, surface, scalpel, b, &mut rejected),
-            };
-            let Some(report) = report else { continue };
-            // Every incision made in this call is this scalpel's; one that
-            // ended in it may be another's (met by this one, Figure 5.13).
-            for k in before..state.incisions().len() {
-                state.owners.push(scalpel);
-                state.open.push(IncisionId(k as u32));
-                started.write(IncisionStarted {
-                    surface,
-                    scalpel,
-                    incision: IncisionId(k as u32),
-                });
-            }
-            let records = match &state.engine {
-                SurfaceEngine::Planar(c) => c.incisions(),
-                SurfaceEngine::Surface(c) => c.incisions(),
-            };
-            let owners = &state.owners;
-            state.open.retain(|&id| {
-                let done = records[id.index()].finished;
-                if done {
-                    finished.write(IncisionFinished {
-                        surface,
-                        scalpel: owners[id.index()],
-                        incision: id,
-                    });
-                }
-                !done
-            });
-            if !report.events.is_empty() || report.active.is_some() {
-                state.dirty = true;
-            }
+        for &(index, observed) in &pending {
+            step(state, surface, index, observed, &mut out);
+        }
+        if let Some(mut record) = record {
+            record.push(&pending);
         }
     }
 }
 
-/// The scalpel left (its blade off a flat surface's plane, or despawned).
-fn forget(state: &mut SurfaceCutState, scalpel: Entity) -> Option<StepReport> {
-    state.tracks.retain(|(e, _)| *e != scalpel);
-    state.blade_tracks.retain(|(e, _)| *e != scalpel);
-    state.busy_reported.retain(|&e| e != scalpel);
-    match &mut state.engine {
-        SurfaceEngine::Surface(c) if c.several_scalpels() => {
-            return Some(c.lift_scalpel(scalpel_id(scalpel)));
-        }
-        SurfaceEngine::Planar(c) if c.several_scalpels() => {
-            return Some(c.lift_scalpel(scalpel_id(scalpel)));
-        }
-        _ => {}
-    }
-    if state.contact != Some(scalpel) {
-        return None;
-    }
-    state.contact = None;
-    Some(match &mut state.engine {
-        SurfaceEngine::Planar(c) => c.lift(),
-        SurfaceEngine::Surface(c) => c.lift(),
+/// Where a blade (in a flat surface's local coordinates) crosses the plane
+/// of `frame`, in plane coordinates: the point scalpel of the paper's 2D
+/// case.
+fn plane_crossing(frame: &PlaneFrame, b: Blade) -> Option<DVec2> {
+    let (h, t) = (frame.to_plane(b.head), frame.to_plane(b.tip));
+    let crosses =
+        (h.z <= 0.0 && t.z >= 0.0 || h.z >= 0.0 && t.z <= 0.0) && !(h.z == 0.0 && t.z == 0.0);
+    crosses.then(|| {
+        let s = if h.z == t.z { 0.0 } else { h.z / (h.z - t.z) };
+        (h + (t - h) * s).truncate()
     })
 }
 
-/// Reports (once) a scalpel that would enter while another one cuts.
-fn busy(
+/// One cutter call for scalpel `index` of a surface, and its bookkeeping:
+/// the incisions it started (this scalpel's) and ended (perhaps another's,
+/// met by this one, Figure 5.13), the strokes, and whether the mesh must be
+/// written again. A lift of a scalpel that is not cutting calls nothing.
+pub(crate) fn step(
     state: &mut SurfaceCutState,
     surface: Entity,
-    scalpel: Entity,
-    cutting: Entity,
-    rejected: &mut MessageWriter<CutRejected>,
+    index: usize,
+    observed: Observed,
+    out: &mut Outbox,
 ) {
-    if !state.busy_reported.contains(&scalpel) {
-        state.busy_reported.push(scalpel);
-        warn!(
-            "bevy_incision: scalpel {scalpel} enters surface {surface} while scalpel {cutting} cuts it; ignored"
-        );
-        rejected.write(CutRejected {
+    let id = ScalpelId(index as u64);
+    let before = state.incisions().len();
+    let was_cutting = state.open.iter().any(|k| state.owners[k.index()] == index);
+    let frame = state.frame;
+    let slot = &mut state.scalpels[index];
+    let point = match (&state.engine, observed) {
+        (SurfaceEngine::Planar(_), Observed::Blade(b)) => plane_crossing(&frame, b),
+        _ => None,
+    };
+    let report = match (&mut state.engine, observed) {
+        (SurfaceEngine::Planar(c), Observed::Blade(_)) if point.is_some() => {
+            slot.active = true;
+            c.move_scalpel_of(id, point.unwrap_or_default())
+        }
+        (SurfaceEngine::Surface(c), Observed::Blade(b)) => {
+            slot.active = true;
+            c.move_blade_of(id, b)
+        }
+        _ if !slot.active => return,
+        (SurfaceEngine::Planar(c), _) => {
+            slot.active = false;
+            c.lift_scalpel(id)
+        }
+        (SurfaceEngine::Surface(c), _) => {
+            slot.active = false;
+            c.lift_scalpel(id)
+        }
+    };
+    let scalpel = state.scalpel_entity(index);
+    let after = state.incisions().len();
+    for k in before..after {
+        let incision = IncisionId(k as u32);
+        state.owners.push(index);
+        state.open.push(incision);
+        out.start(IncisionStarted {
             surface,
-            scalpel: Some(scalpel),
-            reason: RejectReason::Busy { cutting },
+            scalpel,
+            incision,
         });
     }
-}
-
-fn move_point(
-    state: &mut SurfaceCutState,
-    surface: Entity,
-    scalpel: Entity,
-    p: glam::DVec2,
-    rejected: &mut MessageWriter<CutRejected>,
-) -> Option<StepReport> {
-    let SurfaceEngine::Planar(cutter) = &mut state.engine else {
-        return None;
+    if after > before && !was_cutting {
+        state.strokes += 1;
+    }
+    let records = match &state.engine {
+        SurfaceEngine::Planar(c) => c.incisions(),
+        SurfaceEngine::Surface(c) => c.incisions(),
     };
-    let last = state.tracks.iter().position(|(e, _)| *e == scalpel);
-    let previous = last.map(|i| state.tracks[i].1);
-    match last {
-        Some(i) => state.tracks[i].1 = p,
-        None => state.tracks.push((scalpel, p)),
-    }
-    if cutter.several_scalpels() {
-        return Some(cutter.move_scalpel_of(scalpel_id(scalpel), p));
-    }
-    if state.contact == Some(scalpel) {
-        return Some(cutter.move_scalpel(p));
-    }
-    let q = previous?;
-    if !cutter.enters(q, p) {
-        return None;
-    }
-    if let Some(c) = state.contact {
-        busy(state, surface, scalpel, c, rejected);
-        return None;
-    }
-    state.contact = Some(scalpel);
-    cutter.lift();
-    cutter.move_scalpel(q);
-    Some(cutter.move_scalpel(p))
-}
-
-fn move_blade(
-    state: &mut SurfaceCutState,
-    surface: Entity,
-    scalpel: Entity,
-    b: Blade,
-    rejected: &mut MessageWriter<CutRejected>,
-) -> Option<StepReport> {
-    let SurfaceEngine::Surface(cutter) = &mut state.engine else {
-        return None;
-    };
-    let last = state.blade_tracks.iter().position(|(e, _)| *e == scalpel);
-    let previous = last.map(|i| state.blade_tracks[i].1);
-    match last {
-        Some(i) => state.blade_tracks[i].1 = b,
-        None => state.blade_tracks.push((scalpel, b)),
-    }
-    if cutter.several_scalpels() {
-        return Some(cutter.move_blade_of(scalpel_id(scalpel), b));
-    }
-    let report = if state.contact == Some(scalpel) {
-        cutter.move_blade(b)
-    } else {
-        let q = previous?;
-        if !cutter.enters(q, b) {
-            return None;
+    let mut ended = Vec::new();
+    state.open.retain(|&k| {
+        let done = records[k.index()].finished;
+        if done {
+            ended.push(k);
         }
-        if let Some(c) = state.contact {
-            busy(state, surface, scalpel, c, rejected);
-            return None;
-        }
-        state.contact = Some(scalpel);
-        cutter.lift();
-        cutter.move_blade(q);
-        cutter.move_blade(b)
-    };
-    if !cutter.holds_contact() {
-        state.contact = None;
-        state.busy_reported.clear();
+        !done
+    });
+    for incision in ended {
+        let scalpel = state.scalpel_entity(state.owners[incision.index()]);
+        out.finish(IncisionFinished {
+            surface,
+            scalpel,
+            incision,
+        });
     }
-    Some(report)
-}
-
-/// The cutter's name for a scalpel entity.
-pub(crate) fn scalpel_id(scalpel: Entity) -> ScalpelId {
-    ScalpelId(scalpel.to_bits())
+    if !report.events.is_empty() || report.active.is_some() {
+        state.dirty = true;
+        state.rescore = true;
+    }
 }
 
 /// Writes changed surfaces back into their mesh assets: whole the first
@@ -361,6 +367,7 @@ pub(crate) fn regenerate(
         };
         let changed = state.take_mirror_changes();
         let state = &mut *state;
+        state.touched.extend(changed.iter().copied());
         state.dirty = false;
         let frame = state.frame;
         let rim = &state.rim;

@@ -1,6 +1,8 @@
 //! Fixture meshes and helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod app;
+
 use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
 use glam::{DVec2, DVec3};
 
