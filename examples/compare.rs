@@ -21,6 +21,7 @@ fn main() -> bevy::app::AppExit {
         name: "compare",
         mesh: "bell:14",
         compare: true,
+        plan: None,
         opening: 0.0,
     })
 }

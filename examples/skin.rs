@@ -24,6 +24,7 @@ fn main() -> bevy::app::AppExit {
             "/assets/spot/spot_triangulated.obj"
         ),
         compare: false,
+        plan: Some([[0.24, 0.27, -0.13], [0.37, 0.1, 0.64]]),
         opening: 0.15,
     })
 }

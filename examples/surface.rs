@@ -19,6 +19,7 @@ fn main() -> bevy::app::AppExit {
         name: "surface",
         mesh: "bell:14",
         compare: false,
+        plan: None,
         opening: 0.0,
     })
 }

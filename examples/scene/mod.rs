@@ -30,13 +30,13 @@ use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
+use bevy_incision::geom::closest_point_on_triangle;
 use bevy_incision::mesh::SurfaceMesh;
 use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::metrics::{self, AngleHistogram};
 use bevy_incision::plugin::SurfaceCutState;
 use bevy_incision::plugin::convert::bevy_mesh_from_surface;
 use bevy_incision::prelude::*;
-use glam::DVec3;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -53,6 +53,10 @@ pub struct SceneSpec {
     pub compare: bool,
     /// The visual opening of the cuts, as a fraction of h̄.
     pub opening: f64,
+    /// A planned incision: the straight line between these two points (in
+    /// the mesh's coordinates), laid onto the surface, drawn dashed and
+    /// scored in the panel.
+    pub plan: Option<[[f32; 3]; 2]>,
 }
 
 #[derive(Resource, Clone)]
@@ -65,6 +69,7 @@ struct Options {
     compare: bool,
     opening: f64,
     repeat: bool,
+    plan: Option<[[f32; 3]; 2]>,
 }
 
 /// Blade samples to play, one per frame, for each scalpel of the script;
@@ -107,7 +112,6 @@ struct Panel {
     subdivision: bool,
     wireframe: bool,
     recording: bool,
-    recorded: Vec<Vec<(DVec3, DVec3)>>,
     pointer_over: bool,
     reset: bool,
     message: String,
@@ -147,6 +151,7 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
         compare: spec.compare,
         opening: spec.opening,
         repeat: false,
+        plan: spec.plan,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -264,7 +269,6 @@ pub fn run(spec: SceneSpec) -> AppExit {
             subdivision: false,
             wireframe: false,
             recording: false,
-            recorded: Vec::new(),
             pointer_over: false,
             reset: false,
             message: String::new(),
@@ -277,7 +281,7 @@ pub fn run(spec: SceneSpec) -> AppExit {
             (
                 orbit_camera,
                 reset_when_asked,
-                (follow_cursor, play_script, record)
+                (follow_cursor, play_script)
                     .chain()
                     .before(IncisionSystems::Sweep),
                 draw_incisions.after(IncisionSystems::Regenerate),
@@ -389,13 +393,17 @@ fn spawn_copies(
         }
     });
     let mesh = meshes.add(bevy_mesh_from_surface(s));
+    let plan = options.plan.map(|[a, b]| PlannedIncision {
+        points: laid_on(s, Vec3::from(a), Vec3::from(b), 24),
+        tolerance: None,
+    });
     for (place, label, subdivision) in places(&options, surface.size) {
         let cutter = if subdivision || panel.subdivision {
             CutterChoice::Subdivision
         } else {
             CutterChoice::Delaunay
         };
-        commands.spawn((
+        let mut copy = commands.spawn((
             Mesh3d(mesh.clone()),
             MeshMaterial3d(material.clone()),
             place,
@@ -409,6 +417,9 @@ fn spawn_copies(
             },
             Copy { place, label },
         ));
+        if let Some(plan) = &plan {
+            copy.insert(plan.clone());
+        }
         // The scalpels start far away; the first follows the cursor (or
         // the script, which may move several).
         for index in 0..script.scalpels() {
@@ -586,34 +597,22 @@ fn play_script(
     }
 }
 
-/// Records the first scalpel's blade (in the mesh's coordinates) while the
-/// left button is held, one stroke per press.
-fn record(
-    mut panel: ResMut<Panel>,
-    buttons: Res<ButtonInput<MouseButton>>,
-    scalpels: Query<(&GlobalTransform, &Scalpel, &Blade)>,
-) {
-    if !panel.recording || panel.pointer_over {
-        return;
-    }
-    let Some((g, s, b)) = scalpels.iter().find(|(_, _, b)| b.index == 0) else {
-        return;
-    };
-    if buttons.just_pressed(MouseButton::Left) {
-        panel.recorded.push(Vec::new());
-    }
-    if buttons.pressed(MouseButton::Left) {
-        let to_mesh = b.place.compute_affine().inverse();
-        let head = to_mesh
-            .transform_point3(g.transform_point(Vec3::ZERO))
-            .as_dvec3();
-        let tip = to_mesh
-            .transform_point3(g.transform_point(Vec3::NEG_Y * s.length))
-            .as_dvec3();
-        if let Some(stroke) = panel.recorded.last_mut() {
-            stroke.push((head, tip));
-        }
-    }
+/// The straight line from `a` to `b` laid onto the mesh: `n` + 1 points
+/// along it, each moved to the closest point of the surface.
+fn laid_on(mesh: &SurfaceMesh, a: Vec3, b: Vec3, n: usize) -> Vec<Vec3> {
+    (0..=n)
+        .map(|k| {
+            let p = a.lerp(b, k as f32 / n as f32).as_dvec3();
+            mesh.faces()
+                .map(|f| {
+                    let [x, y, z] = mesh.face_positions(f);
+                    closest_point_on_triangle(p, x, y, z).0
+                })
+                .min_by(|u, v| u.distance_squared(p).total_cmp(&v.distance_squared(p)))
+                .unwrap_or(p)
+                .as_vec3()
+        })
+        .collect()
 }
 
 /// Draws the incisions (the cut meshes' boundary edges), the wireframe when
@@ -621,10 +620,63 @@ fn record(
 fn draw_incisions(
     mut gizmos: Gizmos,
     panel: Res<Panel>,
-    surfaces: Query<(&SurfaceCutState, &GlobalTransform)>,
+    surface: Res<Surface>,
+    surfaces: Query<(
+        &SurfaceCutState,
+        &GlobalTransform,
+        Option<&PlannedIncision>,
+        Option<&PlayCut>,
+    )>,
     scalpels: Query<(&GlobalTransform, &Scalpel)>,
+    cameras: Query<&GlobalTransform, With<Camera3d>>,
 ) {
-    for (state, g) in &surfaces {
+    let eye = cameras
+        .iter()
+        .next()
+        .map_or(Vec3::ZERO, |c| c.translation());
+    for (state, g, plan, play) in &surfaces {
+        // The planned incision, dashed, drawn a little toward the eye so the
+        // skin does not hide it.
+        if let Some(plan) = plan {
+            let dash = 0.012 * surface.size;
+            let lift = |p: Vec3| {
+                let w = g.transform_point(p);
+                w + (eye - w).normalize_or_zero() * 0.004 * surface.size
+            };
+            let line: Vec<Vec3> = plan.points.iter().map(|&p| lift(p)).collect();
+            let mut ends = vec![0.0f32];
+            for w in line.windows(2) {
+                ends.push(ends.last().unwrap() + w[0].distance(w[1]));
+            }
+            let total = *ends.last().unwrap();
+            let at = |s: f32| -> Vec3 {
+                let k = ends.partition_point(|&e| e < s).clamp(1, line.len() - 1);
+                let (e0, e1) = (ends[k - 1], ends[k]);
+                let t = if e1 > e0 { (s - e0) / (e1 - e0) } else { 0.0 };
+                line[k - 1].lerp(line[k], t.clamp(0.0, 1.0))
+            };
+            let dashes = (total / dash).ceil() as usize;
+            for k in (0..dashes).step_by(2) {
+                let (s0, s1) = (k as f32 * dash, ((k + 1) as f32 * dash).min(total));
+                // A dash bends with the line: a few pieces each.
+                let pieces = 3;
+                for q in 0..pieces {
+                    let u = s0 + (s1 - s0) * q as f32 / pieces as f32;
+                    let v = s0 + (s1 - s0) * (q + 1) as f32 / pieces as f32;
+                    gizmos.line(at(u), at(v), Color::srgb(0.1, 0.75, 0.95));
+                }
+            }
+        }
+        // The blades of a replay, which no scalpel entity holds.
+        if let Some(play) = play {
+            for (_, b) in play.current_blades() {
+                gizmos.line(
+                    g.transform_point(b.head.as_vec3()),
+                    g.transform_point(b.tip.as_vec3()),
+                    Color::srgb(0.95, 0.85, 0.4),
+                );
+            }
+        }
         let m = state.mesh();
         let p = |v| g.transform_point(state.to_local(m.position(v)).as_vec3());
         for e in m.edges() {
@@ -667,12 +719,20 @@ fn histogram(ui: &mut egui::Ui, counts: &[usize], color: egui::Color32) {
     }
 }
 
+#[allow(clippy::type_complexity)]
 fn panel(
+    mut commands: Commands,
     mut contexts: EguiContexts,
     mut panel: ResMut<Panel>,
-    mut script: ResMut<Script>,
     options: Res<Options>,
-    surfaces: Query<(Entity, &SurfaceCutState, &Copy)>,
+    surfaces: Query<(
+        Entity,
+        &SurfaceCutState,
+        &Copy,
+        Option<&CutScore>,
+        Option<&RecordCut>,
+        Has<PlayCut>,
+    )>,
     mut before: Local<Vec<(Entity, SurfaceMesh)>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
@@ -680,7 +740,7 @@ fn panel(
     // Each copy's mesh as it was when first seen, to tell the triangles the
     // cut made or changed.
     before.retain(|(e, _)| surfaces.contains(*e));
-    for (e, state, _) in &surfaces {
+    for (e, state, ..) in &surfaces {
         if !before.iter().any(|(b, _)| *b == e) {
             before.push((e, state.mesh().clone()));
         }
@@ -691,7 +751,7 @@ fn panel(
         .show(ctx, |ui| {
             let mut copies: Vec<_> = surfaces.iter().collect();
             copies.sort_by(|a, b| a.2.place.translation.x.total_cmp(&b.2.place.translation.x));
-            for (e, state, copy) in copies {
+            for (e, state, copy, score, ..) in copies.iter().copied() {
                 let q = metrics::quality(state.mesh());
                 if !copy.label.is_empty() {
                     ui.strong(copy.label);
@@ -723,6 +783,33 @@ fn panel(
                 if let Some(d) = hausdorff {
                     ui.label(format!("path to incision: at most {d:.2} h̄"));
                 }
+                if let Some(s) = score {
+                    let h = s.mean_edge;
+                    ui.strong("planned incision (dashed)");
+                    ui.label(format!(
+                        "covered {:.0}% (within {:.2} h̄), off it by {:.2} h̄ at most, {:.2} h̄ on average",
+                        100.0 * s.coverage,
+                        s.tolerance / h,
+                        s.max_distance / h,
+                        s.mean_distance / h
+                    ));
+                    ui.label(format!(
+                        "cut outside the plan: {:.1} h̄ of {:.1} h̄",
+                        s.outside_length / h,
+                        s.incision_length / h
+                    ));
+                    ui.label(format!(
+                        "{} strokes, {} incisions, path {:.1} h̄, {:.1} s",
+                        s.strokes,
+                        s.incisions,
+                        s.path_length / h,
+                        s.seconds
+                    ));
+                    ui.label(match s.min_angle_deg {
+                        Some(a) => format!("left {:+} triangles, none under {a:.1}°", s.triangles_added),
+                        None => "no triangle cut yet".to_string(),
+                    });
+                }
                 let h = AngleHistogram::of(state.mesh(), 30);
                 ui.label("smallest angle per triangle, 0°–60°:");
                 histogram(
@@ -750,31 +837,46 @@ fn panel(
                 let label = if panel.recording {
                     "Stop recording"
                 } else {
-                    "Record"
+                    "Record (on fresh skin)"
                 };
                 if ui.button(label).clicked() {
-                    if !panel.recording {
-                        panel.recorded.clear();
-                    }
                     panel.recording = !panel.recording;
+                    for (e, ..) in &copies {
+                        if panel.recording {
+                            commands.entity(*e).insert((ResetCut, RecordCut::default()));
+                        }
+                    }
                 }
-                if ui.button("Replay").clicked() && !panel.recorded.is_empty() {
-                    let t = Trajectory::blades(panel.recorded.clone());
-                    *script = script_from(&t);
+                if ui.button("Replay").clicked() {
                     panel.recording = false;
-                    panel.reset = true;
+                    for (e, _, _, _, record, _) in &copies {
+                        if let Some(r) = record.filter(|r| r.frames() > 0) {
+                            commands.entity(*e).insert(PlayCut::new(r.trajectory()));
+                        }
+                    }
                 }
-                if ui.button("Save").clicked() && !panel.recorded.is_empty() {
-                    let t = Trajectory::blades(panel.recorded.clone());
-                    let path = format!("{}_recorded.json", options.name);
-                    panel.message = match std::fs::write(&path, t.to_json()) {
-                        Ok(()) => format!("saved {path}"),
-                        Err(e) => format!("cannot write {path}: {e}"),
-                    };
+                if ui.button("Save").clicked() {
+                    for (_, _, copy, _, record, _) in &copies {
+                        let Some(r) = record else { continue };
+                        let path = if copy.label.is_empty() {
+                            format!("{}_recorded.json", options.name)
+                        } else {
+                            format!("{}_{}_recorded.json", options.name, copy.label)
+                        };
+                        panel.message = match std::fs::write(&path, r.trajectory().to_json()) {
+                            Ok(()) => format!("saved {path}"),
+                            Err(e) => format!("cannot write {path}: {e}"),
+                        };
+                    }
                 }
             });
-            let strokes = panel.recorded.len();
-            ui.label(format!("{strokes} recorded strokes"));
+            if let Some((.., Some(r), playing)) = copies.first() {
+                ui.label(if *playing {
+                    "replaying".to_string()
+                } else {
+                    format!("{} frames recorded", r.frames())
+                });
+            }
             if !panel.message.is_empty() {
                 ui.label(&panel.message);
             }

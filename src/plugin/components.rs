@@ -284,6 +284,9 @@ impl SurfaceCutState {
             .filter(|&v| mesh.is_boundary_vertex(v))
             .collect();
         state.faces_before = state.mesh().face_count();
+        // The cutter logs the faces it changes from its first step on (the
+        // mirror and the score's `touched` read them).
+        state.take_mirror_changes();
         Ok(state)
     }
 

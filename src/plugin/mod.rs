@@ -24,7 +24,52 @@
 //!
 //! A [`PlannedIncision`] on a surface gets a live [`CutScore`] (each figure
 //! defined in [`crate::cut::score`]), updated with a [`ScoreChanged`] as the
-//! scalpel moves.
+//! scalpel moves. An attempt recorded with [`RecordCut`] is saved as JSON,
+//! and restored or replayed on fresh skin:
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_incision::prelude::*;
+//!
+//! fn skin_app() -> (App, Entity, Entity) {
+//!     let mut app = App::new();
+//!     app.add_plugins((MinimalPlugins, AssetPlugin::default(), bevy::mesh::MeshPlugin))
+//!         .add_plugins(IncisionPlugin::default());
+//!     let plane = Plane3d::default().mesh().size(4.0, 4.0).subdivisions(7).build();
+//!     let skin = app.world_mut().resource_mut::<Assets<Mesh>>().add(plane);
+//!     // The line to cut, across the skin, in its local coordinates.
+//!     let plan = PlannedIncision::line(Vec3::new(-2.0, 0.0, 0.1), Vec3::new(2.0, 0.0, 0.1));
+//!     let surface = app
+//!         .world_mut()
+//!         .spawn((Mesh3d(skin), CuttableSurface::default(), plan, RecordCut::default()))
+//!         .id();
+//!     let scalpel = app.world_mut().spawn((Scalpel::default(), Transform::from_xyz(-2.5, 0.2, 0.1))).id();
+//!     app.update();
+//!     (app, surface, scalpel)
+//! }
+//!
+//! // The trainee's attempt: along the plan, the scalpel dragged across.
+//! let (mut app, surface, scalpel) = skin_app();
+//! for _ in 0..50 {
+//!     app.world_mut().get_mut::<Transform>(scalpel).unwrap().translation.x += 0.1;
+//!     app.update();
+//! }
+//! let score = *app.world().get::<CutScore>(surface).unwrap();
+//! assert!(score.coverage > 0.99 && score.max_distance < score.mean_edge / 4.0);
+//!
+//! // Saved as a trajectory, restored in another session: the same cut.
+//! let save = app.world().get::<RecordCut>(surface).unwrap().trajectory().to_json();
+//! let (mut later, surface2, _) = skin_app();
+//! let restore = RestoreCut::new(Trajectory::parse(&save).unwrap());
+//! later.world_mut().entity_mut(surface2).insert(restore);
+//! later.update();
+//! assert_eq!(*later.world().get::<CutScore>(surface2).unwrap(), CutScore { seconds: 0.0, ..score });
+//!
+//! // And back to fresh skin.
+//! later.world_mut().entity_mut(surface2).insert(ResetCut);
+//! later.update();
+//! assert_eq!(later.world().get::<CutScore>(surface2).unwrap().coverage, 0.0);
+//! ```
 //!
 //! # Recording, saving and restoring a cut
 //!
