@@ -3,7 +3,7 @@
 //!
 //! | spec | mesh |
 //! |---|---|
-//! | `grid:NxM` | N×M unit squares covering [0,N]×[0,M] at z = 0, each split by the diagonal from (i, j) to (i+1, j+1): 2NM right isosceles triangles (`grid:5x5` has 50, Figure 5.16; `grid:19x19` has 722, Figure 5.8) |
+//! | `grid:NxM` | N×M unit squares covering \[0, N\]×\[0, M\] at z = 0, each split by the diagonal from (i, j) to (i+1, j+1): 2NM right isosceles triangles (`grid:5x5` has 50, Figure 5.16; `grid:19x19` has 722, Figure 5.8) |
 //! | `bell:N` | the `grid:NxN` scaled to [-1,1]², lifted to z = exp(-4(x² + y²)) (`bell:14` has 392 triangles, Figure 5.19) |
 //! | `random:N:SEED` | the Delaunay triangulation of N seeded random points in the unit square, its four corners and ⌊√N⌋ random points on each side: a non-uniform planar mesh |
 //! | `fold:NxM` | a folded sheet: an N×M grid bent into a U so that a straight blade along z crosses it twice |
@@ -11,7 +11,7 @@
 //! | `saddle:K` | a coarse saddle of K lobes: a centre node and 2K neighbours on the unit circle alternately 0.5 above and below it (`saddle:3`, the monkey saddle) |
 //!
 //! Every generated mesh has texture coordinates: its parameter square mapped
-//! to [0,1]².
+//! to \[0, 1\]².
 
 use super::delaunay;
 use super::{FaceId, MeshError, SurfaceMesh, TriangleSoup, VertexId};
@@ -122,7 +122,7 @@ fn lattice(n: usize, m: usize, place: impl Fn(f64, f64) -> DVec3) -> SurfaceMesh
     build(TriangleSoup::with_vertex_uvs(positions, triangles, &uvs))
 }
 
-/// `grid:NxM`: N×M unit squares over [0,N]×[0,M] at z = 0, 2NM triangles.
+/// `grid:NxM`: N×M unit squares over \[0, N\]×\[0, M\] at z = 0, 2NM triangles.
 pub fn grid(n: usize, m: usize) -> SurfaceMesh {
     lattice(n, m, |u, v| DVec3::new(u * n as f64, v * m as f64, 0.0))
 }

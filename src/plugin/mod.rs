@@ -80,7 +80,7 @@
 //! the identical mesh, on every run and machine. A [`RecordCut`] keeps that
 //! sequence: each frame, each scalpel's blade in the surface entity's local
 //! coordinates, exactly as the cutter got it, and the despawn of a scalpel.
-//! Its [`Trajectory`] (the format `replay` and the scenes' `--script` read,
+//! Its [`Trajectory`](crate::cut::trajectory::Trajectory) (the format `replay` and the scenes' `--script` read,
 //! numbers written so that they read back bit for bit) is therefore a
 //! complete and small save of the cut: **a cut is saved as its trajectory**
 //! rather than as the kernel's state, because that is a few kilobytes
@@ -95,13 +95,13 @@
 //!   ignored by that surface meanwhile).
 //! - [`RestoreCut`]: resets the surface and runs a whole trajectory at once,
 //!   in the frame it is inserted; scalpels still in contact at the end of a
-//!   save ([`Trajectory::held`]) can be handed to live scalpel entities, which
+//!   save ([`Trajectory::held`](crate::cut::trajectory::Trajectory::held)) can be handed to live scalpel entities, which
 //!   then go on with their incisions.
 //! - [`ResetCut`]: puts the surface back to the mesh the user gave, with a
 //!   fresh cutting state.
 //!
 //! Each of these is a component inserted on the surface entity; the plugin
-//! acts on it in [`IncisionSystems::Sweep`](super::IncisionSystems::Sweep)
+//! acts on it in [`IncisionSystems::Sweep`]
 //! and removes the request ([`PlayCut`] once played).
 
 mod components;

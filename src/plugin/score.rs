@@ -74,7 +74,9 @@ pub struct CutScore {
     pub incisions: usize,
     /// The length of the scalpels' paths inside the mesh.
     pub path_length: f64,
-    /// Seconds (of the app's `Time`) with at least one incision open.
+    /// Seconds (of the app's `Time`) with at least one incision open (not
+    /// part of a save: a restored cut counts from 0, a replay in its own
+    /// time).
     pub seconds: f64,
     /// The smallest angle, in degrees, of the triangles the cut created or
     /// changed (`None` before any).

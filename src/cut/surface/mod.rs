@@ -1,64 +1,6 @@
 //! The Delaunay cutter on curved surfaces with a line scalpel (§5.3).
 //!
-//! The scalpel is a [`Blade`], the segment from its head `h` to its tip `t`;
-//! between two samples both ends move at constant velocity (§5.3). A blade
-//! may meet the surface in several places, and several scalpels may cut one
-//! surface, so the cutter holds a set of **incisions** in progress
-//! ([`ActiveIncision`]), each with its own active node, phase, stored path
-//! and owner (§5.3.2). One file a step of the method:
-//!
-//! * [`entry`] (Figure 5.12), whichever happens first along the move (ties in
-//!   this order): the blade's sweep crosses a **boundary edge** (Equation 5.1,
-//!   [`sweep_edge`](crate::geom::sweep::sweep_edge)), handled as in 2D
-//!   (Figure 5.6: snap or insert a node, dent, entry fix-up); or the **tip
-//!   enters through the surface**: a new active node is put where the tip's
-//!   path pierces a triangle (on the triangle's edge, or an interior node
-//!   within `eps_entry`, when the tip lands there), and once it is
-//!   `eps_entry` from the entry point a node is inserted at the entry point,
-//!   joined to the active node by a **constrained edge** that becomes a real
-//!   incision at the first incision split (§5.3.2). While a scalpel cuts, a
-//!   sweep that meets the surface away from its incisions (a blade through
-//!   both legs of a fold) starts another incision there; a blade that is
-//!   already through the surface at its first sample starts one wherever it
-//!   meets it, as a tip entry would. Third, the **middle of the blade
-//!   strikes an exposed interior edge** (a ridge, the apex of a fold): one
-//!   active node is put in the edge, and on the next move the cut branches.
-//! * [`follow`]: **each move** is cut into sub-moves no longer than the
-//!   paper's `d_max` ([`blade`], Figure 5.11: the smallest distance between
-//!   the blade's line and the lines of the edges opposite an active node), so
-//!   that the new blade meets the **active triangles**; each active node is
-//!   moved to where it meets them (the one nearest the active node if several
-//!   do), with step-size control as in 2D. **Withdrawal**: when the blade no
-//!   longer meets the surface around an active node (it was pulled out), that
-//!   incision ends there.
-//! * [`remeshing`]: as in 2D (the shared [`remesh`](crate::cut::remesh)
-//!   mechanisms), each 2D decision taken in the tangent plane of the active
-//!   node ([`chart`]): flips by the empty-circle criterion on the unfolded pair
-//!   of triangles (`is_delaunay`), never a topologically impossible flip
-//!   (Figure 5.9, refused by [`SurfaceMesh::can_flip`]) nor one that moves
-//!   the surface by more than `flip_deviation` from the [`reference`]
-//!   surface; removal of close nodes by ear flipping (Figure 5.10).
-//! * [`split`]: the incision split (Figure 5.5) where the stored path is
-//!   closest to the line through the nodes opposite the cut edges.
-//! * [`exit`]: exit prediction at the boundary (Figure 5.7).
-//! * [`restrictions`](crate::cut::restrictions) (§5.3.2): every triangle is incident with at most one
-//!   active node: an entry into an active edge or triangle is refused, nodes
-//!   that separate active nodes are not removed, edges that separate two
-//!   active nodes are not flipped.
-//!
-//! * [`annihilation`] (Figure 5.13): an active node that comes within
-//!   `eps_edge` of a node (or an edge) separating it from another active node
-//!   joins the incisions through it: they become one cut and end.
-//!
-//! * [`branch`] (Figures 5.14, 5.18): a blade that meets several of the
-//!   active triangles of one incision splits it: a node at each meeting
-//!   point, the edges from the old active node to them dissected, the old
-//!   incision ended and one new incision per node.
-//!
-//! New nodes get texture coordinates interpolated from the triangle or the
-//! stored path they come from; the active node's follow it across the
-//! triangles it moves through; nodes duplicated by a dissection keep theirs.
-
+//! The cutter and its mechanisms are described on [`SurfaceCutter`].
 mod annihilation;
 mod blade;
 mod branch;
@@ -198,8 +140,66 @@ impl ScalpelState {
     }
 }
 
-/// The Delaunay cutter for curved (or flat) surface meshes and line
-/// scalpels; see the [module docs](self).
+/// The Delaunay cutter on curved surfaces with a line scalpel (§5.3).
+///
+/// The scalpel is a [`Blade`], the segment from its head `h` to its tip `t`;
+/// between two samples both ends move at constant velocity (§5.3). A blade
+/// may meet the surface in several places, and several scalpels may cut one
+/// surface, so the cutter holds a set of **incisions** in progress
+/// ([`ActiveIncision`]), each with its own active node, phase, stored path
+/// and owner (§5.3.2). One file of `src/cut/surface/` a step of the method:
+///
+/// * `entry.rs` (Figure 5.12), whichever happens first along the move (ties in
+///   this order): the blade's sweep crosses a **boundary edge** (Equation 5.1,
+///   [`sweep_edge`](crate::geom::sweep::sweep_edge)), handled as in 2D
+///   (Figure 5.6: snap or insert a node, dent, entry fix-up); or the **tip
+///   enters through the surface**: a new active node is put where the tip's
+///   path pierces a triangle (on the triangle's edge, or an interior node
+///   within `eps_entry`, when the tip lands there), and once it is
+///   `eps_entry` from the entry point a node is inserted at the entry point,
+///   joined to the active node by a **constrained edge** that becomes a real
+///   incision at the first incision split (§5.3.2). While a scalpel cuts, a
+///   sweep that meets the surface away from its incisions (a blade through
+///   both legs of a fold) starts another incision there; a blade that is
+///   already through the surface at its first sample starts one wherever it
+///   meets it, as a tip entry would. Third, the **middle of the blade
+///   strikes an exposed interior edge** (a ridge, the apex of a fold): one
+///   active node is put in the edge, and on the next move the cut branches.
+/// * `follow.rs`: **each move** is cut into sub-moves no longer than the
+///   paper's `d_max` (`blade.rs`, Figure 5.11: the smallest distance between
+///   the blade's line and the lines of the edges opposite an active node), so
+///   that the new blade meets the **active triangles**; each active node is
+///   moved to where it meets them (the one nearest the active node if several
+///   do), with step-size control as in 2D. **Withdrawal**: when the blade no
+///   longer meets the surface around an active node (it was pulled out), that
+///   incision ends there.
+/// * `remeshing.rs`: as in 2D (the shared `cut/remesh.rs`
+///   mechanisms), each 2D decision taken in the tangent plane of the active
+///   node (`chart.rs`): flips by the empty-circle criterion on the unfolded pair
+///   of triangles (`is_delaunay`), never a topologically impossible flip
+///   (Figure 5.9, refused by [`SurfaceMesh::can_flip`]) nor one that moves
+///   the surface by more than `flip_deviation` from the `reference.rs`
+///   surface; removal of close nodes by ear flipping (Figure 5.10).
+/// * `split.rs`: the incision split (Figure 5.5) where the stored path is
+///   closest to the line through the nodes opposite the cut edges.
+/// * `exit.rs`: exit prediction at the boundary (Figure 5.7).
+/// * `cut/restrictions.rs` (§5.3.2): every triangle is incident with at most one
+///   active node: an entry into an active edge or triangle is refused, nodes
+///   that separate active nodes are not removed, edges that separate two
+///   active nodes are not flipped.
+///
+/// * `annihilation.rs` (Figure 5.13): an active node that comes within
+///   `eps_edge` of a node (or an edge) separating it from another active node
+///   joins the incisions through it: they become one cut and end.
+///
+/// * `branch.rs` (Figures 5.14, 5.18): a blade that meets several of the
+///   active triangles of one incision splits it: a node at each meeting
+///   point, the edges from the old active node to them dissected, the old
+///   incision ended and one new incision per node.
+///
+/// New nodes get texture coordinates interpolated from the triangle or the
+/// stored path they come from; the active node's follow it across the
+/// triangles it moves through; nodes duplicated by a dissection keep theirs.
 #[derive(Clone, Debug)]
 pub struct SurfaceCutter {
     mesh: SurfaceMesh,
@@ -354,8 +354,8 @@ impl SurfaceCutter {
         self.first_contact(from, to).is_some()
     }
 
-    /// Moves the default scalpel's blade to `blade` (§5.3); see the
-    /// [module docs](self).
+    /// Moves the default scalpel's blade to `blade` (§5.3); see
+    /// [`SurfaceCutter`].
     pub fn move_blade(&mut self, blade: Blade) -> StepReport {
         self.move_blade_of(ScalpelId::DEFAULT, blade)
     }
