@@ -59,6 +59,7 @@ mod handles;
 pub mod io;
 pub mod metrics;
 mod ops;
+pub mod reference;
 mod remove;
 pub mod svg;
 mod validate;

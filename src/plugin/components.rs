@@ -214,6 +214,9 @@ pub struct SurfaceCutState {
     pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
     /// Where the kernel mesh is in the mesh asset's buffers, once written.
     pub(crate) mirror: Option<super::mirror::Mirror>,
+    /// Every other vertex attribute of the mesh the user gave, carried onto
+    /// the cut per corner (`None` if its triangles did not match the kernel's).
+    pub(crate) carried: Option<super::attributes::Carried>,
     /// For the [`CutScore`](super::CutScore): the faces the cut created or
     /// changed, the triangle count before it, the strokes (a scalpel
     /// starting to cut after cutting nothing) and the seconds with an
@@ -269,6 +272,7 @@ impl SurfaceCutState {
             opening: 0.0,
             rim: Default::default(),
             mirror: None,
+            carried: None,
             touched: Default::default(),
             faces_before: 0,
             mean_edge: 0.0,
@@ -278,12 +282,27 @@ impl SurfaceCutState {
         };
         state.mean_edge = crate::mesh::metrics::mean_edge_length(state.mesh());
         state.opening = surface.opening * state.mean_edge;
-        let mesh = state.mesh();
-        state.rim = mesh
+        let kernel = state.mesh();
+        state.rim = kernel
             .vertices()
-            .filter(|&v| mesh.is_boundary_vertex(v))
+            .filter(|&v| kernel.is_boundary_vertex(v))
             .collect();
         state.faces_before = state.mesh().face_count();
+        state.carried = super::attributes::Carried::new(mesh, state.mesh());
+        match &state.carried {
+            Some(c) => {
+                for name in &c.dropped {
+                    bevy::log::warn!(
+                        "bevy_incision: the vertex attribute {name} has not one value per \
+                         vertex and cannot be carried onto the cut; the cut mesh drops it"
+                    );
+                }
+            }
+            None => bevy::log::warn!(
+                "bevy_incision: the mesh's triangles do not match its kernel mesh; only \
+                 positions, normals and texture coordinates will be kept by the cut"
+            ),
+        }
         // The cutter logs the faces it changes from its first step on (the
         // mirror and the score's `touched` read them).
         state.take_mirror_changes();

@@ -124,6 +124,7 @@ pub fn write_opened_surface_into(
         place,
         opening,
         keep,
+        carried: None,
     };
     Mirror::build(surface, mesh, &look).expect(
         "bevy_incision: write_opened_surface_into needs a mesh whose data is in the main world",

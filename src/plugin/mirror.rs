@@ -12,6 +12,7 @@
 //! keeps the smallest angle of every face in an ordered count, for
 //! [`super::SurfaceRemeshed`].
 
+use super::attributes::{Carried, Source};
 use crate::mesh::metrics::face_smallest_angle;
 use crate::mesh::{FaceId, SurfaceMesh, VertexId};
 use bevy::mesh::{Indices, Mesh, MeshAccessError, VertexAttributeValues};
@@ -22,7 +23,7 @@ use std::collections::{BTreeMap, HashMap};
 const NONE: u32 = u32::MAX;
 
 /// How a kernel position becomes a rendered one.
-pub(crate) struct Look<P, K> {
+pub(crate) struct Look<'a, P, K> {
     /// From the cutter's frame to the mesh's local coordinates.
     pub place: P,
     /// How far the sides of an incision are drawn apart (see
@@ -30,17 +31,24 @@ pub(crate) struct Look<P, K> {
     pub opening: f64,
     /// The boundary vertices the opening leaves alone (the surface's own rim).
     pub keep: K,
+    /// The attributes of the mesh the user gave, carried per corner (`None`:
+    /// positions, computed normals and texture coordinates only).
+    pub carried: Option<&'a Carried>,
 }
 
-/// One Bevy vertex: the kernel vertex it shows, its texture coordinate (as
-/// bits, the key that tells seam copies apart) and how many face corners
-/// use it (0: free for reuse).
+/// One Bevy vertex: the kernel vertex it shows, the key that tells seam
+/// copies apart (its texture coordinate's bits and the source of its other
+/// attributes) and how many face corners use it (0: free for reuse).
 #[derive(Clone, Copy, Debug)]
 struct Slot {
     vertex: VertexId,
-    uv: [u64; 2],
+    key: Key,
     refs: u32,
 }
+
+/// A corner's texture coordinate (as bits) and the source of its carried
+/// attributes ([`Source::key`]).
+type Key = [u64; 6];
 
 /// Where the kernel mesh is in a Bevy mesh's buffers.
 #[derive(Debug, Default)]
@@ -71,12 +79,15 @@ pub(crate) struct Mirror {
     stamp: u32,
 }
 
-/// The buffers of a Bevy mesh while a mirror works on them.
+/// The buffers of a Bevy mesh while a mirror works on them: computed
+/// normals when the mesh the user gave had none (else they are carried),
+/// and the carried attributes, in [`Carried::ids`]' order.
 struct Buffers {
     positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
+    normals: Option<Vec<[f32; 3]>>,
     uvs: Vec<[f32; 2]>,
     indices: Vec<u32>,
+    extra: Vec<VertexAttributeValues>,
 }
 
 impl Mirror {
@@ -86,8 +97,11 @@ impl Mirror {
     pub(crate) fn build<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         surface: &SurfaceMesh,
         mesh: &mut Mesh,
-        look: &Look<P, K>,
+        look: &Look<'_, P, K>,
     ) -> Result<Self, MeshAccessError> {
+        let carried: Vec<_> = look
+            .carried
+            .map_or(Vec::new(), |c| c.ids().map(|a| a.id).collect());
         let others: Vec<_> = mesh
             .try_attributes()?
             .map(|(a, _)| a.id)
@@ -95,20 +109,23 @@ impl Mirror {
                 id != Mesh::ATTRIBUTE_POSITION.id
                     && id != Mesh::ATTRIBUTE_NORMAL.id
                     && id != Mesh::ATTRIBUTE_UV_0.id
+                    && !carried.contains(&id)
             })
             .collect();
         for id in others {
             mesh.try_remove_attribute(id)?;
         }
         let mut mirror = Mirror::default();
+        let computed_normals = look.carried.is_none_or(|c| !c.normals);
         let mut buffers = Buffers {
             positions: Vec::with_capacity(surface.vertex_count()),
-            normals: Vec::with_capacity(surface.vertex_count()),
+            normals: computed_normals.then(|| Vec::with_capacity(surface.vertex_count())),
             uvs: Vec::with_capacity(surface.vertex_count()),
             indices: Vec::with_capacity(3 * surface.face_count()),
+            extra: look.carried.map_or(Vec::new(), Carried::empty_buffers),
         };
         mirror.apply(surface, &mut buffers, surface.faces(), look);
-        buffers.put(mesh)?;
+        buffers.put(mesh, look.carried)?;
         Ok(mirror)
     }
 
@@ -121,20 +138,22 @@ impl Mirror {
         surface: &SurfaceMesh,
         mesh: &mut Mesh,
         changed: Vec<FaceId>,
-        look: &Look<P, K>,
+        look: &Look<'_, P, K>,
     ) -> Result<(), MeshAccessError> {
-        let mut buffers = Buffers::take(mesh)?;
-        if buffers.positions.len() != self.slots.len()
-            || buffers.normals.len() != self.slots.len()
-            || buffers.uvs.len() != self.slots.len()
+        let mut buffers = Buffers::take(mesh, look.carried)?;
+        let n = self.slots.len();
+        if buffers.positions.len() != n
+            || buffers.normals.as_ref().is_some_and(|v| v.len() != n)
+            || buffers.uvs.len() != n
+            || buffers.extra.iter().any(|v| v.len() != n)
             || buffers.indices.len() != 3 * self.face_of_tri.len()
         {
-            buffers.put(mesh)?;
+            buffers.put(mesh, look.carried)?;
             *self = Self::build(surface, mesh, look)?;
             return Ok(());
         }
         self.apply(surface, &mut buffers, changed.into_iter(), look);
-        buffers.put(mesh)
+        buffers.put(mesh, look.carried)
     }
 
     /// The smallest angle of the mesh as last written, in degrees (∞ when it
@@ -160,7 +179,7 @@ impl Mirror {
         surface: &SurfaceMesh,
         buffers: &mut Buffers,
         changed: impl Iterator<Item = FaceId>,
-        look: &Look<P, K>,
+        look: &Look<'_, P, K>,
     ) {
         self.grow(surface);
         self.stamp = self.stamp.wrapping_add(1);
@@ -209,7 +228,10 @@ impl Mirror {
                 for (k, h) in hs.into_iter().enumerate() {
                     let v = surface.origin(h);
                     let uv = surface.corner_uv(h);
-                    corner[k] = self.acquire(v, [uv.x.to_bits(), uv.y.to_bits()], buffers, uv);
+                    let source = look.carried.map(|c| (c, c.source(surface, h)));
+                    let [a, b, c, d] = source.map_or([0; 4], |(_, s)| s.key());
+                    let key = [uv.x.to_bits(), uv.y.to_bits(), a, b, c, d];
+                    corner[k] = self.acquire(v, key, buffers, uv, source);
                     self.touch(v, &mut touched);
                 }
                 self.corners[i] = corner;
@@ -269,23 +291,25 @@ impl Mirror {
         }
     }
 
-    /// The Bevy vertex of corner (`v`, texture coordinate `key`), made if it
-    /// has none yet; one more corner uses it.
+    /// The Bevy vertex of corner (`v`, `key`), made if it has none yet (with
+    /// texture coordinate `uv` and the carried attributes of `source`); one
+    /// more corner uses it.
     fn acquire(
         &mut self,
         v: VertexId,
-        key: [u64; 2],
+        key: Key,
         buffers: &mut Buffers,
         uv: glam::DVec2,
+        source: Option<(&Carried, Source)>,
     ) -> u32 {
         let first = self.first[v.index()];
-        let found = if first != NONE && self.slots[first as usize].uv == key {
+        let found = if first != NONE && self.slots[first as usize].key == key {
             Some(first)
         } else {
             self.seam.get(&v).and_then(|list| {
                 list.iter()
                     .copied()
-                    .find(|&s| self.slots[s as usize].uv == key)
+                    .find(|&s| self.slots[s as usize].key == key)
             })
         };
         let s = match found {
@@ -293,7 +317,7 @@ impl Mirror {
             None => {
                 let slot = Slot {
                     vertex: v,
-                    uv: key,
+                    key,
                     refs: 0,
                 };
                 let uv = uv.as_vec2().to_array();
@@ -306,11 +330,16 @@ impl Mirror {
                     None => {
                         self.slots.push(slot);
                         buffers.positions.push([0.0; 3]);
-                        buffers.normals.push([0.0; 3]);
+                        if let Some(n) = &mut buffers.normals {
+                            n.push([0.0; 3]);
+                        }
                         buffers.uvs.push(uv);
                         (self.slots.len() - 1) as u32
                     }
                 };
+                if let Some((carried, source)) = source {
+                    carried.write(source, &mut buffers.extra, s as usize);
+                }
                 if first == NONE {
                     self.first[v.index()] = s;
                 } else {
@@ -353,14 +382,15 @@ impl Mirror {
         }
     }
 
-    /// Writes the position (opened) and the area-weighted normal of kernel
-    /// vertex `v` into each of its Bevy vertices.
+    /// Writes the position (opened) and, unless the normals are carried, the
+    /// area-weighted normal of kernel vertex `v` into each of its Bevy
+    /// vertices.
     fn write_vertex<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         &self,
         surface: &SurfaceMesh,
         v: VertexId,
         buffers: &mut Buffers,
-        look: &Look<P, K>,
+        look: &Look<'_, P, K>,
     ) {
         let p = surface.position(v);
         let mut normal = DVec3::ZERO;
@@ -384,7 +414,9 @@ impl Mirror {
         let seam = self.seam.get(&v).map(Vec::as_slice).unwrap_or(&[]);
         for &s in std::iter::once(&first).chain(seam) {
             buffers.positions[s as usize] = position;
-            buffers.normals[s as usize] = normal;
+            if let Some(n) = &mut buffers.normals {
+                n[s as usize] = normal;
+            }
         }
     }
 }
@@ -392,14 +424,29 @@ impl Mirror {
 impl Buffers {
     /// Takes the mirror's buffers out of `mesh` (no copy); a missing or
     /// differently typed buffer comes out empty.
-    fn take(mesh: &mut Mesh) -> Result<Self, MeshAccessError> {
+    fn take(mesh: &mut Mesh, carried: Option<&Carried>) -> Result<Self, MeshAccessError> {
         let f32x3 = |v: Result<VertexAttributeValues, MeshAccessError>| match v {
             Ok(VertexAttributeValues::Float32x3(v)) => Ok(v),
             Ok(_) | Err(MeshAccessError::NotFound) => Ok(Vec::new()),
             Err(e) => Err(e),
         };
         let positions = f32x3(mesh.try_remove_attribute(Mesh::ATTRIBUTE_POSITION))?;
-        let normals = f32x3(mesh.try_remove_attribute(Mesh::ATTRIBUTE_NORMAL))?;
+        let computed_normals = carried.is_none_or(|c| !c.normals);
+        let normals = if computed_normals {
+            Some(f32x3(mesh.try_remove_attribute(Mesh::ATTRIBUTE_NORMAL))?)
+        } else {
+            None
+        };
+        let mut extra = Vec::new();
+        for id in carried.into_iter().flat_map(Carried::ids) {
+            match mesh.try_remove_attribute(id.id) {
+                Ok(v) => extra.push(v),
+                Err(MeshAccessError::NotFound) => {
+                    extra.push(VertexAttributeValues::Float32(Vec::new()))
+                }
+                Err(e) => return Err(e),
+            }
+        }
         let uvs = match mesh.try_remove_attribute(Mesh::ATTRIBUTE_UV_0) {
             Ok(VertexAttributeValues::Float32x2(v)) => v,
             Ok(_) | Err(MeshAccessError::NotFound) => Vec::new(),
@@ -414,14 +461,20 @@ impl Buffers {
             normals,
             uvs,
             indices,
+            extra,
         })
     }
 
     /// Puts the buffers (back) into `mesh`.
-    fn put(self, mesh: &mut Mesh) -> Result<(), MeshAccessError> {
+    fn put(self, mesh: &mut Mesh, carried: Option<&Carried>) -> Result<(), MeshAccessError> {
         mesh.try_insert_attribute(Mesh::ATTRIBUTE_POSITION, self.positions)?;
-        mesh.try_insert_attribute(Mesh::ATTRIBUTE_NORMAL, self.normals)?;
+        if let Some(normals) = self.normals {
+            mesh.try_insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals)?;
+        }
         mesh.try_insert_attribute(Mesh::ATTRIBUTE_UV_0, self.uvs)?;
+        for (id, values) in carried.into_iter().flat_map(Carried::ids).zip(self.extra) {
+            mesh.try_insert_attribute(*id, values)?;
+        }
         mesh.try_insert_indices(Indices::U32(self.indices))
     }
 }
@@ -527,11 +580,12 @@ mod tests {
         )
     }
 
-    type Plain = Look<fn(DVec3) -> DVec3, fn(VertexId) -> bool>;
+    type Plain = Look<'static, fn(DVec3) -> DVec3, fn(VertexId) -> bool>;
     const IDENTITY: Plain = Look {
         place: |p| p,
         opening: 0.0,
         keep: |_| false,
+        carried: None,
     };
 
     /// Keeps a mirror in step with a cutter's mesh after every step and
@@ -695,6 +749,7 @@ mod tests {
             place: |p: DVec3| p * 2.0 + DVec3::X,
             opening: 0.05,
             keep: |v| rim.contains(&v),
+            carried: None,
         };
         cutter.take_mirror_changes();
         let mut mesh = empty_mesh();

@@ -104,6 +104,7 @@
 //! acts on it in [`IncisionSystems::Sweep`]
 //! and removes the request ([`PlayCut`] once played).
 
+mod attributes;
 mod components;
 pub mod convert;
 mod messages;
@@ -137,11 +138,12 @@ pub enum IncisionSystems {
     /// Runs the cutters on what `Sweep` found, and reports incisions that
     /// started or finished ([`IncisionStarted`], [`IncisionFinished`]).
     Remesh,
-    /// Writes the cut surfaces back into their `Mesh` assets (positions,
-    /// normals, texture coordinates, indices), only for surfaces that changed
-    /// and, after the first time, only the triangles and vertices the cut
-    /// changed (other vertex attributes of the mesh are dropped then), and
-    /// reports [`SurfaceRemeshed`].
+    /// Writes the cut surfaces back into their `Mesh` assets, only for
+    /// surfaces that changed and, after the first time, only the triangles
+    /// and vertices the cut changed, every vertex attribute of the mesh
+    /// carried per corner (untouched vertices keep theirs bit for bit, new
+    /// ones get them interpolated: see `attributes.rs`), and reports
+    /// [`SurfaceRemeshed`].
     Regenerate,
 }
 

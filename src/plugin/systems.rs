@@ -375,6 +375,7 @@ pub(crate) fn regenerate(
             place: |p| frame.to_local(p),
             opening: state.opening,
             keep: |v| rim.contains(&v),
+            carried: state.carried.as_ref(),
         };
         let kernel = match &state.engine {
             SurfaceEngine::Planar(c) => c.mesh(),

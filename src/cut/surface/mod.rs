@@ -8,7 +8,6 @@ mod chart;
 mod entry;
 mod exit;
 mod follow;
-mod reference;
 mod remeshing;
 mod split;
 
@@ -18,9 +17,9 @@ pub use blade::Blade;
 use super::incision::{IncisionId, IncisionRecord, ScalpelId};
 use super::report::{CutEvent, Refusal, StepReport};
 use super::{CutParams, EntryIndex};
+use crate::mesh::reference::ReferenceSurface;
 use crate::mesh::{EdgeId, SurfaceMesh, VertexId, metrics};
 use glam::{DVec2, DVec3};
-use reference::ReferenceSurface;
 
 /// A point of the stored scalpel path on the surface, with its texture
 /// coordinate.

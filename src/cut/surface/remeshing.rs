@@ -286,7 +286,7 @@ impl SurfaceCutter {
 /// it, and its triangles stay within `flip_deviation` of it (the limit flips
 /// keep), or no farther than they were.
 struct OnReference {
-    reference: std::sync::Arc<super::reference::ReferenceSurface>,
+    reference: std::sync::Arc<crate::mesh::reference::ReferenceSurface>,
     limit: f64,
 }
 

@@ -1,0 +1,181 @@
+//! The reference surface: the surface before cutting, which the surface
+//! cutter keeps the cut mesh close to (our addition to §5.3.1, where flips
+//! and node removals on a curved surface change its shape), and where the
+//! plugin finds, for a point of the cut mesh, the original triangle whose
+//! vertex attributes it takes (the reference mapping of §5.5).
+
+use crate::geom::{
+    self,
+    bvh::{Aabb, Bvh},
+};
+use crate::mesh::{EdgeId, SurfaceMesh};
+use glam::DVec3;
+
+/// The first search radius around a point, as a fraction of h̄: the points
+/// asked about (chord midpoints, centroids, relaxed nodes) lie within a few
+/// hundredths of h̄ of the surface, and a small box holds few triangles; the
+/// box grows fourfold until the nearest point found lies inside it.
+const SEARCH_START: f64 = 0.06;
+
+/// The surface before cutting, its triangles in a bounding-volume hierarchy:
+/// the surface cutter skips flips that would move the mesh farther than
+/// `flip_deviation` from it (and farther than it already is), and the plugin
+/// takes vertex attributes from its nearest triangle. Its triangles are
+/// numbered as the faces of the mesh it was made from, in handle order (for
+/// a mesh just built from a soup: the soup's triangles).
+#[derive(Debug)]
+pub struct ReferenceSurface {
+    triangles: Vec<[DVec3; 3]>,
+    bvh: Bvh,
+    h: f64,
+}
+
+impl ReferenceSurface {
+    /// The reference surface of `mesh`, whose mean edge length is `h` (the
+    /// searches start at a few hundredths of it).
+    pub fn new(mesh: &SurfaceMesh, h: f64) -> Self {
+        let triangles: Vec<[DVec3; 3]> = mesh.faces().map(|f| mesh.face_positions(f)).collect();
+        let items: Vec<(u32, Aabb)> = triangles
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (i as u32, Aabb::around(t)))
+            .collect();
+        Self {
+            bvh: Bvh::build(0.0, &items),
+            triangles,
+            h: h.max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// The distance from `p` to the surface.
+    pub fn distance(&self, p: DVec3) -> f64 {
+        let mut r = SEARCH_START * self.h;
+        loop {
+            let mut best = f64::INFINITY;
+            self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
+                let [a, b, c] = self.triangles[i as usize];
+                best = best.min((geom::closest_point_on_triangle(p, a, b, c).0 - p).length());
+            });
+            if best <= r || r > 1e3 * self.h {
+                return best;
+            }
+            r *= 4.0;
+        }
+    }
+
+    /// The point of the surface nearest `p`.
+    pub fn closest_point(&self, p: DVec3) -> DVec3 {
+        self.closest(p).point
+    }
+
+    /// The triangle nearest `p`, the point of it nearest `p` and that
+    /// point's barycentric coordinates in it (the first of equally near
+    /// triangles, in the hierarchy's order).
+    pub fn closest(&self, p: DVec3) -> Closest {
+        let mut r = SEARCH_START * self.h;
+        loop {
+            let mut best = Closest {
+                triangle: usize::MAX,
+                point: p,
+                barycentric: [1.0, 0.0, 0.0],
+                distance: f64::INFINITY,
+            };
+            self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
+                let [a, b, c] = self.triangles[i as usize];
+                let (q, w) = geom::closest_point_on_triangle(p, a, b, c);
+                let d = (q - p).length();
+                if d < best.distance {
+                    best = Closest {
+                        triangle: i as usize,
+                        point: q,
+                        barycentric: w,
+                        distance: d,
+                    };
+                }
+            });
+            if best.distance <= r || r > 1e3 * self.h {
+                return best;
+            }
+            r *= 4.0;
+        }
+    }
+
+    /// Among the triangles nearest `p` (within a millionth of h̄ of the
+    /// nearest), the one nearest `toward`, with the point of it nearest `p`:
+    /// for a point on an edge or at a vertex of the surface, the triangle on
+    /// the side of `toward`.
+    pub fn closest_toward(&self, p: DVec3, toward: DVec3) -> Closest {
+        let nearest = self.closest(p);
+        if nearest.triangle == usize::MAX {
+            return nearest;
+        }
+        let reach = nearest.distance + 1e-6 * self.h;
+        let mut best = (f64::INFINITY, nearest);
+        self.bvh.query(Aabb::around(&[p]).grown(reach), |i| {
+            let [a, b, c] = self.triangles[i as usize];
+            let (q, w) = geom::closest_point_on_triangle(p, a, b, c);
+            let d = (q - p).length();
+            if d > reach {
+                return;
+            }
+            let side = (geom::closest_point_on_triangle(toward, a, b, c).0 - toward).length();
+            if side < best.0 {
+                best = (
+                    side,
+                    Closest {
+                        triangle: i as usize,
+                        point: q,
+                        barycentric: w,
+                        distance: d,
+                    },
+                );
+            }
+        });
+        best.1
+    }
+
+    /// Triangle `t` (its corners).
+    pub fn triangle(&self, t: usize) -> [DVec3; 3] {
+        self.triangles[t]
+    }
+
+    /// How many triangles it has.
+    pub fn len(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether it has no triangle.
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    /// Whether flipping `e` keeps the mesh near the surface: the new
+    /// diagonal's midpoint is within `limit` of it, or no farther than the
+    /// old diagonal's.
+    pub fn flip_keeps_shape(&self, mesh: &SurfaceMesh, e: EdgeId, limit: f64) -> bool {
+        if mesh.is_boundary_edge(e) {
+            return true;
+        }
+        let h = e.halfedge();
+        let t = h.twin();
+        let a = mesh.position(mesh.origin(h));
+        let b = mesh.position(mesh.target(h));
+        let c = mesh.position(mesh.origin(mesh.prev(h)));
+        let d = mesh.position(mesh.origin(mesh.prev(t)));
+        let new = self.distance((c + d) * 0.5);
+        new <= limit || new <= self.distance((a + b) * 0.5)
+    }
+}
+
+/// What [`ReferenceSurface::closest`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Closest {
+    /// The triangle's number (`usize::MAX` for an empty surface).
+    pub triangle: usize,
+    /// The point of it nearest the point asked about.
+    pub point: DVec3,
+    /// The point's barycentric coordinates in the triangle (they sum to 1).
+    pub barycentric: [f64; 3],
+    /// Its distance from the point asked about.
+    pub distance: f64,
+}
