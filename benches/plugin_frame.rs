@@ -12,10 +12,13 @@
 //!
 //! A vertical blade enters from the bell's left side at y = 0.3 and is
 //! dragged in to x = −0.5 (not timed); then each timed frame moves it a
-//! quarter of h̄ along the cut and runs `app.update()`.
+//! quarter of h̄ along the cut and runs `app.update()`. The `game mesh`
+//! frames cut the same bell carrying a game mesh's attributes (tangents, a
+//! colour set, a second UV set, joint indices and weights, a custom float),
+//! every one of them written for the vertices a step changed.
 
 use bevy::asset::AssetPlugin;
-use bevy::mesh::MeshPlugin;
+use bevy::mesh::{MeshPlugin, MeshVertexAttribute, VertexAttributeValues, VertexFormat};
 use bevy::prelude::*;
 use bevy_incision::cut::{Blade, CutParams, SurfaceCutter};
 use bevy_incision::mesh::generate::bell;
@@ -38,8 +41,37 @@ struct Cut {
     step: f64,
 }
 
+/// `mesh` with the attributes of a game's skin, each a function of the
+/// position.
+fn game_mesh(mut mesh: Mesh) -> Mesh {
+    let Some(VertexAttributeValues::Float32x3(p)) =
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION).cloned()
+    else {
+        panic!("positions")
+    };
+    const CUSTOM: MeshVertexAttribute =
+        MeshVertexAttribute::new("Vertex_Custom", 988_540_917, VertexFormat::Float32);
+    let each = |f: &dyn Fn([f32; 3]) -> [f32; 4]| p.iter().map(|&q| f(q)).collect::<Vec<_>>();
+    mesh.insert_attribute(Mesh::ATTRIBUTE_TANGENT, each(&|_| [1.0, 0.0, 0.0, 1.0]));
+    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, each(&|q| [q[0], q[1], q[2], 1.0]));
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_UV_1,
+        p.iter().map(|q| [q[1], q[0]]).collect::<Vec<[f32; 2]>>(),
+    );
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_JOINT_INDEX,
+        VertexAttributeValues::Uint16x4(p.iter().map(|q| [(q[0] > 0.0) as u16, 2, 3, 0]).collect()),
+    );
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_JOINT_WEIGHT,
+        each(&|q| [0.5 + 0.4 * q[0], 0.4 - 0.4 * q[0], 0.1, 0.0]),
+    );
+    mesh.insert_attribute(CUSTOM, p.iter().map(|q| q[0] * q[1]).collect::<Vec<f32>>());
+    mesh
+}
+
 impl Cut {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, attributes: bool) -> Self {
         let mesh = bell(n);
         let h = SurfaceCutter::new(mesh.clone(), CutParams::default()).mean_edge_length();
         let mut app = App::new();
@@ -52,7 +84,11 @@ impl Cut {
         let handle = app
             .world_mut()
             .resource_mut::<Assets<Mesh>>()
-            .add(bevy_mesh_from_surface(&mesh));
+            .add(if attributes {
+                game_mesh(bevy_mesh_from_surface(&mesh))
+            } else {
+                bevy_mesh_from_surface(&mesh)
+            });
         app.world_mut()
             .spawn((Mesh3d(handle), CuttableSurface::default()));
         // The blade, from its origin to -Y * length, turned to point down -Z.
@@ -130,23 +166,24 @@ fn bench_plugin_frames(c: &mut Criterion) {
         let name = format!("bell:{n} ({faces} triangles)");
         // One cut goes on across samples (making one takes seconds on the
         // largest bell); a new one is made when the blade reaches x = 0.5.
-        let mut cut: Option<Cut> = None;
-        group.bench_function(BenchmarkId::new("plugin frame", &name), |b| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    let c = match &mut cut {
-                        Some(c) if c.x + c.step < 0.5 => c,
-                        _ => cut.insert(Cut::new(n)),
-                    };
-                    let t0 = Instant::now();
-                    c.advance();
-                    total += t0.elapsed();
-                }
-                total
-            })
-        });
-        drop(cut);
+        for (label, attributes) in [("plugin frame", false), ("plugin frame, game mesh", true)] {
+            let mut cut: Option<Cut> = None;
+            group.bench_function(BenchmarkId::new(label, &name), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let c = match &mut cut {
+                            Some(c) if c.x + c.step < 0.5 => c,
+                            _ => cut.insert(Cut::new(n, attributes)),
+                        };
+                        let t0 = Instant::now();
+                        c.advance();
+                        total += t0.elapsed();
+                    }
+                    total
+                })
+            });
+        }
         // The baseline beside it: the same steps by the surface cutter alone.
         let mut alone: Option<Alone> = None;
         group.bench_function(BenchmarkId::new("cutter step", &name), |b| {
