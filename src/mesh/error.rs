@@ -167,6 +167,71 @@ pub enum MeshError {
         /// What the parser said.
         message: String,
     },
+    /// A glTF buffer names a file outside the folder of the glTF file (an
+    /// absolute path, a `..` that leaves the folder, or another scheme than
+    /// `data:`): the loader reads only the file's own folder.
+    #[error(
+        "{path}: buffer {buffer} names \"{uri}\", {why}; put the buffer beside the .gltf file \
+         (a relative path inside its folder) or embed it as a data: URI",
+        path = path.display()
+    )]
+    UriOutsideFolder {
+        /// The glTF file.
+        path: PathBuf,
+        /// The buffer's index.
+        buffer: usize,
+        /// The URI as written.
+        uri: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A glTF node is its own ancestor, or is the child of two nodes: the
+    /// node hierarchy must be a forest.
+    #[error(
+        "{path}: node {node} is reached twice in the node hierarchy (a cycle, or two \
+         parents); give each node at most one parent",
+        path = path.display()
+    )]
+    NodeCycle {
+        /// The glTF file.
+        path: PathBuf,
+        /// The node reached twice.
+        node: usize,
+    },
+    /// A glTF accessor reads past its buffer view or its buffer, or has no
+    /// buffer view.
+    #[error(
+        "{path}: accessor {accessor} ({what}) reads {needed} bytes where its data holds \
+         {available}; fix its count, offset or buffer view",
+        path = path.display()
+    )]
+    AccessorOutOfBounds {
+        /// The glTF file.
+        path: PathBuf,
+        /// The accessor's index.
+        accessor: usize,
+        /// What it is used for (`POSITION`, `indices`, `TEXCOORD_0`).
+        what: &'static str,
+        /// Bytes it would read, from the start of its data.
+        needed: usize,
+        /// Bytes there are.
+        available: usize,
+    },
+    /// A glTF accessor the loader needs is sparse (or has no buffer view),
+    /// which this loader does not read.
+    #[error(
+        "{path}: accessor {accessor} ({what}) is sparse or has no buffer view; export the \
+         mesh with dense accessors",
+        path = path.display()
+    )]
+    SparseAccessor {
+        /// The glTF file.
+        path: PathBuf,
+        /// The accessor's index.
+        accessor: usize,
+        /// What it is used for.
+        what: &'static str,
+    },
     /// A generator spec (`grid:5x5`, …) is malformed.
     #[error(transparent)]
     Spec(#[from] super::generate::SpecError),

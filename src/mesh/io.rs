@@ -148,8 +148,17 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                             malformed(format!("buffer {}: bad base64: {e}", buffer.index()))
                         })?
                 } else {
-                    let file = base_dir.join(uri);
-                    std::fs::read(&file).map_err(|source| MeshError::Io { path: file, source })?
+                    let relative =
+                        inside_folder(uri).map_err(|why| MeshError::UriOutsideFolder {
+                            path: path.to_path_buf(),
+                            buffer: buffer.index(),
+                            uri: uri.to_string(),
+                            why,
+                        })?;
+                    let file = base_dir.join(relative);
+                    // Read no more than the buffer declares (a file that is
+                    // larger, or endless, is not read whole).
+                    read_at_most(&file, buffer.length())?
                 }
             }
         };
@@ -177,6 +186,33 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                         prim.index()
                     ),
                 });
+            }
+            // Every accessor read must lie inside its view and buffer, and be
+            // dense: the reader would otherwise index past the data.
+            let check = |a: gltf::Accessor, what: &'static str| -> Result<(), MeshError> {
+                accessor_in_bounds(&a, &buffers).map_err(|e| match e {
+                    Bounds::Sparse => MeshError::SparseAccessor {
+                        path: path.to_path_buf(),
+                        accessor: a.index(),
+                        what,
+                    },
+                    Bounds::Past { needed, available } => MeshError::AccessorOutOfBounds {
+                        path: path.to_path_buf(),
+                        accessor: a.index(),
+                        what,
+                        needed,
+                        available,
+                    },
+                })
+            };
+            if let Some(a) = prim.get(&gltf::Semantic::Positions) {
+                check(a, "POSITION")?;
+            }
+            if let Some(a) = prim.indices() {
+                check(a, "indices")?;
+            }
+            if let Some(a) = prim.get(&gltf::Semantic::TexCoords(0)) {
+                check(a, "TEXCOORD_0")?;
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
             let positions: Vec<DVec3> = reader
@@ -208,11 +244,11 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
             });
             all_have_uvs &= tex.is_some();
             for tri in indices.chunks_exact(3) {
-                for &i in tri {
+                for (corner, &i) in tri.iter().enumerate() {
                     if i as usize >= positions.len() {
                         return Err(MeshError::IndexOutOfRange {
                             triangle: soup.triangles.len(),
-                            corner: 0,
+                            corner,
                             index: i,
                             vertex_count: positions.len(),
                         });
@@ -235,7 +271,16 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
         Some(scene) => {
             let mut stack: Vec<(gltf::Node, DMat4)> =
                 scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+            // Each node once: a cycle (or a node with two parents) would
+            // otherwise be walked forever.
+            let mut seen = vec![false; gltf.nodes().len()];
             while let Some((node, parent)) = stack.pop() {
+                if std::mem::replace(&mut seen[node.index()], true) {
+                    return Err(MeshError::NodeCycle {
+                        path: path.to_path_buf(),
+                        node: node.index(),
+                    });
+                }
                 let local = Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
                 let world = parent * local;
                 if let Some(mesh) = node.mesh() {
@@ -259,4 +304,117 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
         soup.corner_uvs = Some(uvs);
     }
     Ok(soup)
+}
+
+/// The path a buffer URI names, if it stays inside the glTF file's folder:
+/// a relative path (percent-escapes decoded) whose `..` never climbs above
+/// the folder, with no scheme, drive or root.
+fn inside_folder(uri: &str) -> Result<std::path::PathBuf, &'static str> {
+    let decoded = percent_decode(uri).ok_or("a malformed percent-escape")?;
+    if decoded.contains('\0') {
+        return Err("a NUL character");
+    }
+    let first = decoded.split(['/', '\\']).next().unwrap_or("");
+    if first.contains(':') {
+        return Err("a URI scheme or a drive (only data: URIs and relative paths are read)");
+    }
+    if decoded.starts_with(['/', '\\']) {
+        return Err("an absolute path");
+    }
+    let mut out = std::path::PathBuf::new();
+    let mut depth = 0usize;
+    for part in decoded.split(['/', '\\']) {
+        match part {
+            "" | "." => {}
+            ".." => {
+                depth = depth
+                    .checked_sub(1)
+                    .ok_or("a path that leaves the folder")?;
+                out.pop();
+            }
+            name => {
+                depth += 1;
+                out.push(name);
+            }
+        }
+    }
+    if depth == 0 {
+        return Err("no file name");
+    }
+    Ok(out)
+}
+
+/// `%XX` escapes decoded (`None` if one is malformed or the result is not
+/// UTF-8).
+fn percent_decode(s: &str) -> Option<String> {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// At most `limit` bytes of `file` (a buffer file longer than its glTF
+/// declares is read only as far as it is used).
+fn read_at_most(file: &Path, limit: usize) -> Result<Vec<u8>, MeshError> {
+    use std::io::Read;
+    let io = |source| MeshError::Io {
+        path: file.to_path_buf(),
+        source,
+    };
+    let f = std::fs::File::open(file).map_err(io)?;
+    let mut data = Vec::new();
+    f.take(limit as u64).read_to_end(&mut data).map_err(io)?;
+    Ok(data)
+}
+
+/// Why an accessor cannot be read.
+enum Bounds {
+    Sparse,
+    Past { needed: usize, available: usize },
+}
+
+/// Whether accessor `a` reads only inside its buffer view and its buffer's
+/// data.
+fn accessor_in_bounds(a: &gltf::Accessor, buffers: &[Vec<u8>]) -> Result<(), Bounds> {
+    let view = match (a.view(), a.sparse()) {
+        (Some(view), None) => view,
+        _ => return Err(Bounds::Sparse),
+    };
+    let element = a.size();
+    let stride = view.stride().unwrap_or(element).max(element);
+    let count = a.count();
+    let needed = if count == 0 {
+        0
+    } else {
+        (count - 1)
+            .checked_mul(stride)
+            .and_then(|x| x.checked_add(element))
+            .and_then(|x| x.checked_add(a.offset()))
+            .unwrap_or(usize::MAX)
+    };
+    if needed > view.length() {
+        return Err(Bounds::Past {
+            needed,
+            available: view.length(),
+        });
+    }
+    let data = buffers.get(view.buffer().index()).map_or(0, Vec::len);
+    let end = view.offset().saturating_add(view.length());
+    if end > data {
+        return Err(Bounds::Past {
+            needed: end,
+            available: data,
+        });
+    }
+    Ok(())
 }
