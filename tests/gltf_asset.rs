@@ -5,7 +5,6 @@
 
 use base64::Engine;
 use bevy::ecs::message::Messages;
-use bevy::mesh::Indices;
 use bevy::prelude::*;
 use bevy::render::RenderPlugin;
 use bevy::render::settings::{RenderCreation, WgpuSettings};
@@ -13,9 +12,11 @@ use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use bevy_incision::plugin::{SurfaceCutState, Uncuttable};
 use bevy_incision::prelude::*;
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::Duration;
+
+mod common;
+use common::app::boundary_edges;
 
 /// Writes a glTF file of an `n`×`n` patch of skin in the xz-plane facing +y
 /// (unit cells, two triangles each, with texture coordinates), its buffer
@@ -108,32 +109,6 @@ fn drain<M: Message + Clone>(app: &mut App) -> Vec<M> {
     app.world_mut()
         .resource_mut::<Messages<M>>()
         .drain()
-        .collect()
-}
-
-/// Edges of the rendered mesh used by one triangle only.
-fn boundary_edges(mesh: &Mesh) -> Vec<[Vec3; 2]> {
-    let ix: Vec<u32> = match mesh.indices() {
-        Some(Indices::U32(ix)) => ix.clone(),
-        Some(Indices::U16(ix)) => ix.iter().map(|&i| i as u32).collect(),
-        None => panic!("indices"),
-    };
-    let Some(bevy::mesh::VertexAttributeValues::Float32x3(pos)) =
-        mesh.attribute(Mesh::ATTRIBUTE_POSITION)
-    else {
-        panic!("positions")
-    };
-    let mut count: HashMap<(u32, u32), usize> = HashMap::new();
-    for t in ix.chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            *count.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
-    count
-        .into_iter()
-        .filter(|(_, c)| *c == 1)
-        .map(|((a, b), _)| [Vec3::from(pos[a as usize]), Vec3::from(pos[b as usize])])
         .collect()
 }
 

@@ -24,6 +24,7 @@
 //!
 //! [`IncisionRecord::realized`]: super::IncisionRecord::realized
 
+use crate::geom::point_segment_distance;
 use crate::mesh::metrics::point_polyline_distance;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -65,20 +66,13 @@ fn pieces(line: &[DVec3], step: f64) -> impl Iterator<Item = (DVec3, DVec3)> + '
 fn arc_length_of_closest(p: DVec3, line: &[DVec3]) -> f64 {
     let (mut best, mut at, mut run) = (f64::INFINITY, 0.0, 0.0);
     for w in line.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let ab = b - a;
-        let len2 = ab.length_squared();
-        let t = if len2 > 0.0 {
-            ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let d = p.distance_squared(a + ab * t);
+        let (d, t) = point_segment_distance(p, w[0], w[1]);
+        let len = w[0].distance(w[1]);
         if d < best {
             best = d;
-            at = run + t * len2.sqrt();
+            at = run + t * len;
         }
-        run += len2.sqrt();
+        run += len;
     }
     at
 }

@@ -19,15 +19,9 @@ pub const MAX_FLIPS_PER_SEED: usize = 16;
 /// its two triangles unfolded into one plane on a surface (§5.3.1). Boundary
 /// edges are legal.
 pub fn is_delaunay(mesh: &SurfaceMesh, e: EdgeId) -> bool {
-    if mesh.is_boundary_edge(e) {
+    let Some([a, b, c, d]) = mesh.edge_quad(e) else {
         return true;
-    }
-    let h = e.halfedge();
-    let t = h.twin();
-    let a = mesh.position(mesh.origin(h));
-    let b = mesh.position(mesh.target(h));
-    let c = mesh.position(mesh.origin(mesh.prev(h)));
-    let d = mesh.position(mesh.origin(mesh.prev(t)));
+    };
     geom::is_delaunay_edge_unfolded(a, b, c, d)
 }
 

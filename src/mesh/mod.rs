@@ -499,6 +499,24 @@ impl SurfaceMesh {
         crate::geom::bvh::Bvh::build(margin, &items)
     }
 
+    /// The quad around interior edge `e`: its ends `a` (origin of its first
+    /// half-edge) and `b`, and the corners `c` and `d` opposite it in the
+    /// triangles left and right of `a → b` (`None` for a boundary edge).
+    /// Flipping `e` would join `c` and `d`.
+    pub fn edge_quad(&self, e: EdgeId) -> Option<[DVec3; 4]> {
+        if self.is_boundary_edge(e) {
+            return None;
+        }
+        let h = e.halfedge();
+        let t = h.twin();
+        Some([
+            self.position(self.origin(h)),
+            self.position(self.target(h)),
+            self.position(self.origin(self.prev(h))),
+            self.position(self.origin(self.prev(t))),
+        ])
+    }
+
     /// The three corner positions of `f`.
     pub fn face_positions(&self, f: FaceId) -> [DVec3; 3] {
         self.face_vertices(f).map(|v| self.position(v))

@@ -153,15 +153,9 @@ impl ReferenceSurface {
     /// diagonal's midpoint is within `limit` of it, or no farther than the
     /// old diagonal's.
     pub fn flip_keeps_shape(&self, mesh: &SurfaceMesh, e: EdgeId, limit: f64) -> bool {
-        if mesh.is_boundary_edge(e) {
+        let Some([a, b, c, d]) = mesh.edge_quad(e) else {
             return true;
-        }
-        let h = e.halfedge();
-        let t = h.twin();
-        let a = mesh.position(mesh.origin(h));
-        let b = mesh.position(mesh.target(h));
-        let c = mesh.position(mesh.origin(mesh.prev(h)));
-        let d = mesh.position(mesh.origin(mesh.prev(t)));
+        };
         let new = self.distance((c + d) * 0.5);
         new <= limit || new <= self.distance((a + b) * 0.5)
     }

@@ -115,8 +115,10 @@ pub fn triangle_count(mesh: &Mesh) -> usize {
 /// Edges of the rendered mesh used by one triangle only (by vertex index: the
 /// two sides of a cut are separate vertices).
 pub fn boundary_edges(mesh: &Mesh) -> Vec<[Vec3; 2]> {
-    let Some(Indices::U32(ix)) = mesh.indices() else {
-        panic!("u32 indices")
+    let ix: Vec<u32> = match mesh.indices() {
+        Some(Indices::U32(ix)) => ix.clone(),
+        Some(Indices::U16(ix)) => ix.iter().map(|&i| i as u32).collect(),
+        None => panic!("indices"),
     };
     let Some(bevy::mesh::VertexAttributeValues::Float32x3(pos)) =
         mesh.attribute(Mesh::ATTRIBUTE_POSITION)
