@@ -462,20 +462,29 @@ fn plugin_round(rng: &mut SplitMix64, tally: &mut Tally, seed: u64, budget: u64)
 fn main() {
     let mut steps: u64 = 10_000;
     let mut seed: u64 = 0;
+    let mut only: Option<(u64, u64)> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let value = args.next().and_then(|v| v.parse().ok());
         match (a.as_str(), value) {
             ("--steps", Some(v)) => steps = v,
             ("--seed", Some(v)) => seed = v,
+            // One round again, as a failure printed it: its seed and kind.
+            ("--round", Some(v)) => {
+                let kind = args.next().and_then(|k| k.parse().ok()).unwrap_or(0);
+                only = Some((v, kind));
+            }
             _ => {
-                eprintln!("usage: fuzz [--steps N] [--seed S]");
+                eprintln!("usage: fuzz [--steps N] [--seed S] [--round SEED KIND]");
                 std::process::exit(2);
             }
         }
     }
-    // Panics are counted and reported here, not printed by the hook.
-    std::panic::set_hook(Box::new(|_| {}));
+    // Panics are counted and reported here, not printed by the hook (but
+    // a replayed round shows its backtrace).
+    if only.is_none() {
+        std::panic::set_hook(Box::new(|_| {}));
+    }
     let spot = io::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/assets/spot/spot_triangulated.obj"
@@ -488,10 +497,10 @@ fn main() {
     let t0 = Instant::now();
     let mut round = 0u64;
     while tally.steps < steps {
-        let round_seed = seed.wrapping_mul(1_000_003).wrapping_add(round);
+        let (round_seed, kind) =
+            only.unwrap_or((seed.wrapping_mul(1_000_003).wrapping_add(round), round % 5));
         let mut rng = SplitMix64(round_seed);
         let budget = (steps - tally.steps).min(2_000);
-        let kind = round % 5;
         let before = tally.steps;
         let result = catch_unwind(AssertUnwindSafe(|| match kind {
             0 | 1 => planar_round(&mut rng, &mut tally, round_seed, budget),
@@ -512,6 +521,9 @@ fn main() {
             tally.steps = tally.steps.max(before + 1);
         }
         round += 1;
+        if only.is_some() {
+            break;
+        }
     }
     let _ = std::panic::take_hook();
     println!(

@@ -373,3 +373,21 @@ fn spot_round_trips_through_a_bevy_mesh() {
     assert_eq!(back.face_count(), 5856);
     assert_eq!(back.vertex_count(), m.vertex_count());
 }
+
+/// Found by `examples/fuzz.rs` (round seed 1000073): a random point so near
+/// an edge of the triangulation that splitting the face there would make a
+/// sliver, which the kernel refuses; the generator panicked on it.
+#[test]
+fn regression_fuzz_1000073_a_random_point_next_to_an_edge_is_skipped() {
+    use bevy_incision::mesh::generate::{SplitMix64, random};
+    let mut rng = SplitMix64(1000073);
+    // The fuzz round's first draws pick the mesh and its seed.
+    let _kind = rng.next_u64();
+    let mesh = random(150, rng.next_u64());
+    mesh.validate().unwrap();
+    assert!(mesh.vertex_count() > 150);
+    // And a sweep of seeds around it.
+    for seed in 0..300 {
+        random(150, seed).validate().unwrap();
+    }
+}

@@ -7,6 +7,7 @@
 //! [`StepReport`] of what happened.
 
 pub(crate) mod annihilation;
+pub mod deformation;
 mod incision;
 mod params;
 mod planar;

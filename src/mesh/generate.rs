@@ -218,7 +218,8 @@ impl SplitMix64 {
 /// unit square, plus its four corners and ⌊√N⌋ seeded random points on each
 /// side (so that the boundary is about as fine as the inside), built by
 /// incremental insertion with exact predicates and Lawson flips. Points that
-/// fall on an existing node are skipped.
+/// fall on an existing node, or so near an edge that a triangle would be a
+/// sliver, are skipped.
 pub fn random(n: usize, seed: u64) -> SurfaceMesh {
     let mut mesh = grid(1, 1);
     let mut rng = SplitMix64(seed);
@@ -283,10 +284,15 @@ fn insert_delaunay(mesh: &mut SurfaceMesh, hint: &mut FaceId, p: DVec2) -> Optio
             continue;
         }
         *hint = f;
-        return Some(match on_edge {
-            Some(h) => mesh.split_edge(h.edge(), p3),
-            None => mesh.insert_in_face(f, p3),
-        });
+        // A point so near an edge that a new triangle would be a sliver is
+        // skipped, as one on an existing node is.
+        return match on_edge {
+            Some(h) if mesh.can_split_edge(h.edge(), p3).is_ok() => {
+                Some(mesh.split_edge(h.edge(), p3))
+            }
+            None if mesh.can_insert_in_face(f, p3).is_ok() => Some(mesh.insert_in_face(f, p3)),
+            _ => None,
+        };
     }
     None
 }
