@@ -56,8 +56,9 @@ struct Attribute {
 /// What a corner of the cut mesh takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Source {
-    /// Vertex `i` of the mesh the user gave, as it is.
-    Copy(u32),
+    /// Vertex `i` of the mesh the user gave, as it is, a corner of original
+    /// triangle `t`.
+    Copy { i: u32, t: u32 },
     /// A point of original triangle `t` with barycentric coordinates `w`.
     Blend { t: u32, w: [f64; 3] },
 }
@@ -67,7 +68,7 @@ impl Source {
     /// corners with the same source the same rendered vertex).
     pub(crate) fn key(self) -> [u64; 4] {
         match self {
-            Source::Copy(i) => [u64::MAX, i as u64, 0, 0],
+            Source::Copy { i, .. } => [u64::MAX, i as u64, 0, 0],
             Source::Blend { t, w } => [t as u64, w[0].to_bits(), w[1].to_bits(), w[2].to_bits()],
         }
     }
@@ -88,9 +89,20 @@ pub(crate) struct Carried {
     reference: ReferenceSurface,
     /// Whether the mesh had normals (else the mirror computes them).
     pub normals: bool,
+    /// How many vertices the mesh had.
+    vertices: usize,
     /// Attributes that could not be carried (with fewer or more values than
     /// the mesh has vertices), by name: the cut mesh drops them.
     pub dropped: Vec<String>,
+}
+
+impl Source {
+    /// The original triangle it lies in.
+    pub(crate) fn triangle(self) -> usize {
+        match self {
+            Source::Copy { t, .. } | Source::Blend { t, .. } => t as usize,
+        }
+    }
 }
 
 /// Attributes the kernel carries itself.
@@ -168,8 +180,28 @@ impl Carried {
             around,
             reference: ReferenceSurface::new(kernel, h),
             normals,
+            vertices: n,
             dropped,
         })
+    }
+
+    /// The original triangles, in the kernel's frame, and each one's
+    /// vertices in the mesh the user gave.
+    pub(crate) fn reference_triangles(&self) -> impl Iterator<Item = ([DVec3; 3], [u32; 3])> + '_ {
+        (0..self.triangles.len()).map(|t| (self.reference.triangle(t), self.triangles[t]))
+    }
+
+    /// How many vertices the mesh the user gave had.
+    pub(crate) fn vertex_count(&self) -> usize {
+        self.vertices
+    }
+
+    /// Which carried buffers hold normals and tangents.
+    pub(crate) fn normal_and_tangent(&self) -> (Option<usize>, Option<usize>) {
+        (
+            self.attributes.iter().position(|a| a.kind == Kind::Normal),
+            self.attributes.iter().position(|a| a.kind == Kind::Tangent),
+        )
     }
 
     /// The attributes carried, in the order of [`Carried::write`]'s buffers.
@@ -203,7 +235,10 @@ impl Carried {
             && [a, b, c].iter().all(|&x| self.unmoved(mesh, x))
         {
             let k = tri.iter().position(|&x| x == v).expect("v is a corner");
-            return Source::Copy(self.triangles[f.index()][k]);
+            return Source::Copy {
+                i: self.triangles[f.index()][k],
+                t: f.index() as u32,
+            };
         }
         let p = mesh.position(v);
         let centroid = mesh.face_positions(f).into_iter().sum::<DVec3>() / 3.0;
@@ -222,7 +257,10 @@ impl Carried {
             if let Some(t) = best {
                 let k = self.kernel[t as usize].iter().position(|&x| x == v);
                 if let Some(k) = k {
-                    return Source::Copy(self.triangles[t as usize][k]);
+                    return Source::Copy {
+                        i: self.triangles[t as usize][k],
+                        t,
+                    };
                 }
             }
         }
@@ -234,14 +272,17 @@ impl Carried {
             ..
         } = self.reference.closest_toward(p, inside);
         if t == usize::MAX {
-            return Source::Copy(0);
+            return Source::Copy { i: 0, t: 0 };
         }
         let corners = self.reference.triangle(t);
         // A new vertex where an original one is (an incision's two sides at
         // a node it passed through): that corner, as it is.
         let bits = |q: DVec3| q.to_array().map(f64::to_bits);
         if let Some(k) = corners.iter().position(|&q| bits(q) == bits(p)) {
-            return Source::Copy(self.triangles[t][k]);
+            return Source::Copy {
+                i: self.triangles[t][k],
+                t: t as u32,
+            };
         }
         Source::Blend { t: t as u32, w }
     }
@@ -250,7 +291,7 @@ impl Carried {
     /// of `buffers` (pushing it if `slot` is the buffers' length).
     pub(crate) fn write(&self, source: Source, buffers: &mut [V], slot: usize) {
         match source {
-            Source::Copy(i) => {
+            Source::Copy { i, .. } => {
                 for (a, out) in self.attributes.iter().zip(buffers.iter_mut()) {
                     copy_element(out, slot, &a.values, i as usize);
                 }

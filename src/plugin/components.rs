@@ -217,6 +217,12 @@ pub struct SurfaceCutState {
     /// Every other vertex attribute of the mesh the user gave, carried onto
     /// the cut per corner (`None` if its triangles did not match the kernel's).
     pub(crate) carried: Option<super::attributes::Carried>,
+    /// The surface's current deformation ([`DeformedSurface`](super::DeformedSurface)),
+    /// whether the rendered mesh shows it, and whether a deformation of
+    /// the wrong size was reported.
+    pub(crate) deformation: Option<crate::cut::deformation::Deformation>,
+    pub(crate) render_deformed: bool,
+    pub(crate) deformation_refused: bool,
     /// For the [`CutScore`](super::CutScore): the faces the cut created or
     /// changed, the triangle count before it, the strokes (a scalpel
     /// starting to cut after cutting nothing) and the seconds with an
@@ -273,6 +279,9 @@ impl SurfaceCutState {
             rim: Default::default(),
             mirror: None,
             carried: None,
+            deformation: None,
+            render_deformed: false,
+            deformation_refused: false,
             touched: Default::default(),
             faces_before: 0,
             mean_edge: 0.0,

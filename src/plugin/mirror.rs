@@ -44,6 +44,8 @@ struct Slot {
     vertex: VertexId,
     key: Key,
     refs: u32,
+    /// Where its carried attributes come from.
+    source: Option<Source>,
 }
 
 /// A corner's texture coordinate (as bits) and the source of its carried
@@ -319,6 +321,7 @@ impl Mirror {
                     vertex: v,
                     key,
                     refs: 0,
+                    source: source.map(|(_, s)| s),
                 };
                 let uv = uv.as_vec2().to_array();
                 let s = match self.free.pop() {
@@ -382,16 +385,13 @@ impl Mirror {
         }
     }
 
-    /// Writes the position (opened) and, unless the normals are carried, the
-    /// area-weighted normal of kernel vertex `v` into each of its Bevy
-    /// vertices.
-    fn write_vertex<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
-        &self,
+    /// The rendered position (opened, in the mesh's local coordinates) and
+    /// the area-weighted normal of kernel vertex `v`.
+    fn placed<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         surface: &SurfaceMesh,
         v: VertexId,
-        buffers: &mut Buffers,
         look: &Look<'_, P, K>,
-    ) {
+    ) -> (DVec3, DVec3) {
         let p = surface.position(v);
         let mut normal = DVec3::ZERO;
         let mut inward = DVec3::ZERO;
@@ -408,8 +408,22 @@ impl Mirror {
         } else {
             p + inward.normalize_or_zero() * look.opening
         };
-        let position = (look.place)(opened).as_vec3().to_array();
-        let normal = normal.normalize_or(DVec3::Z).as_vec3().to_array();
+        ((look.place)(opened), normal.normalize_or(DVec3::Z))
+    }
+
+    /// Writes the position (opened) and, unless the normals are carried, the
+    /// area-weighted normal of kernel vertex `v` into each of its Bevy
+    /// vertices.
+    fn write_vertex<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
+        &self,
+        surface: &SurfaceMesh,
+        v: VertexId,
+        buffers: &mut Buffers,
+        look: &Look<'_, P, K>,
+    ) {
+        let (position, normal) = Self::placed(surface, v, look);
+        let position = position.as_vec3().to_array();
+        let normal = normal.as_vec3().to_array();
         let first = self.first[v.index()];
         let seam = self.seam.get(&v).map(Vec::as_slice).unwrap_or(&[]);
         for &s in std::iter::once(&first).chain(seam) {
@@ -418,6 +432,64 @@ impl Mirror {
                 n[s as usize] = normal;
             }
         }
+    }
+
+    /// Writes every rendered vertex deformed by `deformation`: its position
+    /// by the map of the original triangle its attributes come from, its
+    /// normal by that map's inverse transpose, its tangent by the map (a
+    /// frame of a deforming surface rewrites the whole mesh).
+    pub(crate) fn pose<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
+        &self,
+        surface: &SurfaceMesh,
+        mesh: &mut Mesh,
+        look: &Look<'_, P, K>,
+        deformation: &crate::cut::deformation::Deformation,
+    ) -> Result<(), MeshAccessError> {
+        let Some(carried) = look.carried else {
+            return Ok(());
+        };
+        let mut buffers = Buffers::take(mesh, look.carried)?;
+        if buffers.positions.len() != self.slots.len() {
+            return buffers.put(mesh, look.carried);
+        }
+        let (normal_at, tangent_at) = carried.normal_and_tangent();
+        for (s, slot) in self.slots.iter().enumerate() {
+            let Some(source) = slot.source.filter(|_| slot.refs > 0) else {
+                continue;
+            };
+            let t = source.triangle();
+            if t >= deformation.len() {
+                continue;
+            }
+            let map = deformation.forward(t);
+            let turn_normal = map.matrix3.inverse().transpose();
+            let (position, normal) = Self::placed(surface, slot.vertex, look);
+            buffers.positions[s] = map.transform_point3(position).as_vec3().to_array();
+            if let Some(n) = &mut buffers.normals {
+                n[s] = (turn_normal * normal)
+                    .normalize_or(DVec3::Z)
+                    .as_vec3()
+                    .to_array();
+            }
+            // The attributes as carried, then normals and tangents turned.
+            carried.write(source, &mut buffers.extra, s);
+            if let Some(VertexAttributeValues::Float32x3(n)) =
+                normal_at.map(|k| &mut buffers.extra[k])
+            {
+                let turned = turn_normal * glam::Vec3::from(n[s]).as_dvec3();
+                n[s] = turned.normalize_or(DVec3::Z).as_vec3().to_array();
+            }
+            if let Some(VertexAttributeValues::Float32x4(tg)) =
+                tangent_at.map(|k| &mut buffers.extra[k])
+            {
+                let [x, y, z, w] = tg[s];
+                let turned = (map.matrix3 * DVec3::new(x as f64, y as f64, z as f64))
+                    .normalize_or(DVec3::X)
+                    .as_vec3();
+                tg[s] = [turned.x, turned.y, turned.z, w];
+            }
+        }
+        buffers.put(mesh, look.carried)
     }
 }
 

@@ -107,6 +107,7 @@
 mod attributes;
 mod components;
 pub mod convert;
+mod deform;
 mod messages;
 mod mirror;
 mod record;
@@ -116,6 +117,7 @@ mod systems;
 pub use components::{
     CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceCutState, Uncuttable,
 };
+pub use deform::{DeformedSurface, skinned_positions};
 pub use messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, ScoreChanged, SurfaceRemeshed,
 };
@@ -201,6 +203,8 @@ impl Plugin for IncisionPlugin {
                         systems::drop_removed_surfaces,
                         systems::init_surfaces,
                         record::requests,
+                        deform::pose_skinned_surfaces,
+                        deform::update_deformations,
                         systems::sweep,
                     )
                         .chain()
@@ -217,9 +221,10 @@ impl Plugin for IncisionPlugin {
 /// What a game needs: `use bevy_incision::prelude::*;`.
 pub mod prelude {
     pub use super::{
-        CutRejected, CutScore, CuttableSurface, CutterChoice, IncisionFinished, IncisionPlugin,
-        IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut, RejectReason,
-        ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceCutState, SurfaceRemeshed, Uncuttable,
+        CutRejected, CutScore, CuttableSurface, CutterChoice, DeformedSurface, IncisionFinished,
+        IncisionPlugin, IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut,
+        RejectReason, ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceCutState,
+        SurfaceRemeshed, Uncuttable,
     };
     pub use crate::cut::IncisionId;
     pub use crate::cut::trajectory::Trajectory;

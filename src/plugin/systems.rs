@@ -218,8 +218,12 @@ pub(crate) fn sweep(
                     state.scalpels.len() - 1
                 }
             };
-            let blade = Blade::new(head.as_dvec3(), tail.as_dvec3());
-            pending.push((index, Observed::Blade(blade)));
+            // On a deforming surface, the blade on the surface's own shape.
+            let (head, tail) = match &state.deformation {
+                Some(d) => d.blade_to_reference(head.as_dvec3(), tail.as_dvec3()),
+                None => (head.as_dvec3(), tail.as_dvec3()),
+            };
+            pending.push((index, Observed::Blade(Blade::new(head, tail))));
         }
         for (i, slot) in state.scalpels.iter().enumerate() {
             if slot.active && slot.entity.is_some_and(|e| !scalpels.contains(e)) {
@@ -387,6 +391,12 @@ pub(crate) fn regenerate(
                 state.mirror = Some(m);
             }),
         };
+        let written = written.and_then(|()| match (&state.mirror, &state.deformation) {
+            (Some(mirror), Some(d)) if state.render_deformed => {
+                mirror.pose(kernel, &mut mesh, &look, d)
+            }
+            _ => Ok(()),
+        });
         if let Err(err) = written {
             warn!(
                 "bevy_incision: cannot write the cut of entity {surface} into its mesh: {err}; \
