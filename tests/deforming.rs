@@ -330,6 +330,27 @@ fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin(
         }
     }
     assert!(length > 2.0, "the cut runs along the posed tube: {length}");
+    // Every vertex of the rendered cut mesh carries the weights the tube has
+    // where it is, so the GPU skins the cut as the CPU posed it.
+    let out = mesh_of(&app, surface);
+    let (Some(V::Float32x3(p)), Some(V::Float32x4(w)), Some(V::Uint16x4(j))) = (
+        out.attribute(Mesh::ATTRIBUTE_POSITION),
+        out.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT),
+        out.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
+    ) else {
+        panic!("skinning attributes")
+    };
+    for i in 0..p.len() {
+        let on_1: f32 = (0..4).filter(|&k| j[i][k] == 1).map(|k| w[i][k]).sum();
+        let want = weight_of_joint_1(p[i][0]);
+        assert!(
+            (on_1 - want).abs() < 0.1,
+            "vertex at {:?}: weight {on_1} on the elbow, the tube has {want} there ({:?} {:?})",
+            p[i],
+            j[i],
+            w[i]
+        );
+    }
     // Pulled out, then a second stroke while the joint keeps moving: a
     // valid mesh after every step.
     let out = blade_on_posed_tube(top(3.4), angle).with_translation(Vec3::Y * 5.0);
