@@ -89,8 +89,9 @@ pub(crate) struct Carried {
     reference: ReferenceSurface,
     /// Whether the mesh had normals (else the mirror computes them).
     pub normals: bool,
-    /// How many vertices the mesh had.
+    /// How many vertices the mesh had, and their positions as given.
     vertices: usize,
+    positions_given: Vec<[f32; 3]>,
     /// Attributes that could not be carried (with fewer or more values than
     /// the mesh has vertices), by name: the cut mesh drops them.
     pub dropped: Vec<String>,
@@ -181,6 +182,10 @@ impl Carried {
             reference: ReferenceSurface::new(kernel, h),
             normals,
             vertices: n,
+            positions_given: match mesh.attribute(Mesh::ATTRIBUTE_POSITION) {
+                Some(V::Float32x3(p)) => p.clone(),
+                _ => Vec::new(),
+            },
             dropped,
         })
     }
@@ -189,6 +194,12 @@ impl Carried {
     /// vertices in the mesh the user gave.
     pub(crate) fn reference_triangles(&self) -> impl Iterator<Item = ([DVec3; 3], [u32; 3])> + '_ {
         (0..self.triangles.len()).map(|t| (self.reference.triangle(t), self.triangles[t]))
+    }
+
+    /// The position of vertex `i` of the mesh the user gave, as given (for
+    /// an untouched vertex, written back bit for bit).
+    pub(crate) fn position_given(&self, i: u32) -> Option<[f32; 3]> {
+        self.positions_given.get(i as usize).copied()
     }
 
     /// How many vertices the mesh the user gave had.

@@ -274,7 +274,9 @@ impl SurfaceCutState {
             pending: Vec::new(),
             owners: Vec::new(),
             open: Vec::new(),
-            dirty: false,
+            // The first Regenerate writes the mesh whole (at load, not at the
+            // first cut, where it would stall a frame on a large surface).
+            dirty: true,
             opening: 0.0,
             rim: Default::default(),
             mirror: None,

@@ -422,12 +422,20 @@ impl Mirror {
         look: &Look<'_, P, K>,
     ) {
         let (position, normal) = Self::placed(surface, v, look);
+        let moved = position != (look.place)(surface.position(v));
         let position = position.as_vec3().to_array();
         let normal = normal.as_vec3().to_array();
         let first = self.first[v.index()];
         let seam = self.seam.get(&v).map(Vec::as_slice).unwrap_or(&[]);
         for &s in std::iter::once(&first).chain(seam) {
-            buffers.positions[s as usize] = position;
+            // An original vertex the cut left where it was (and the opening
+            // did not move): its position as given, bit for bit (the frame
+            // of a flat surface would round it).
+            let given = match (self.slots[s as usize].source, look.carried) {
+                (Some(Source::Copy { i, .. }), Some(c)) if !moved => c.position_given(i),
+                _ => None,
+            };
+            buffers.positions[s as usize] = given.unwrap_or(position);
             if let Some(n) = &mut buffers.normals {
                 n[s as usize] = normal;
             }

@@ -221,6 +221,9 @@ fn reset(
         .insert(&origin.copy, mesh)
         .map_err(|e| format!("cannot write the original back into the mesh asset: {e}"))?;
     fresh.mesh = origin.copy.clone();
+    // The asset is the original as given, buffer for buffer; the first cut
+    // after the reset writes it whole.
+    fresh.dirty = false;
     *state = fresh;
     Ok(())
 }
