@@ -31,7 +31,6 @@ use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
 use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
-use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, Trajectory};
 use bevy_incision::prelude::*;
@@ -476,18 +475,15 @@ fn screenshot_when_settled(
         return;
     }
     let now = time.elapsed();
-    match *requested {
-        None if now.as_secs_f32() >= options.settle => {
-            let _ = std::fs::remove_file(path);
-            commands
-                .spawn(Screenshot::primary_window())
-                .observe(save_to_disk(path.clone()));
-            *requested = Some(now);
+    let ready = now.as_secs_f32() >= options.settle;
+    match cut_pixels::screenshot_step(&mut commands, path, now, ready, &mut requested) {
+        cut_pixels::Shot::Take => {
             if let (Some((camera, at)), Ok(window), Ok(state)) = (
                 cameras.iter().next(),
                 windows.single(),
                 states.get(arm.surface),
             ) {
+                // The incisions posed as the picture shows them.
                 let size = UVec2::new(window.physical_width(), window.physical_height());
                 let scale = window.scale_factor();
                 let lines: Vec<Vec<[f32; 2]>> = state
@@ -512,13 +508,9 @@ fn screenshot_when_settled(
                 }
             }
         }
-        Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
-            exit.write(if path.exists() {
-                AppExit::Success
-            } else {
-                AppExit::error()
-            });
+        cut_pixels::Shot::Exit(e) => {
+            exit.write(e);
         }
-        _ => {}
+        cut_pixels::Shot::Wait => {}
     }
 }

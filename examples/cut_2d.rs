@@ -25,7 +25,6 @@
 //! for `screenshot_check --along`) and exits.
 
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, Trajectory};
 use bevy_incision::mesh::io::load_or_generate;
@@ -406,15 +405,8 @@ fn screenshot_when_done(
         (Some(_), None) => false,
         (None, _) => now >= Duration::from_secs(8),
     };
-    match *requested {
-        None if ready => {
-            // A picture left at `path` by an earlier run would look like
-            // this one written, and the scene would exit before it is.
-            let _ = std::fs::remove_file(path);
-            commands
-                .spawn(Screenshot::primary_window())
-                .observe(save_to_disk(path.clone()));
-            *requested = Some(now);
+    match cut_pixels::screenshot_step(&mut commands, path, now, ready, &mut requested) {
+        cut_pixels::Shot::Take => {
             // Where the incisions are in the picture, for `screenshot_check --along`.
             if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {
                 let size = UVec2::new(window.physical_width(), window.physical_height());
@@ -425,14 +417,10 @@ fn screenshot_when_done(
                 }
             }
         }
-        Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
-            exit.write(if path.exists() {
-                AppExit::Success
-            } else {
-                AppExit::error()
-            });
+        cut_pixels::Shot::Exit(e) => {
+            exit.write(e);
         }
-        _ => {}
+        cut_pixels::Shot::Wait => {}
     }
 }
 

@@ -62,3 +62,50 @@ pub fn write_cut_file(
     std::fs::write(&path, json.to_string())?;
     Ok(path)
 }
+
+/// What a scene taking one scripted picture does this frame
+/// ([`screenshot_step`]).
+pub enum Shot {
+    /// Nothing yet (or the picture is being saved).
+    Wait,
+    /// Ask for the picture now (it is saved to the path given) and write
+    /// where the incisions are in it.
+    Take,
+    /// The picture is saved (or was not, after 30 s): exit so.
+    Exit(AppExit),
+}
+
+/// One scripted picture: once `ready` (the script played, the shaders had
+/// time), a screenshot is taken to `path`, then the app exits when the file
+/// exists. `requested` keeps when it was asked for. A picture left at `path`
+/// by an earlier run is removed first, or the scene would exit before its
+/// own is written.
+pub fn screenshot_step(
+    commands: &mut Commands,
+    path: &Path,
+    now: std::time::Duration,
+    ready: bool,
+    requested: &mut Option<std::time::Duration>,
+) -> Shot {
+    match *requested {
+        None if ready => {
+            let _ = std::fs::remove_file(path);
+            commands
+                .spawn(bevy::render::view::screenshot::Screenshot::primary_window())
+                .observe(bevy::render::view::screenshot::save_to_disk(PathBuf::from(
+                    path,
+                )));
+            *requested = Some(now);
+            Shot::Take
+        }
+        Some(at) if path.exists() || now - at > std::time::Duration::from_secs(30) => {
+            Shot::Exit(if path.exists() {
+                AppExit::Success
+            } else {
+                error!("the screenshot {} was not saved", path.display());
+                AppExit::error()
+            })
+        }
+        _ => Shot::Wait,
+    }
+}

@@ -27,7 +27,6 @@
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::picking::mesh_picking::ray_cast::{MeshRayCast, MeshRayCastSettings};
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
 use bevy_incision::geom::closest_point_on_triangle;
@@ -908,15 +907,9 @@ fn screenshot_when_settled(
         return;
     }
     let now = time.elapsed();
-    match *requested {
-        None if now.as_secs_f32() >= options.settle => {
-            // A picture left at `path` by an earlier run would look like
-            // this one written, and the scene would exit before it is.
-            let _ = std::fs::remove_file(path);
-            commands
-                .spawn(Screenshot::primary_window())
-                .observe(save_to_disk(path.clone()));
-            *requested = Some(now);
+    let ready = now.as_secs_f32() >= options.settle;
+    match cut_pixels::screenshot_step(&mut commands, path, now, ready, &mut requested) {
+        cut_pixels::Shot::Take => {
             if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {
                 let size = UVec2::new(window.physical_width(), window.physical_height());
                 let lines =
@@ -926,14 +919,9 @@ fn screenshot_when_settled(
                 }
             }
         }
-        Some(at) if path.exists() || now - at > Duration::from_secs(30) => {
-            if !path.exists() {
-                error!("{}: the screenshot was not saved", options.name);
-                exit.write(AppExit::error());
-            } else {
-                exit.write(AppExit::Success);
-            }
+        cut_pixels::Shot::Exit(e) => {
+            exit.write(e);
         }
-        _ => {}
+        cut_pixels::Shot::Wait => {}
     }
 }
