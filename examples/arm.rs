@@ -324,12 +324,7 @@ fn bend(options: Res<Options>, mut arm: ResMut<Arm>, mut transforms: Query<&mut 
 }
 
 fn place(t: &mut Transform, scalpel: &mut Scalpel, head: Vec3, tip: Vec3) {
-    let d = tip - head;
-    scalpel.length = d.length().max(1e-6);
-    *t = Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(
-        Vec3::NEG_Y,
-        d.normalize_or(Vec3::NEG_Y),
-    ));
+    (*scalpel, *t) = Scalpel::between(head, tip);
 }
 
 /// The scalpel: the next script sample posed with the elbow as it is, or

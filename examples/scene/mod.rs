@@ -495,12 +495,7 @@ fn orbit_camera(
 
 /// Places a blade from `head` to `tip`.
 fn place(t: &mut Transform, scalpel: &mut Scalpel, head: Vec3, tip: Vec3) {
-    let d = tip - head;
-    scalpel.length = d.length().max(1e-6);
-    *t = Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(
-        Vec3::NEG_Y,
-        d.normalize_or(Vec3::NEG_Y),
-    ));
+    (*scalpel, *t) = Scalpel::between(head, tip);
 }
 
 /// The blade stands on the surface point under the cursor along its normal:

@@ -147,6 +147,24 @@ impl Default for Scalpel {
     }
 }
 
+impl Scalpel {
+    /// A blade from `head` to `tip`, as the scalpel and the transform that
+    /// put it there (a zero-length blade points down −Y).
+    pub fn between(head: bevy::math::Vec3, tip: bevy::math::Vec3) -> (Self, Transform) {
+        use bevy::math::{Quat, Vec3};
+        let d = tip - head;
+        (
+            Self {
+                length: d.length().max(1e-6),
+            },
+            Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(
+                Vec3::NEG_Y,
+                d.normalize_or(Vec3::NEG_Y),
+            )),
+        )
+    }
+}
+
 /// Set on a [`CuttableSurface`] whose mesh cannot be cut; the mesh is left as
 /// it was and rendering unchanged. Remove it (or the surface component) to
 /// try again.
