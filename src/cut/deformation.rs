@@ -99,7 +99,7 @@ impl Deformation {
             return None;
         }
         let mut best: Option<(f64, usize)> = None;
-        self.bvh.query(Aabb::around(&[head, tip]), |i| {
+        self.bvh.query_hull(&[head, tip], |i| {
             let [a, b, c] = self.deformed[i as usize];
             if let Some(hit) = segment_triangle_intersection(head, tip, a, b, c) {
                 // Nearest the tip: the largest parameter from the head.

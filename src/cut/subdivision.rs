@@ -22,7 +22,6 @@
 
 use super::report::{CutEvent, Refusal, StepReport};
 use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
-use crate::geom::bvh::Aabb;
 use crate::geom::sweep::sweep_edge;
 use crate::geom::{orient2d, segment_triangle_intersection};
 use crate::mesh::metrics;
@@ -337,9 +336,11 @@ impl SubdivisionCutter {
         to: Blade,
         skip: &[VertexId],
     ) -> Option<(HalfEdgeId, DVec3, f64)> {
-        let bbox = Aabb::around(&[from.head, from.tip, to.head, to.tip]);
+        let sweep = [from.head, from.tip, to.head, to.tip];
         let mut faces: Vec<FaceId> = Vec::new();
-        self.index.bvh().query(bbox, |f| faces.push(FaceId(f)));
+        self.index
+            .bvh()
+            .query_hull(&sweep, |f| faces.push(FaceId(f)));
         let m = &self.mesh;
         let mut best: Option<(HalfEdgeId, DVec3, f64)> = None;
         for f in faces {

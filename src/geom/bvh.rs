@@ -5,6 +5,7 @@
 //! so that small moves (the active node following the scalpel) usually need
 //! no tree update at all.
 
+use crate::mesh::blocks::Blocks;
 use glam::DVec3;
 
 /// An axis-aligned box.
@@ -56,6 +57,59 @@ impl Aabb {
         }
     }
 
+    /// Whether the box meets the convex hull of `points` (at most four: a
+    /// point, a segment such as a blade, or the four ends of a blade's sweep,
+    /// whose bilinear patch lies inside their hull). A separating-axis test:
+    /// the box's axes, the crossings of every pair of points with them and the
+    /// normal of every three points (enough for every hull of up to four
+    /// points, degenerate or not). Touching counts, with a margin of rounding.
+    pub fn meets_hull(self, points: &[DVec3]) -> bool {
+        if !self.overlaps(Aabb::around(points)) {
+            return false;
+        }
+        let centre = (self.min + self.max) * 0.5;
+        let half = (self.max - self.min) * 0.5;
+        let scale = points
+            .iter()
+            .fold(half.length() + centre.abs().max_element(), |m, p| {
+                m.max((*p - centre).abs().max_element())
+            });
+        let separates = |axis: DVec3| {
+            let length = axis.length();
+            if length.is_nan() || length <= 0.0 {
+                return false;
+            }
+            let c = centre.dot(axis);
+            let r = half.dot(axis.abs());
+            let tol = 1e-9 * scale * length;
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let d = p.dot(axis);
+                    (lo.min(d), hi.max(d))
+                });
+            hi < c - r - tol || lo > c + r + tol
+        };
+        let n = points.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                let e = points[j] - points[i];
+                if [DVec3::X, DVec3::Y, DVec3::Z]
+                    .into_iter()
+                    .any(|a| separates(e.cross(a)))
+                {
+                    return false;
+                }
+                for k in j + 1..n {
+                    if separates(e.cross(points[k] - points[i])) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// Half the surface area (the cost measure for building the tree).
     pub fn half_area(self) -> f64 {
         let d = (self.max - self.min).max(DVec3::ZERO);
@@ -78,11 +132,13 @@ struct Node {
 /// A dynamic AABB tree over items named by `u32` (face indices, say).
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
-    nodes: Vec<Node>,
+    /// In blocks, so that growing never copies the tree (see
+    /// [`Blocks`]).
+    nodes: Blocks<Node>,
     free: Vec<u32>,
     root: u32,
     /// Leaf node of each item (`NULL` if absent).
-    leaf_of: Vec<u32>,
+    leaf_of: Blocks<u32>,
     margin: f64,
     len: usize,
 }
@@ -138,7 +194,7 @@ impl Bvh {
             return t;
         }
         let max_item = items.iter().map(|&(i, _)| i).max().unwrap_or(0);
-        t.leaf_of = vec![NULL; max_item as usize + 1];
+        t.leaf_of.grow_to(max_item as usize + 1, NULL);
         let mut work: Vec<(u32, Aabb, DVec3)> = items
             .iter()
             .map(|&(i, b)| (i, b.grown(margin), (b.min + b.max) * 0.5))
@@ -196,7 +252,7 @@ impl Bvh {
             return;
         }
         if self.leaf_of.len() <= item as usize {
-            self.leaf_of.resize(item as usize + 1, NULL);
+            self.leaf_of.grow_to(item as usize + 1, NULL);
         }
         let leaf = self.alloc(Node {
             aabb: aabb.grown(self.margin),
@@ -246,6 +302,29 @@ impl Bvh {
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
             if !node.aabb.overlaps(aabb) {
+                continue;
+            }
+            if node.child[0] == NULL {
+                f(node.item);
+            } else {
+                stack.extend(node.child);
+            }
+        }
+    }
+
+    /// Calls `f` with every item whose (fattened) box meets the convex hull
+    /// of `points` ([`Aabb::meets_hull`]): for a long blade or a long sweep,
+    /// far fewer than the items whose boxes meet the hull's box, so that a
+    /// scalpel jumping across a large mesh costs what it passes near, not the
+    /// area of its bounding box.
+    pub fn query_hull(&self, points: &[DVec3], mut f: impl FnMut(u32)) {
+        if self.root == NULL {
+            return;
+        }
+        let mut stack = vec![self.root];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !node.aabb.meets_hull(points) {
                 continue;
             }
             if node.child[0] == NULL {
@@ -428,6 +507,86 @@ mod tests {
             }
         }
         assert_eq!(t.len(), boxes.iter().filter(|b| b.is_some()).count());
+    }
+
+    /// Whether the hull of `points` meets the box, by sampling: a point of
+    /// the hull (a random convex combination) inside the box.
+    fn sampled_meet(points: &[DVec3], b: Aabb, rng: &mut SplitMix64) -> bool {
+        (0..4000).any(|_| {
+            let w: Vec<f64> = points.iter().map(|_| rng.next_f64().powi(3)).collect();
+            let sum: f64 = w.iter().sum();
+            let p = points
+                .iter()
+                .zip(&w)
+                .fold(DVec3::ZERO, |acc, (p, w)| acc + *p * (*w / sum));
+            b.contains(Aabb { min: p, max: p })
+        })
+    }
+
+    #[test]
+    fn a_hull_query_finds_every_box_a_point_of_the_hull_lies_in_and_skips_far_ones() {
+        let mut rng = SplitMix64(17);
+        let boxes: Vec<Aabb> = (0..400).map(|_| random_box(&mut rng)).collect();
+        let items: Vec<(u32, Aabb)> = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (i as u32, *b))
+            .collect();
+        let t = Bvh::build(0.0, &items);
+        let mut pruned = 0;
+        for round in 0..300 {
+            let n = 1 + round % 4;
+            let mut points: Vec<DVec3> = (0..n)
+                .map(|_| DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 10.0)
+                .collect();
+            if round % 7 == 0 && n == 4 {
+                // A flat sweep: the four points in one plane.
+                points[3] =
+                    points[0] + (points[1] - points[0]) * 0.7 + (points[2] - points[0]) * 0.4;
+            }
+            let mut got = Vec::new();
+            t.query_hull(&points, |x| got.push(x));
+            got.sort();
+            let mut near = Vec::new();
+            t.query(Aabb::around(&points), |x| near.push(x));
+            pruned += near.len() - got.len();
+            for (i, b) in boxes.iter().enumerate() {
+                if sampled_meet(&points, *b, &mut rng) {
+                    assert!(
+                        got.binary_search(&(i as u32)).is_ok(),
+                        "round {round}: missed {i}"
+                    );
+                }
+            }
+            for &g in &got {
+                assert!(boxes[g as usize].overlaps(Aabb::around(&points)));
+            }
+        }
+        assert!(
+            pruned > 1000,
+            "the hull test prunes boxes its box holds: {pruned}"
+        );
+    }
+
+    #[test]
+    fn a_box_far_off_a_long_diagonal_blade_is_not_met_though_the_blades_box_holds_it() {
+        let blade = [DVec3::ZERO, DVec3::splat(10.0)];
+        let corner = Aabb {
+            min: DVec3::new(8.0, 0.0, 0.0),
+            max: DVec3::new(9.0, 1.0, 1.0),
+        };
+        let on = Aabb {
+            min: DVec3::splat(4.0),
+            max: DVec3::splat(4.5),
+        };
+        assert!(!corner.meets_hull(&blade));
+        assert!(on.meets_hull(&blade));
+        // Touching counts.
+        let touching = Aabb {
+            min: DVec3::splat(10.0),
+            max: DVec3::splat(11.0),
+        };
+        assert!(touching.meets_hull(&blade));
     }
 
     #[test]

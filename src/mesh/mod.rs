@@ -51,6 +51,7 @@
 //! cannot finish), and [`lock_edge`](SurfaceMesh::lock_edge). After any of
 //! them [`validate`](SurfaceMesh::validate) holds.
 
+pub mod blocks;
 mod build;
 pub mod delaunay;
 mod error;
@@ -73,6 +74,7 @@ pub use ops::{
 pub use remove::{Removal, RemoveRefusal};
 pub use validate::ValidationError;
 
+use blocks::Blocks;
 use glam::{DVec2, DVec3};
 
 const INVALID_HALFEDGE: HalfEdgeId = HalfEdgeId(u32::MAX);
@@ -110,10 +112,10 @@ struct EdgeFlags {
 /// docs](self) for its layout, attributes and deletion rules.
 #[derive(Clone, Debug, Default)]
 pub struct SurfaceMesh {
-    vertices: Vec<Vertex>,
-    halfedges: Vec<HalfEdge>,
-    edges: Vec<EdgeFlags>,
-    faces: Vec<Face>,
+    vertices: Blocks<Vertex>,
+    halfedges: Blocks<HalfEdge>,
+    edges: Blocks<EdgeFlags>,
+    faces: Blocks<Face>,
     free_vertices: Vec<VertexId>,
     free_edges: Vec<EdgeId>,
     free_faces: Vec<FaceId>,
@@ -664,8 +666,8 @@ impl SurfaceMesh {
                 alive: true,
             })
             .collect();
-        let mut halfedges = Vec::with_capacity(self.live_edges * 2);
-        let mut edges = Vec::with_capacity(self.live_edges);
+        let mut halfedges = Blocks::default();
+        let mut edges = Blocks::default();
         for (i, e) in self.edges.iter().enumerate() {
             if !e.alive {
                 continue;

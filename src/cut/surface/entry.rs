@@ -9,7 +9,6 @@ use crate::cut::incision::IncisionRecord;
 use crate::cut::remesh;
 use crate::cut::report::{CutEvent, Refusal, StepReport};
 use crate::cut::restrictions;
-use crate::geom::bvh::Aabb;
 use crate::geom::segment_triangle_intersection;
 use crate::geom::sweep::{SweepOutcome, sweep_edge};
 use crate::mesh::{FaceId, HalfEdgeId, VertexId};
@@ -86,11 +85,13 @@ impl SurfaceCutter {
     /// tip's path through a triangle; the sweep across a boundary edge,
     /// inward, at its first such time), in the order of the entry index.
     fn each_contact(&self, from: Blade, to: Blade, mut found: impl FnMut(Contact, f64)) {
-        let bbox = Aabb::around(&[from.head, from.tip, to.head, to.tip]);
+        let sweep = [from.head, from.tip, to.head, to.tip];
         let mesh = &self.mesh;
         let forbidden = &self.scalpels[self.sc].forbidden;
         let mut faces: Vec<FaceId> = Vec::new();
-        self.index.bvh().query(bbox, |f| faces.push(FaceId(f)));
+        self.index
+            .bvh()
+            .query_hull(&sweep, |f| faces.push(FaceId(f)));
         for f in faces {
             if !mesh.is_face_alive(f) {
                 continue;
@@ -263,28 +264,25 @@ impl SurfaceCutter {
     pub(super) fn start_inside(&mut self, report: &mut StepReport, blade: Blade) {
         self.index.sync(&mut self.mesh);
         let mut hits: Vec<(f64, Contact)> = Vec::new();
-        self.index
-            .bvh()
-            .query(Aabb::around(&[blade.head, blade.tip]), |f| {
-                let f = FaceId(f);
-                if !self.mesh.is_face_alive(f) {
-                    return;
-                }
-                let [pa, pb, pc] = self.mesh.face_positions(f);
-                if let Some(hit) = segment_triangle_intersection(blade.head, blade.tip, pa, pb, pc)
-                {
-                    let [wa, wb, wc] = hit.barycentric;
-                    let at = pa * wa + pb * wb + pc * wc;
-                    hits.push((
-                        hit.t,
-                        Contact::Tip {
-                            face: f,
-                            at,
-                            w: hit.barycentric,
-                        },
-                    ));
-                }
-            });
+        self.index.bvh().query_hull(&[blade.head, blade.tip], |f| {
+            let f = FaceId(f);
+            if !self.mesh.is_face_alive(f) {
+                return;
+            }
+            let [pa, pb, pc] = self.mesh.face_positions(f);
+            if let Some(hit) = segment_triangle_intersection(blade.head, blade.tip, pa, pb, pc) {
+                let [wa, wb, wc] = hit.barycentric;
+                let at = pa * wa + pb * wb + pc * wc;
+                hits.push((
+                    hit.t,
+                    Contact::Tip {
+                        face: f,
+                        at,
+                        w: hit.barycentric,
+                    },
+                ));
+            }
+        });
         hits.sort_by(|a, b| a.0.total_cmp(&b.0));
         let contacts: Vec<(Contact, f64)> = hits.into_iter().map(|(t, c)| (c, t)).collect();
         self.enter_each(report, &contacts, &[], |_| true);
