@@ -57,63 +57,93 @@ impl Aabb {
         }
     }
 
-    /// Whether the box meets the convex hull of `points` (at most four: a
-    /// point, a segment such as a blade, or the four ends of a blade's sweep,
-    /// whose bilinear patch lies inside their hull). A separating-axis test:
-    /// the box's axes, the crossings of every pair of points with them and the
-    /// normal of every three points (enough for every hull of up to four
-    /// points, degenerate or not). Touching counts, with a margin of rounding.
+    /// Whether the box meets the convex hull of `points` (at most four; see
+    /// [`Hull`]).
     pub fn meets_hull(self, points: &[DVec3]) -> bool {
-        if !self.overlaps(Aabb::around(points)) {
-            return false;
-        }
-        let centre = (self.min + self.max) * 0.5;
-        let half = (self.max - self.min) * 0.5;
-        let scale = points
-            .iter()
-            .fold(half.length() + centre.abs().max_element(), |m, p| {
-                m.max((*p - centre).abs().max_element())
-            });
-        let separates = |axis: DVec3| {
-            let length = axis.length();
-            if length.is_nan() || length <= 0.0 {
-                return false;
-            }
-            let c = centre.dot(axis);
-            let r = half.dot(axis.abs());
-            let tol = 1e-9 * scale * length;
-            let (lo, hi) = points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    let d = p.dot(axis);
-                    (lo.min(d), hi.max(d))
-                });
-            hi < c - r - tol || lo > c + r + tol
-        };
-        let n = points.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let e = points[j] - points[i];
-                if [DVec3::X, DVec3::Y, DVec3::Z]
-                    .into_iter()
-                    .any(|a| separates(e.cross(a)))
-                {
-                    return false;
-                }
-                for k in j + 1..n {
-                    if separates(e.cross(points[k] - points[i])) {
-                        return false;
-                    }
-                }
-            }
-        }
-        true
+        Hull::new(points).meets(self)
     }
 
     /// Half the surface area (the cost measure for building the tree).
     pub fn half_area(self) -> f64 {
         let d = (self.max - self.min).max(DVec3::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+/// The convex hull of at most four points (a point, a segment such as a
+/// blade, or the four ends of a blade's sweep, whose bilinear patch lies
+/// inside their hull), ready for separating-axis tests against boxes: the
+/// box's axes (the hull's own box), the crossings of every pair of points
+/// with them and the normal of every three points, with the hull's extent
+/// along each, worked out once. Enough for every hull of up to four points,
+/// degenerate or not.
+#[derive(Clone, Debug)]
+pub struct Hull {
+    aabb: Aabb,
+    /// (axis, lowest and highest projection of the points).
+    axes: Vec<(DVec3, f64, f64)>,
+    /// The hull's size, for the rounding margin.
+    scale: f64,
+}
+
+impl Hull {
+    /// The hull of `points` (the first four).
+    pub fn new(points: &[DVec3]) -> Self {
+        let points = &points[..points.len().min(4)];
+        let aabb = Aabb::around(points);
+        let mut axes = Vec::with_capacity(22);
+        let mut add = |axis: DVec3| {
+            let length = axis.length();
+            if length.is_nan() || length <= f64::MIN_POSITIVE {
+                return;
+            }
+            let axis = axis / length;
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let d = p.dot(axis);
+                    (lo.min(d), hi.max(d))
+                });
+            axes.push((axis, lo, hi));
+        };
+        let n = points.len();
+        // The face normals first: a nearly flat sweep is told from most
+        // boxes by its plane.
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    add((points[j] - points[i]).cross(points[k] - points[i]));
+                }
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let e = points[j] - points[i];
+                for a in [DVec3::X, DVec3::Y, DVec3::Z] {
+                    add(e.cross(a));
+                }
+            }
+        }
+        let scale = points
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+        Self { aabb, axes, scale }
+    }
+
+    /// Whether box `b` meets the hull (touching counts, with a margin of
+    /// rounding).
+    pub fn meets(&self, b: Aabb) -> bool {
+        if !b.overlaps(self.aabb) {
+            return false;
+        }
+        let centre = (b.min + b.max) * 0.5;
+        let half = (b.max - b.min) * 0.5;
+        let tol = 1e-9 * (self.scale + centre.abs().max_element() + half.max_element());
+        self.axes.iter().all(|&(axis, lo, hi)| {
+            let c = centre.dot(axis);
+            let r = half.dot(axis.abs());
+            hi >= c - r - tol && lo <= c + r + tol
+        })
     }
 }
 
@@ -321,10 +351,11 @@ impl Bvh {
         if self.root == NULL {
             return;
         }
+        let hull = Hull::new(points);
         let mut stack = vec![self.root];
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
-            if !node.aabb.meets_hull(points) {
+            if !hull.meets(node.aabb) {
                 continue;
             }
             if node.child[0] == NULL {
