@@ -412,6 +412,9 @@ fn spawn_copies(
                 eps_entry: panel.eps_entry,
                 eps_exit: panel.eps_exit,
                 opening: options.opening,
+                // Tiles of about 1024 triangles: Spot (5,856) is drawn in
+                // several chunks, so the scripted pictures check them.
+                chunk_triangles: 1024,
                 ..default()
             },
             Copy { place, label },
@@ -510,6 +513,7 @@ fn follow_cursor(
     windows: Query<&Window>,
     cameras: Query<(&Camera, &GlobalTransform)>,
     copies: Query<&Copy>,
+    chunks: Query<&SurfaceChunk>,
     mut ray_cast: MeshRayCast,
     mut scalpels: Query<(&mut Transform, &mut Scalpel, &Blade)>,
 ) {
@@ -528,7 +532,11 @@ fn follow_cursor(
     let hit = ray_cast
         .cast_ray(ray, &MeshRayCastSettings::default())
         .iter()
-        .find_map(|(e, h)| copies.get(*e).ok().map(|c| (c.place, h.point, h.normal)));
+        .find_map(|(e, h)| {
+            // A large surface is drawn in chunks, on child entities.
+            let e = chunks.get(*e).map_or(*e, |c| c.surface);
+            copies.get(e).ok().map(|c| (c.place, h.point, h.normal))
+        });
     let Some((hit_copy, point, normal)) = hit else {
         return;
     };

@@ -486,3 +486,17 @@ fn copy_element(out: &mut V, slot: usize, src: &V, i: usize) {
 fn empty_like(src: &V) -> V {
     each_variant!(empty_arms, src)
 }
+
+macro_rules! append_arms {
+    ($to:ident, $from:ident; $($v:ident),*) => {
+        match ($to, $from) {
+            $((V::$v(d), V::$v(s)) => d.extend_from_slice(s),)*
+            _ => {}
+        }
+    };
+}
+
+/// Appends `from` to `to` (the same format; nothing otherwise).
+pub(crate) fn append(to: &mut V, from: &V) {
+    each_variant!(append_arms, to, from);
+}

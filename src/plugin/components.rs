@@ -15,6 +15,24 @@ use bevy::reflect::std_traits::ReflectDefault;
 use bevy::transform::components::Transform;
 use glam::DVec3;
 
+/// A child entity drawing one chunk of a large cuttable surface (see
+/// [`CuttableSurface::chunk_triangles`]): made and owned by the plugin, with
+/// the surface's own material and rendering components copied onto it
+/// (`MeshMaterial3d`, `SkinnedMesh`, `NotShadowCaster`,
+/// `NotShadowReceiver`, `RenderLayers`, `MeshTag` and the wireframe
+/// components, when the surface has them and they are registered for
+/// reflection). A game that puts other components on its surface for
+/// drawing can add them to the chunks with an `On<Add, SurfaceChunk>`
+/// observer. Picking or ray casts that hit a chunk find its surface here.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
+pub struct SurfaceChunk {
+    /// The surface entity (the chunk's parent).
+    pub surface: Entity,
+    /// The chunk's number (1 and on; chunk 0 is the surface's own mesh).
+    pub index: usize,
+}
+
 /// Which cutting method a surface uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Default)]
@@ -74,6 +92,12 @@ pub struct CuttableSurface {
     /// How near (over h̄) a boundary node slides to an entry or exit point
     /// (`None`: as in the paper).
     pub boundary_slide: Option<f64>,
+    /// About how many triangles each rendered chunk holds (0: one mesh,
+    /// never split). A surface of more than twice this many triangles is
+    /// drawn as spatial tiles, each its own `Mesh` asset on a child entity
+    /// ([`SurfaceChunk`]), so that a frame of a cut rewrites and uploads only
+    /// the tiles it touched. 4096 by default.
+    pub chunk_triangles: usize,
 }
 
 impl Default for CuttableSurface {
@@ -102,6 +126,7 @@ impl CuttableSurface {
             relaxation: params.relaxation,
             bend_tolerance: params.bend_tolerance,
             boundary_slide: params.boundary_slide,
+            chunk_triangles: super::mirror::CHUNK_TRIANGLES,
         }
     }
 
@@ -230,8 +255,13 @@ pub struct SurfaceCutState {
     /// surface's own boundary, which it leaves alone.
     pub(crate) opening: f64,
     pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
-    /// Where the kernel mesh is in the mesh asset's buffers, once written.
+    /// Where the kernel mesh is in the rendered chunks' buffers, once
+    /// written; about how many triangles a chunk holds; the mesh asset and
+    /// child entity of each chunk after the first (the first is `mesh`, on
+    /// the surface entity itself).
     pub(crate) mirror: Option<super::mirror::Mirror>,
+    pub(crate) chunk_triangles: usize,
+    pub(crate) chunks: Vec<(Handle<Mesh>, Entity)>,
     /// Every other vertex attribute of the mesh the user gave, carried onto
     /// the cut per corner (`None` if its triangles did not match the kernel's).
     pub(crate) carried: Option<super::attributes::Carried>,
@@ -245,12 +275,44 @@ pub struct SurfaceCutState {
     /// changed, the triangle count before it, the strokes (a scalpel
     /// starting to cut after cutting nothing) and the seconds with an
     /// incision open; `rescore` when any of it changed.
-    pub(crate) touched: std::collections::HashSet<crate::mesh::FaceId>,
+    pub(crate) touched: Touched,
     pub(crate) faces_before: usize,
     pub(crate) mean_edge: f64,
     pub(crate) strokes: usize,
     pub(crate) seconds: f64,
     pub(crate) rescore: bool,
+}
+
+/// A set of faces that grows without ever rehashing or copying itself (a
+/// mark per face slot and a list, in [`Blocks`](crate::mesh::blocks::Blocks)):
+/// a cut's frame adds to it in time of what it changed.
+#[derive(Debug, Default)]
+pub(crate) struct Touched {
+    marked: crate::mesh::blocks::Blocks<bool>,
+    list: crate::mesh::blocks::Blocks<crate::mesh::FaceId>,
+}
+
+impl Touched {
+    /// Room for the face slots of `mesh` (at load: later growth is then in
+    /// step with the mesh's).
+    fn for_mesh(mesh: &SurfaceMesh) -> Self {
+        let mut t = Self::default();
+        t.marked.grow_to(mesh.face_capacity(), false);
+        t
+    }
+
+    pub(crate) fn extend(&mut self, faces: impl IntoIterator<Item = crate::mesh::FaceId>) {
+        for f in faces {
+            self.marked.grow_to(f.index() + 1, false);
+            if !std::mem::replace(&mut self.marked[f.index()], true) {
+                self.list.push(f);
+            }
+        }
+    }
+
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &crate::mesh::FaceId> {
+        self.list.iter()
+    }
 }
 
 impl SurfaceCutState {
@@ -298,6 +360,8 @@ impl SurfaceCutState {
             opening: 0.0,
             rim: Default::default(),
             mirror: None,
+            chunk_triangles: surface.chunk_triangles,
+            chunks: Vec::new(),
             carried: None,
             deformation: None,
             render_deformed: false,
@@ -317,6 +381,7 @@ impl SurfaceCutState {
             .filter(|&v| kernel.is_boundary_vertex(v))
             .collect();
         state.faces_before = state.mesh().face_count();
+        state.touched = Touched::for_mesh(state.mesh());
         state.carried = super::attributes::Carried::new(mesh, state.mesh());
         match &state.carried {
             Some(c) => {
@@ -336,6 +401,19 @@ impl SurfaceCutState {
         // mirror and the score's `touched` read them).
         state.take_mirror_changes();
         Ok(state)
+    }
+
+    /// The mesh assets the surface is drawn with, in chunk order: the
+    /// surface entity's own `Mesh3d` first, then those of its
+    /// [`SurfaceChunk`] children (none for a surface of one chunk). Merged
+    /// (for example with `Mesh::merge`), they are the whole cut surface.
+    pub fn chunk_meshes(&self) -> impl Iterator<Item = &Handle<Mesh>> {
+        std::iter::once(&self.mesh).chain(self.chunks.iter().map(|(h, _)| h))
+    }
+
+    /// The child entities that draw the chunks after the first.
+    pub fn chunk_entities(&self) -> impl Iterator<Item = Entity> + '_ {
+        self.chunks.iter().map(|&(_, e)| e)
     }
 
     /// The cut mesh, in the surface's frame (see [`SurfaceCutState::to_local`]).

@@ -126,9 +126,11 @@ pub fn write_opened_surface_into(
         keep,
         carried: None,
     };
-    Mirror::build(surface, mesh, &look).expect(
-        "bevy_incision: write_opened_surface_into needs a mesh whose data is in the main world",
-    );
+    Mirror::build(surface, &look, 0)
+        .write_whole(mesh, None)
+        .expect(
+            "bevy_incision: write_opened_surface_into needs a mesh whose data is in the main world",
+        );
 }
 
 /// How far (relative to the mesh's size) a vertex may lie off the plane of a

@@ -2,25 +2,40 @@
 //! [`super::IncisionSystems::Regenerate`]).
 //!
 //! A [`Mirror`] knows where each kernel face and vertex sits in the Bevy
-//! mesh's buffers: one Bevy vertex per (kernel vertex, texture coordinate)
-//! pair, so that seams stay sharp in the texture and the two sides of an
-//! incision, which are separate kernel vertices, shade apart; one triangle in
-//! the index buffer per live kernel face. A frame that changed a few faces
-//! (the kernel's [`FaceLog::Mirror`](crate::mesh::FaceLog::Mirror)) rewrites
-//! only those triangles and the vertices of their corners, so the cost of a
-//! frame follows what the cut changed, not the size of the mesh. It also
-//! keeps the smallest angle of every face in an ordered count, for
+//! meshes' buffers. The rendered surface is split into *chunks*: spatial
+//! tiles of a few thousand triangles (a face goes to the tile of its
+//! centroid when it is first written), each written into a `Mesh` asset of
+//! its own, so that a frame of a cut rewrites, and Bevy uploads again, only
+//! the chunks the cut touched, not the whole surface. Within a chunk there
+//! is one Bevy vertex per (kernel vertex, texture coordinate, attribute
+//! source) corner, so that seams stay sharp in the texture and the two sides
+//! of an incision, which are separate kernel vertices, shade apart; a kernel
+//! vertex on a chunk border has a Bevy vertex in each chunk, all written
+//! alike (the normal of its whole fan), so shading is continuous across the
+//! border. One triangle in a chunk's index buffer per live kernel face.
+//!
+//! A frame that changed a few faces (the kernel's
+//! [`FaceLog::Mirror`](crate::mesh::FaceLog::Mirror)) rewrites only those
+//! triangles and the vertices of their corners, so the cost of a frame
+//! follows what the cut changed, not the size of the mesh; the mirror's
+//! tables grow in [`Blocks`], never copying themselves. It also keeps the
+//! smallest angle of every face in an ordered count, for
 //! [`super::SurfaceRemeshed`].
 
 use super::attributes::{Carried, Source};
+use crate::mesh::blocks::Blocks;
 use crate::mesh::metrics::face_smallest_angle;
 use crate::mesh::{FaceId, SurfaceMesh, VertexId};
 use bevy::mesh::{Indices, Mesh, MeshAccessError, VertexAttributeValues};
 use glam::DVec3;
 use std::collections::{BTreeMap, HashMap};
 
-/// No slot.
+/// No slot, triangle or chunk.
 const NONE: u32 = u32::MAX;
+
+/// How many triangles a chunk holds by default
+/// ([`CuttableSurface::chunk_triangles`](super::CuttableSurface::chunk_triangles)).
+pub const CHUNK_TRIANGLES: usize = 4096;
 
 /// How a kernel position becomes a rendered one.
 pub(crate) struct Look<'a, P, K> {
@@ -36,9 +51,22 @@ pub(crate) struct Look<'a, P, K> {
     pub carried: Option<&'a Carried>,
 }
 
+/// A Bevy vertex: its chunk and its number in that chunk's buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct SlotRef {
+    chunk: u32,
+    local: u32,
+}
+
+const NO_SLOT: SlotRef = SlotRef {
+    chunk: NONE,
+    local: NONE,
+};
+
 /// One Bevy vertex: the kernel vertex it shows, the key that tells seam
 /// copies apart (its texture coordinate's bits and the source of its other
-/// attributes) and how many face corners use it (0: free for reuse).
+/// attributes), how many face corners use it (0: free for reuse), and the
+/// next Bevy vertex of the same kernel vertex (in any chunk).
 #[derive(Clone, Copy, Debug)]
 struct Slot {
     vertex: VertexId,
@@ -46,44 +74,17 @@ struct Slot {
     refs: u32,
     /// Where its carried attributes come from.
     source: Option<Source>,
+    next: SlotRef,
 }
 
 /// A corner's texture coordinate (as bits) and the source of its carried
 /// attributes ([`Source::key`]).
 type Key = [u64; 6];
 
-/// Where the kernel mesh is in a Bevy mesh's buffers.
-#[derive(Debug, Default)]
-pub(crate) struct Mirror {
-    /// Per kernel face slot: its triangle's number in the index buffer.
-    tri_of_face: Vec<u32>,
-    /// Per triangle of the index buffer: the kernel face it shows.
-    face_of_tri: Vec<FaceId>,
-    /// Per kernel face slot: the Bevy vertices of its corners as written.
-    corners: Vec<[u32; 3]>,
-    /// Per Bevy vertex.
-    slots: Vec<Slot>,
-    /// Bevy vertices no corner uses.
-    free: Vec<u32>,
-    /// Per kernel vertex: its first Bevy vertex.
-    first: Vec<u32>,
-    /// The further Bevy vertices of kernel vertices on a texture seam.
-    seam: HashMap<VertexId, Vec<u32>>,
-    /// Per kernel face slot: the smallest angle it was written with (NaN for
-    /// none), and how many faces have each angle (keyed by the angle's bits,
-    /// which order as the angles do for angles ≥ 0).
-    angle_of_face: Vec<f64>,
-    angles: BTreeMap<u64, u32>,
-    /// Marks for this update's faces and vertices (a face or vertex is seen
-    /// when its mark equals `stamp`).
-    face_mark: Vec<u32>,
-    vertex_mark: Vec<u32>,
-    stamp: u32,
-}
-
-/// The buffers of a Bevy mesh while a mirror works on them: computed
-/// normals when the mesh the user gave had none (else they are carried),
-/// and the carried attributes, in [`Carried::ids`]' order.
+/// The buffers of one chunk: computed normals when the mesh the user gave
+/// had none (else they are carried), and the carried attributes, in
+/// [`Carried::ids`]' order.
+#[derive(Clone, Debug)]
 struct Buffers {
     positions: Vec<[f32; 3]>,
     normals: Option<Vec<[f32; 3]>>,
@@ -92,70 +93,192 @@ struct Buffers {
     extra: Vec<VertexAttributeValues>,
 }
 
-impl Mirror {
-    /// Writes all of `surface` into `mesh` (dropping any other vertex
-    /// attribute, whose length would no longer match) and returns where
-    /// everything went.
-    pub(crate) fn build<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
-        surface: &SurfaceMesh,
-        mesh: &mut Mesh,
-        look: &Look<'_, P, K>,
-    ) -> Result<Self, MeshAccessError> {
-        let carried: Vec<_> = look
-            .carried
-            .map_or(Vec::new(), |c| c.ids().map(|a| a.id).collect());
-        let others: Vec<_> = mesh
-            .try_attributes()?
-            .map(|(a, _)| a.id)
-            .filter(|&id| {
-                id != Mesh::ATTRIBUTE_POSITION.id
-                    && id != Mesh::ATTRIBUTE_NORMAL.id
-                    && id != Mesh::ATTRIBUTE_UV_0.id
-                    && !carried.contains(&id)
-            })
-            .collect();
-        for id in others {
-            mesh.try_remove_attribute(id)?;
-        }
-        let mut mirror = Mirror::default();
-        let computed_normals = look.carried.is_none_or(|c| !c.normals);
-        let mut buffers = Buffers {
-            positions: Vec::with_capacity(surface.vertex_count()),
-            normals: computed_normals.then(|| Vec::with_capacity(surface.vertex_count())),
-            uvs: Vec::with_capacity(surface.vertex_count()),
-            indices: Vec::with_capacity(3 * surface.face_count()),
-            extra: look.carried.map_or(Vec::new(), Carried::empty_buffers),
+/// One chunk: its buffers, its Bevy vertices and its triangles.
+#[derive(Debug)]
+struct Chunk {
+    buffers: Buffers,
+    slots: Vec<Slot>,
+    /// Bevy vertices no corner uses.
+    free: Vec<u32>,
+    /// Per triangle of the index buffer: the kernel face it shows.
+    face_of_tri: Vec<FaceId>,
+    /// Whether it changed since [`Mirror::take_changed_chunks`].
+    changed: bool,
+}
+
+/// The spatial tiles faces are sorted into: cubes of side `cell` from
+/// `origin` (one tile when `cell` is infinite), each a chunk.
+#[derive(Debug)]
+struct Tiles {
+    origin: DVec3,
+    cell: f64,
+    chunk_of: HashMap<[i32; 3], u32>,
+}
+
+impl Tiles {
+    /// Tiles holding about `per_chunk` triangles each of `surface` (one tile
+    /// for 0, or for a surface of fewer than two chunks' worth).
+    fn new(surface: &SurfaceMesh, per_chunk: usize) -> Self {
+        let n = surface.face_count();
+        let mut tiles = Tiles {
+            origin: DVec3::ZERO,
+            cell: f64::INFINITY,
+            chunk_of: HashMap::new(),
         };
-        mirror.apply(surface, &mut buffers, surface.faces(), look);
-        buffers.put(mesh, look.carried)?;
-        Ok(mirror)
+        if per_chunk == 0 || n <= 2 * per_chunk {
+            return tiles;
+        }
+        let mut area = 0.0;
+        let mut min = DVec3::splat(f64::INFINITY);
+        for f in surface.faces() {
+            let [a, b, c] = surface.face_positions(f);
+            area += 0.5 * (b - a).cross(c - a).length();
+            min = min.min(a).min(b).min(c);
+        }
+        // A piece of surface crossing a cube of side c has an area of
+        // about c².
+        let cell = (area * per_chunk as f64 / n as f64).sqrt();
+        if cell.is_finite() && cell > 0.0 && min.is_finite() {
+            tiles.origin = min;
+            tiles.cell = cell;
+        }
+        tiles
     }
 
-    /// Rewrites in `mesh` what the faces in `changed` (made, changed or
-    /// freed since the last build or update) changed. If `mesh` no longer
-    /// has the buffers this mirror wrote (someone else replaced them), it
-    /// is written whole again.
+    /// The tile of point `p`.
+    fn key(&self, p: DVec3) -> [i32; 3] {
+        if self.cell.is_infinite() {
+            return [0; 3];
+        }
+        // (`as` saturates, and takes NaN to 0.)
+        let q = ((p - self.origin) / self.cell).floor();
+        [q.x as i32, q.y as i32, q.z as i32]
+    }
+}
+
+/// Where the kernel mesh is in the chunks' buffers.
+#[derive(Debug)]
+pub(crate) struct Mirror {
+    /// Per kernel face slot: its chunk, its triangle's number in that
+    /// chunk's index buffer, and the chunk's Bevy vertices of its corners as
+    /// written.
+    chunk_of_face: Blocks<u32>,
+    tri_of_face: Blocks<u32>,
+    corners: Blocks<[u32; 3]>,
+    /// Per kernel vertex: its first Bevy vertex (the others follow
+    /// [`Slot::next`]).
+    first: Blocks<SlotRef>,
+    chunks: Vec<Chunk>,
+    tiles: Tiles,
+    /// Whether normals are computed (the mesh the user gave had none).
+    computed_normals: bool,
+    /// Empty buffers for the carried attributes (a new chunk's).
+    empty_extra: Vec<VertexAttributeValues>,
+    /// Per kernel face slot: the smallest angle it was written with (NaN for
+    /// none), and how many faces have each angle (keyed by the angle's bits,
+    /// which order as the angles do for angles ≥ 0).
+    angle_of_face: Blocks<f64>,
+    angles: BTreeMap<u64, u32>,
+    /// Marks for this update's faces and vertices (a face or vertex is seen
+    /// when its mark equals `stamp`).
+    face_mark: Blocks<u32>,
+    vertex_mark: Blocks<u32>,
+    stamp: u32,
+}
+
+impl Mirror {
+    /// Writes all of `surface` into chunks of about `per_chunk` triangles
+    /// (one chunk for 0); every chunk is then changed.
+    pub(crate) fn build<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
+        surface: &SurfaceMesh,
+        look: &Look<'_, P, K>,
+        per_chunk: usize,
+    ) -> Self {
+        let mut mirror = Mirror {
+            chunk_of_face: Blocks::default(),
+            tri_of_face: Blocks::default(),
+            corners: Blocks::default(),
+            first: Blocks::default(),
+            chunks: Vec::new(),
+            tiles: Tiles::new(surface, per_chunk),
+            computed_normals: look.carried.is_none_or(|c| !c.normals),
+            empty_extra: look.carried.map_or(Vec::new(), Carried::empty_buffers),
+            angle_of_face: Blocks::default(),
+            angles: BTreeMap::new(),
+            face_mark: Blocks::default(),
+            vertex_mark: Blocks::default(),
+            stamp: 0,
+        };
+        mirror.apply(surface, surface.faces(), look);
+        mirror
+    }
+
+    /// Rewrites what the faces in `changed` (made, changed or freed since the
+    /// last build or update) changed, in the chunks they are in.
     pub(crate) fn update<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         &mut self,
         surface: &SurfaceMesh,
-        mesh: &mut Mesh,
         changed: Vec<FaceId>,
         look: &Look<'_, P, K>,
-    ) -> Result<(), MeshAccessError> {
-        let mut buffers = Buffers::take(mesh, look.carried)?;
-        let n = self.slots.len();
-        if buffers.positions.len() != n
-            || buffers.normals.as_ref().is_some_and(|v| v.len() != n)
-            || buffers.uvs.len() != n
-            || buffers.extra.iter().any(|v| v.len() != n)
-            || buffers.indices.len() != 3 * self.face_of_tri.len()
-        {
-            buffers.put(mesh, look.carried)?;
-            *self = Self::build(surface, mesh, look)?;
-            return Ok(());
+    ) {
+        self.apply(surface, changed.into_iter(), look);
+    }
+
+    /// How many chunks there are.
+    pub(crate) fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// The chunks that changed since the last call, in order.
+    pub(crate) fn take_changed_chunks(&mut self) -> Vec<usize> {
+        let mut out = Vec::new();
+        for (k, c) in self.chunks.iter_mut().enumerate() {
+            if std::mem::take(&mut c.changed) {
+                out.push(k);
+            }
         }
-        self.apply(surface, &mut buffers, changed.into_iter(), look);
-        buffers.put(mesh, look.carried)
+        out
+    }
+
+    /// How many triangles chunk `k` holds.
+    #[cfg(test)]
+    fn chunk_triangles(&self, k: usize) -> usize {
+        self.chunks[k].face_of_tri.len()
+    }
+
+    /// Writes chunk `k` into `mesh`, whole: its buffers replace the mesh's,
+    /// and any other vertex attribute of the mesh (whose length would no
+    /// longer match) is dropped.
+    pub(crate) fn write_chunk(
+        &self,
+        k: usize,
+        mesh: &mut Mesh,
+        carried: Option<&Carried>,
+    ) -> Result<(), MeshAccessError> {
+        self.chunks[k].buffers.clone().put(mesh, carried)
+    }
+
+    /// Writes every chunk into `mesh` as one (the whole surface).
+    pub(crate) fn write_whole(
+        &self,
+        mesh: &mut Mesh,
+        carried: Option<&Carried>,
+    ) -> Result<(), MeshAccessError> {
+        let mut all = Buffers::empty(self.computed_normals, &self.empty_extra);
+        for c in &self.chunks {
+            let base = all.positions.len() as u32;
+            let b = &c.buffers;
+            all.positions.extend_from_slice(&b.positions);
+            if let (Some(to), Some(from)) = (&mut all.normals, &b.normals) {
+                to.extend_from_slice(from);
+            }
+            all.uvs.extend_from_slice(&b.uvs);
+            all.indices.extend(b.indices.iter().map(|i| i + base));
+            for (to, from) in all.extra.iter_mut().zip(&b.extra) {
+                super::attributes::append(to, from);
+            }
+        }
+        all.put(mesh, carried)
     }
 
     /// The smallest angle of the mesh as last written, in degrees (∞ when it
@@ -167,10 +290,30 @@ impl Mirror {
             .map_or(f64::INFINITY, |&bits| f64::from_bits(bits).to_degrees())
     }
 
-    /// How many triangles the index buffer holds.
+    /// How many triangles the chunks hold.
     #[cfg(test)]
     fn triangle_count(&self) -> usize {
-        self.face_of_tri.len()
+        self.chunks.iter().map(|c| c.face_of_tri.len()).sum()
+    }
+
+    /// The chunk a face not yet written goes to: the tile of its centroid
+    /// (made if new).
+    fn chunk_for(&mut self, surface: &SurfaceMesh, f: FaceId) -> u32 {
+        let [a, b, c] = surface.face_positions(f);
+        let key = self.tiles.key((a + b + c) / 3.0);
+        if let Some(&k) = self.tiles.chunk_of.get(&key) {
+            return k;
+        }
+        let k = self.chunks.len() as u32;
+        self.chunks.push(Chunk {
+            buffers: Buffers::empty(self.computed_normals, &self.empty_extra),
+            slots: Vec::new(),
+            free: Vec::new(),
+            face_of_tri: Vec::new(),
+            changed: true,
+        });
+        self.tiles.chunk_of.insert(key, k);
+        k
     }
 
     /// The update itself: takes the changed faces' old triangles and corners
@@ -179,7 +322,6 @@ impl Mirror {
     fn apply<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         &mut self,
         surface: &SurfaceMesh,
-        buffers: &mut Buffers,
         changed: impl Iterator<Item = FaceId>,
         look: &Look<'_, P, K>,
     ) {
@@ -203,8 +345,10 @@ impl Mirror {
             self.face_mark[i] = self.stamp;
             faces.push(f);
             if self.tri_of_face[i] != NONE {
-                for s in self.corners[i] {
-                    let v = self.slots[s as usize].vertex;
+                let chunk = self.chunk_of_face[i];
+                for local in self.corners[i] {
+                    let s = SlotRef { chunk, local };
+                    let v = self.slot(s).vertex;
                     self.release(s);
                     self.touch(v, &mut touched);
                 }
@@ -220,11 +364,17 @@ impl Mirror {
             }
         }
         // Then the live ones take corners again and are (re)written; the
-        // freed ones leave the index buffer (the last triangle moves into
-        // the hole).
+        // freed ones leave their chunk's index buffer (its last triangle
+        // moves into the hole).
         for f in faces {
             let i = f.index();
             if surface.is_face_alive(f) {
+                let written = self.tri_of_face[i] != NONE;
+                let chunk = if written {
+                    self.chunk_of_face[i]
+                } else {
+                    self.chunk_for(surface, f)
+                };
                 let hs = surface.face_halfedges(f);
                 let mut corner = [NONE; 3];
                 for (k, h) in hs.into_iter().enumerate() {
@@ -233,17 +383,20 @@ impl Mirror {
                     let source = look.carried.map(|c| (c, c.source(surface, h)));
                     let [a, b, c, d] = source.map_or([0; 4], |(_, s)| s.key());
                     let key = [uv.x.to_bits(), uv.y.to_bits(), a, b, c, d];
-                    corner[k] = self.acquire(v, key, buffers, uv, source);
+                    corner[k] = self.acquire(v, key, chunk, uv, source);
                     self.touch(v, &mut touched);
                 }
                 self.corners[i] = corner;
-                if self.tri_of_face[i] == NONE {
-                    self.tri_of_face[i] = self.face_of_tri.len() as u32;
-                    self.face_of_tri.push(f);
-                    buffers.indices.extend(corner);
-                } else {
+                let c = &mut self.chunks[chunk as usize];
+                c.changed = true;
+                if written {
                     let t = self.tri_of_face[i] as usize;
-                    buffers.indices[3 * t..3 * t + 3].copy_from_slice(&corner);
+                    c.buffers.indices[3 * t..3 * t + 3].copy_from_slice(&corner);
+                } else {
+                    self.tri_of_face[i] = c.face_of_tri.len() as u32;
+                    self.chunk_of_face[i] = chunk;
+                    c.face_of_tri.push(f);
+                    c.buffers.indices.extend(corner);
                 }
                 // (max: a degenerate triangle's NaN counts as 0.)
                 let angle = face_smallest_angle(surface, f).max(0.0);
@@ -251,21 +404,24 @@ impl Mirror {
                 *self.angles.entry(angle.to_bits()).or_insert(0) += 1;
             } else if self.tri_of_face[i] != NONE {
                 let t = self.tri_of_face[i] as usize;
-                let last = self.face_of_tri.len() - 1;
+                let c = &mut self.chunks[self.chunk_of_face[i] as usize];
+                c.changed = true;
+                let last = c.face_of_tri.len() - 1;
                 if t != last {
-                    let moved = self.face_of_tri[last];
-                    self.face_of_tri[t] = moved;
+                    let moved = c.face_of_tri[last];
+                    c.face_of_tri[t] = moved;
                     self.tri_of_face[moved.index()] = t as u32;
-                    buffers.indices.copy_within(3 * last..3 * last + 3, 3 * t);
+                    c.buffers.indices.copy_within(3 * last..3 * last + 3, 3 * t);
                 }
-                self.face_of_tri.pop();
-                buffers.indices.truncate(3 * last);
+                c.face_of_tri.pop();
+                c.buffers.indices.truncate(3 * last);
                 self.tri_of_face[i] = NONE;
+                self.chunk_of_face[i] = NONE;
             }
         }
         for v in touched {
-            if surface.is_vertex_alive(v) && self.first[v.index()] != NONE {
-                self.write_vertex(surface, v, buffers, look);
+            if surface.is_vertex_alive(v) && self.first[v.index()] != NO_SLOT {
+                self.write_vertex(surface, v, look);
             }
         }
     }
@@ -273,17 +429,14 @@ impl Mirror {
     /// Makes the per-handle tables as long as the mesh's handle ranges.
     fn grow(&mut self, surface: &SurfaceMesh) {
         let faces = surface.face_capacity();
-        if self.tri_of_face.len() < faces {
-            self.tri_of_face.resize(faces, NONE);
-            self.corners.resize(faces, [NONE; 3]);
-            self.angle_of_face.resize(faces, f64::NAN);
-            self.face_mark.resize(faces, 0);
-        }
+        self.tri_of_face.grow_to(faces, NONE);
+        self.chunk_of_face.grow_to(faces, NONE);
+        self.corners.grow_to(faces, [NONE; 3]);
+        self.angle_of_face.grow_to(faces, f64::NAN);
+        self.face_mark.grow_to(faces, 0);
         let vertices = surface.vertex_capacity();
-        if self.first.len() < vertices {
-            self.first.resize(vertices, NONE);
-            self.vertex_mark.resize(vertices, 0);
-        }
+        self.first.grow_to(vertices, NO_SLOT);
+        self.vertex_mark.grow_to(vertices, 0);
     }
 
     fn touch(&mut self, v: VertexId, touched: &mut Vec<VertexId>) {
@@ -293,96 +446,91 @@ impl Mirror {
         }
     }
 
-    /// The Bevy vertex of corner (`v`, `key`), made if it has none yet (with
-    /// texture coordinate `uv` and the carried attributes of `source`); one
-    /// more corner uses it.
+    fn slot(&self, s: SlotRef) -> &Slot {
+        &self.chunks[s.chunk as usize].slots[s.local as usize]
+    }
+
+    /// The Bevy vertex in `chunk` of corner (`v`, `key`), made if it has
+    /// none yet (with texture coordinate `uv` and the carried attributes of
+    /// `source`); one more corner uses it. Returns its number in the chunk.
     fn acquire(
         &mut self,
         v: VertexId,
         key: Key,
-        buffers: &mut Buffers,
+        chunk: u32,
         uv: glam::DVec2,
         source: Option<(&Carried, Source)>,
     ) -> u32 {
-        let first = self.first[v.index()];
-        let found = if first != NONE && self.slots[first as usize].key == key {
-            Some(first)
-        } else {
-            self.seam.get(&v).and_then(|list| {
-                list.iter()
-                    .copied()
-                    .find(|&s| self.slots[s as usize].key == key)
-            })
-        };
-        let s = match found {
-            Some(s) => s,
-            None => {
-                let slot = Slot {
-                    vertex: v,
-                    key,
-                    refs: 0,
-                    source: source.map(|(_, s)| s),
-                };
-                let uv = uv.as_vec2().to_array();
-                let s = match self.free.pop() {
-                    Some(s) => {
-                        self.slots[s as usize] = slot;
-                        buffers.uvs[s as usize] = uv;
-                        s
-                    }
-                    None => {
-                        self.slots.push(slot);
-                        buffers.positions.push([0.0; 3]);
-                        if let Some(n) = &mut buffers.normals {
-                            n.push([0.0; 3]);
-                        }
-                        buffers.uvs.push(uv);
-                        (self.slots.len() - 1) as u32
-                    }
-                };
-                if let Some((carried, source)) = source {
-                    carried.write(source, &mut buffers.extra, s as usize);
-                }
-                if first == NONE {
-                    self.first[v.index()] = s;
-                } else {
-                    self.seam.entry(v).or_default().push(s);
-                }
-                s
+        let mut at = self.first[v.index()];
+        while at != NO_SLOT {
+            let slot = self.slot(at);
+            if at.chunk == chunk && slot.key == key {
+                break;
             }
+            at = slot.next;
+        }
+        let local = if at != NO_SLOT {
+            at.local
+        } else {
+            let slot = Slot {
+                vertex: v,
+                key,
+                refs: 0,
+                source: source.map(|(_, s)| s),
+                next: self.first[v.index()],
+            };
+            let uv = uv.as_vec2().to_array();
+            let c = &mut self.chunks[chunk as usize];
+            let local = match c.free.pop() {
+                Some(s) => {
+                    c.slots[s as usize] = slot;
+                    c.buffers.uvs[s as usize] = uv;
+                    s
+                }
+                None => {
+                    c.slots.push(slot);
+                    c.buffers.positions.push([0.0; 3]);
+                    if let Some(n) = &mut c.buffers.normals {
+                        n.push([0.0; 3]);
+                    }
+                    c.buffers.uvs.push(uv);
+                    (c.slots.len() - 1) as u32
+                }
+            };
+            if let Some((carried, source)) = source {
+                carried.write(source, &mut c.buffers.extra, local as usize);
+            }
+            self.first[v.index()] = SlotRef { chunk, local };
+            local
         };
-        self.slots[s as usize].refs += 1;
-        s
+        self.chunks[chunk as usize].slots[local as usize].refs += 1;
+        local
     }
 
-    /// One corner fewer uses Bevy vertex `s`; with none left it is freed.
-    fn release(&mut self, s: u32) {
-        let slot = &mut self.slots[s as usize];
+    /// One corner fewer uses Bevy vertex `s`; with none left it is freed
+    /// (and leaves its kernel vertex's list).
+    fn release(&mut self, s: SlotRef) {
+        let slot = &mut self.chunks[s.chunk as usize].slots[s.local as usize];
         slot.refs -= 1;
         if slot.refs > 0 {
             return;
         }
-        let v = slot.vertex;
-        self.free.push(s);
-        let extra = self.seam.get_mut(&v);
+        let (v, next) = (slot.vertex, slot.next);
+        self.chunks[s.chunk as usize].free.push(s.local);
         if self.first[v.index()] == s {
-            // A seam copy, if any, becomes the first.
-            self.first[v.index()] = match extra {
-                Some(list) => {
-                    let next = list.pop().expect("seam lists are never empty");
-                    if list.is_empty() {
-                        self.seam.remove(&v);
-                    }
-                    next
-                }
-                None => NONE,
-            };
-        } else if let Some(list) = extra {
-            list.retain(|&x| x != s);
-            if list.is_empty() {
-                self.seam.remove(&v);
-            }
+            self.first[v.index()] = next;
+            return;
         }
+        let mut at = self.first[v.index()];
+        while at != NO_SLOT {
+            let n = self.slot(at).next;
+            if n == s {
+                self.chunks[at.chunk as usize].slots[at.local as usize].next = next;
+                return;
+            }
+            at = n;
+        }
+        debug_assert!(false, "a Bevy vertex missing from its vertex's list");
     }
 
     /// The rendered position (opened, in the mesh's local coordinates) and
@@ -413,55 +561,57 @@ impl Mirror {
 
     /// Writes the position (opened) and, unless the normals are carried, the
     /// area-weighted normal of kernel vertex `v` into each of its Bevy
-    /// vertices.
+    /// vertices, in every chunk.
     fn write_vertex<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
-        &self,
+        &mut self,
         surface: &SurfaceMesh,
         v: VertexId,
-        buffers: &mut Buffers,
         look: &Look<'_, P, K>,
     ) {
         let (position, normal) = Self::placed(surface, v, look);
         let moved = position != (look.place)(surface.position(v));
         let position = position.as_vec3().to_array();
         let normal = normal.as_vec3().to_array();
-        let first = self.first[v.index()];
-        let seam = self.seam.get(&v).map(Vec::as_slice).unwrap_or(&[]);
-        for &s in std::iter::once(&first).chain(seam) {
+        let mut at = self.first[v.index()];
+        while at != NO_SLOT {
+            let c = &mut self.chunks[at.chunk as usize];
+            let s = at.local as usize;
             // An original vertex the cut left where it was (and the opening
             // did not move): its position as given, bit for bit (the frame
             // of a flat surface would round it).
-            let given = match (self.slots[s as usize].source, look.carried) {
-                (Some(Source::Copy { i, .. }), Some(c)) if !moved => c.position_given(i),
+            let given = match (c.slots[s].source, look.carried) {
+                (Some(Source::Copy { i, .. }), Some(k)) if !moved => k.position_given(i),
                 _ => None,
             };
-            buffers.positions[s as usize] = given.unwrap_or(position);
-            if let Some(n) = &mut buffers.normals {
-                n[s as usize] = normal;
+            c.buffers.positions[s] = given.unwrap_or(position);
+            if let Some(n) = &mut c.buffers.normals {
+                n[s] = normal;
             }
+            c.changed = true;
+            at = c.slots[s].next;
         }
     }
 
-    /// Writes every rendered vertex deformed by `deformation`: its position
-    /// by the map of the original triangle its attributes come from, its
-    /// normal by that map's inverse transpose, its tangent by the map (a
-    /// frame of a deforming surface rewrites the whole mesh).
-    pub(crate) fn pose<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
+    /// Writes chunk `k` into `mesh` deformed by `deformation`: each rendered
+    /// vertex's position by the map of the original triangle its attributes
+    /// come from, its normal by that map's inverse transpose, its tangent by
+    /// the map (a frame of a deforming surface rewrites every chunk). The
+    /// mirror's own buffers keep the rest shape.
+    pub(crate) fn write_chunk_posed<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
         &self,
+        k: usize,
         surface: &SurfaceMesh,
         mesh: &mut Mesh,
         look: &Look<'_, P, K>,
         deformation: &crate::cut::deformation::Deformation,
     ) -> Result<(), MeshAccessError> {
         let Some(carried) = look.carried else {
-            return Ok(());
+            return self.write_chunk(k, mesh, None);
         };
-        let mut buffers = Buffers::take(mesh, look.carried)?;
-        if buffers.positions.len() != self.slots.len() {
-            return buffers.put(mesh, look.carried);
-        }
+        let chunk = &self.chunks[k];
+        let mut buffers = chunk.buffers.clone();
         let (normal_at, tangent_at) = carried.normal_and_tangent();
-        for (s, slot) in self.slots.iter().enumerate() {
+        for (s, slot) in chunk.slots.iter().enumerate() {
             let Some(source) = slot.source.filter(|_| slot.refs > 0) else {
                 continue;
             };
@@ -479,16 +629,14 @@ impl Mirror {
                     .as_vec3()
                     .to_array();
             }
-            // The attributes as carried, then normals and tangents turned.
-            carried.write(source, &mut buffers.extra, s);
             if let Some(VertexAttributeValues::Float32x3(n)) =
-                normal_at.map(|k| &mut buffers.extra[k])
+                normal_at.map(|a| &mut buffers.extra[a])
             {
                 let turned = turn_normal * glam::Vec3::from(n[s]).as_dvec3();
                 n[s] = turned.normalize_or(DVec3::Z).as_vec3().to_array();
             }
             if let Some(VertexAttributeValues::Float32x4(tg)) =
-                tangent_at.map(|k| &mut buffers.extra[k])
+                tangent_at.map(|a| &mut buffers.extra[a])
             {
                 let [x, y, z, w] = tg[s];
                 let turned = (map.matrix3 * DVec3::new(x as f64, y as f64, z as f64))
@@ -502,51 +650,37 @@ impl Mirror {
 }
 
 impl Buffers {
-    /// Takes the mirror's buffers out of `mesh` (no copy); a missing or
-    /// differently typed buffer comes out empty.
-    fn take(mesh: &mut Mesh, carried: Option<&Carried>) -> Result<Self, MeshAccessError> {
-        let f32x3 = |v: Result<VertexAttributeValues, MeshAccessError>| match v {
-            Ok(VertexAttributeValues::Float32x3(v)) => Ok(v),
-            Ok(_) | Err(MeshAccessError::NotFound) => Ok(Vec::new()),
-            Err(e) => Err(e),
-        };
-        let positions = f32x3(mesh.try_remove_attribute(Mesh::ATTRIBUTE_POSITION))?;
-        let computed_normals = carried.is_none_or(|c| !c.normals);
-        let normals = if computed_normals {
-            Some(f32x3(mesh.try_remove_attribute(Mesh::ATTRIBUTE_NORMAL))?)
-        } else {
-            None
-        };
-        let mut extra = Vec::new();
-        for id in carried.into_iter().flat_map(Carried::ids) {
-            match mesh.try_remove_attribute(id.id) {
-                Ok(v) => extra.push(v),
-                Err(MeshAccessError::NotFound) => {
-                    extra.push(VertexAttributeValues::Float32(Vec::new()))
-                }
-                Err(e) => return Err(e),
-            }
+    fn empty(computed_normals: bool, extra: &[VertexAttributeValues]) -> Self {
+        Self {
+            positions: Vec::new(),
+            normals: computed_normals.then(Vec::new),
+            uvs: Vec::new(),
+            indices: Vec::new(),
+            extra: extra.to_vec(),
         }
-        let uvs = match mesh.try_remove_attribute(Mesh::ATTRIBUTE_UV_0) {
-            Ok(VertexAttributeValues::Float32x2(v)) => v,
-            Ok(_) | Err(MeshAccessError::NotFound) => Vec::new(),
-            Err(e) => return Err(e),
-        };
-        let indices = match mesh.try_remove_indices()? {
-            Some(Indices::U32(v)) => v,
-            _ => Vec::new(),
-        };
-        Ok(Self {
-            positions,
-            normals,
-            uvs,
-            indices,
-            extra,
-        })
     }
 
-    /// Puts the buffers (back) into `mesh`.
+    /// Puts the buffers into `mesh`, replacing its own; any other vertex
+    /// attribute is dropped, so every buffer has the same length.
     fn put(self, mesh: &mut Mesh, carried: Option<&Carried>) -> Result<(), MeshAccessError> {
+        let ours: Vec<_> = carried
+            .into_iter()
+            .flat_map(Carried::ids)
+            .map(|a| a.id)
+            .collect();
+        let others: Vec<_> = mesh
+            .try_attributes()?
+            .map(|(a, _)| a.id)
+            .filter(|&id| {
+                id != Mesh::ATTRIBUTE_POSITION.id
+                    && id != Mesh::ATTRIBUTE_NORMAL.id
+                    && id != Mesh::ATTRIBUTE_UV_0.id
+                    && !ours.contains(&id)
+            })
+            .collect();
+        for id in others {
+            mesh.try_remove_attribute(id)?;
+        }
         mesh.try_insert_attribute(Mesh::ATTRIBUTE_POSITION, self.positions)?;
         if let Some(normals) = self.normals {
             mesh.try_insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals)?;
@@ -558,7 +692,6 @@ impl Buffers {
         mesh.try_insert_indices(Indices::U32(self.indices))
     }
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -668,26 +801,59 @@ mod tests {
         carried: None,
     };
 
+    /// The whole mesh a mirror shows, all its chunks together.
+    fn whole<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
+        mirror: &Mirror,
+        look: &Look<'_, P, K>,
+    ) -> Mesh {
+        let mut mesh = empty_mesh();
+        mirror.write_whole(&mut mesh, look.carried).unwrap();
+        mesh
+    }
+
     /// Keeps a mirror in step with a cutter's mesh after every step and
     /// checks it against the kernel mesh each time: what Regenerate does.
+    /// Each chunk is also kept in a mesh of its own, written only when the
+    /// mirror says it changed; together they must show the whole.
     struct Watch {
-        mesh: Mesh,
+        chunks: Vec<Mesh>,
         mirror: Mirror,
         steps: usize,
         grown: usize,
+        /// How many chunk writes the steps made.
+        written: usize,
     }
 
     impl Watch {
-        fn new(surface: &SurfaceMesh, changes: Vec<FaceId>) -> Self {
+        fn new(surface: &SurfaceMesh, changes: Vec<FaceId>, per_chunk: usize) -> Self {
             assert!(changes.is_empty(), "the first call starts the record");
-            let mut mesh = empty_mesh();
-            let mirror = Mirror::build(surface, &mut mesh, &IDENTITY).unwrap();
-            same(&rendered(&mesh), &expected(surface), "built");
-            Self {
-                mesh,
+            let mirror = Mirror::build(surface, &IDENTITY, per_chunk);
+            same(
+                &rendered(&whole(&mirror, &IDENTITY)),
+                &expected(surface),
+                "built",
+            );
+            let mut watch = Self {
+                chunks: Vec::new(),
                 mirror,
                 steps: 0,
                 grown: 0,
+                written: 0,
+            };
+            watch.write_changed();
+            watch.written = 0;
+            watch
+        }
+
+        fn write_changed(&mut self) {
+            for k in self.mirror.take_changed_chunks() {
+                while self.chunks.len() <= k {
+                    self.chunks.push(empty_mesh());
+                }
+                self.mirror
+                    .write_chunk(k, &mut self.chunks[k], None)
+                    .unwrap();
+                self.written += 1;
             }
         }
 
@@ -695,11 +861,13 @@ mod tests {
             crate::mesh::SurfaceMesh::validate(surface).expect("valid");
             self.steps += 1;
             self.grown += usize::from(!changes.is_empty());
-            self.mirror
-                .update(surface, &mut self.mesh, changes, &IDENTITY)
-                .unwrap();
+            self.mirror.update(surface, changes, &IDENTITY);
+            self.write_changed();
+            let mut shown: Vec<_> = self.chunks.iter().flat_map(rendered).collect();
+            shown.sort_by_key(|a| a.0);
+            same(&shown, &expected(surface), &format!("step {}", self.steps));
             same(
-                &rendered(&self.mesh),
+                &rendered(&whole(&self.mirror, &IDENTITY)),
                 &expected(surface),
                 &format!("step {}", self.steps),
             );
@@ -714,24 +882,31 @@ mod tests {
             // vertex (the two sides of a cut share positions, normals aside,
             // so the comparison above alone would not tell them apart).
             for f in surface.faces() {
+                let chunk = self.mirror.chunk_of_face[f.index()];
                 for (k, h) in surface.face_halfedges(f).into_iter().enumerate() {
-                    let s = self.mirror.corners[f.index()][k] as usize;
+                    let local = self.mirror.corners[f.index()][k];
                     assert_eq!(
-                        self.mirror.slots[s].vertex,
+                        self.mirror.slot(SlotRef { chunk, local }).vertex,
                         surface.origin(h),
                         "step {}",
                         self.steps
                     );
                 }
             }
-            let used = self.mirror.slots.iter().filter(|s| s.refs > 0).count();
-            assert_eq!(used + self.mirror.free.len(), self.mirror.slots.len());
+            for c in &self.mirror.chunks {
+                let used = c.slots.iter().filter(|s| s.refs > 0).count();
+                assert_eq!(used + c.free.len(), c.slots.len());
+            }
         }
     }
 
-    fn play_blades(cutter: &mut dyn BladeCutter, trajectory: &Trajectory) -> Watch {
+    fn play_blades(
+        cutter: &mut dyn BladeCutter,
+        trajectory: &Trajectory,
+        per_chunk: usize,
+    ) -> Watch {
         let changes = cutter.take_mirror_changes();
-        let mut watch = Watch::new(cutter.mesh(), changes);
+        let mut watch = Watch::new(cutter.mesh(), changes, per_chunk);
         for stroke in &trajectory.strokes {
             for s in stroke {
                 let Sample::Segment { head, tail } = *s else {
@@ -764,9 +939,35 @@ mod tests {
                 as &mut dyn BladeCutter,
             &mut SubdivisionCutter::new(generate::bell(14)),
         ] {
-            let watch = play_blades(cutter, &trajectory("fig5_19.json"));
+            let watch = play_blades(cutter, &trajectory("fig5_19.json"), 0);
             assert!(cutter.mesh().face_count() > 392);
             assert!(watch.grown > 50, "{} steps changed the mesh", watch.grown);
+            assert_eq!(watch.mirror.chunk_count(), 1);
+        }
+    }
+
+    #[test]
+    fn a_bell_in_chunks_shows_the_whole_cut_at_every_step_and_each_step_writes_few_chunks() {
+        for cutter in [
+            &mut SurfaceCutter::new(generate::bell(24), CutParams::default())
+                as &mut dyn BladeCutter,
+            &mut SubdivisionCutter::new(generate::bell(24)),
+        ] {
+            let watch = play_blades(cutter, &trajectory("fig5_19.json"), 64);
+            let chunks = watch.mirror.chunk_count();
+            assert!(
+                chunks >= 10,
+                "{chunks} chunks of about 64 of 1152 triangles"
+            );
+            for k in 0..chunks {
+                assert!(watch.mirror.chunk_triangles(k) < 400, "chunk {k} is a tile");
+            }
+            // Each changing step rewrote a few chunks, not all of them.
+            let per_step = watch.written as f64 / watch.grown as f64;
+            assert!(
+                per_step < chunks as f64 / 3.0,
+                "{per_step} chunk writes per changing step, of {chunks} chunks"
+            );
         }
     }
 
@@ -778,11 +979,11 @@ mod tests {
         ))
         .expect("spot loads");
         let mut cutter = SurfaceCutter::new(spot.clone(), CutParams::default());
-        let mut first = empty_mesh();
-        Mirror::build(&spot, &mut first, &IDENTITY).unwrap();
+        let first = whole(&Mirror::build(&spot, &IDENTITY, 0), &IDENTITY);
         let seams = first.count_vertices() - spot.vertex_count();
         assert!(seams > 0, "Spot has texture seams");
-        let watch = play_blades(&mut cutter, &trajectory("spot_cut.json"));
+        let watch = play_blades(&mut cutter, &trajectory("spot_cut.json"), 512);
+        assert!(watch.mirror.chunk_count() > 4);
         assert!(cutter.mesh().face_count() > spot.face_count());
         assert!(watch.grown > 10);
     }
@@ -798,7 +999,7 @@ mod tests {
                 Box::new(SubdivisionCutter::new(grid))
             };
             let changes = cutter.take_mirror_changes();
-            let mut watch = Watch::new(cutter.mesh(), changes);
+            let mut watch = Watch::new(cutter.mesh(), changes, if delaunay { 0 } else { 40 });
             for _ in 0..4 {
                 let mut p = DVec2::new(-1.0, rng.next_f64() * 12.0);
                 let mut dir = DVec2::new(1.0, rng.next_f64() - 0.5).normalize();
@@ -832,8 +1033,7 @@ mod tests {
             carried: None,
         };
         cutter.take_mirror_changes();
-        let mut mesh = empty_mesh();
-        let mut mirror = Mirror::build(cutter.mesh(), &mut mesh, &look).unwrap();
+        let mut mirror = Mirror::build(cutter.mesh(), &look, 50);
         for stroke in &trajectory("fig5_19.json").strokes {
             for s in stroke {
                 let Sample::Segment { head, tail } = *s else {
@@ -841,12 +1041,13 @@ mod tests {
                 };
                 cutter.move_blade(Blade::new(head, tail));
                 let changes = cutter.take_mirror_changes();
-                mirror
-                    .update(cutter.mesh(), &mut mesh, changes, &look)
-                    .unwrap();
-                let mut whole = empty_mesh();
-                Mirror::build(cutter.mesh(), &mut whole, &look).unwrap();
-                same(&rendered(&mesh), &rendered(&whole), "opened");
+                mirror.update(cutter.mesh(), changes, &look);
+                let anew = Mirror::build(cutter.mesh(), &look, 0);
+                same(
+                    &rendered(&whole(&mirror, &look)),
+                    &rendered(&whole(&anew, &look)),
+                    "opened",
+                );
             }
             cutter.lift();
         }
@@ -854,24 +1055,13 @@ mod tests {
     }
 
     #[test]
-    fn a_mesh_whose_buffers_were_replaced_is_written_whole_again() {
-        let mut cutter = SurfaceCutter::new(generate::bell(14), CutParams::default());
-        cutter.take_mirror_changes();
-        let mut mesh = empty_mesh();
-        let mut mirror = Mirror::build(cutter.mesh(), &mut mesh, &IDENTITY).unwrap();
-        mesh.insert_indices(Indices::U32(vec![0, 1, 2]));
-        mirror
-            .update(cutter.mesh(), &mut mesh, Vec::new(), &IDENTITY)
-            .unwrap();
-        same(&rendered(&mesh), &expected(cutter.mesh()), "rebuilt");
-    }
-
-    #[test]
     fn other_vertex_attributes_are_dropped_so_every_buffer_has_the_same_length() {
         let bell = generate::bell(6);
         let mut mesh = empty_mesh();
         mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![[1.0f32; 4]; 3]);
-        Mirror::build(&bell, &mut mesh, &IDENTITY).unwrap();
+        Mirror::build(&bell, &IDENTITY, 0)
+            .write_whole(&mut mesh, None)
+            .unwrap();
         assert!(mesh.attribute(Mesh::ATTRIBUTE_COLOR).is_none());
         same(&rendered(&mesh), &expected(&bell), "built");
     }

@@ -115,12 +115,13 @@ mod score;
 mod systems;
 
 pub use components::{
-    CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceCutState, Uncuttable,
+    CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceChunk, SurfaceCutState, Uncuttable,
 };
 pub use deform::{DeformedSurface, skinned_positions};
 pub use messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, ScoreChanged, SurfaceRemeshed,
 };
+pub use mirror::CHUNK_TRIANGLES;
 pub use record::{PlayCut, RecordCut, ResetCut, RestoreCut};
 pub use score::{CutScore, PlannedIncision};
 
@@ -178,6 +179,7 @@ impl Plugin for IncisionPlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<CuttableSurface>()
             .register_type::<Scalpel>()
+            .register_type::<SurfaceChunk>()
             .register_type::<CutterChoice>()
             .register_type::<PlannedIncision>()
             .register_type::<CutScore>()
@@ -223,7 +225,7 @@ pub mod prelude {
     pub use super::{
         CutRejected, CutScore, CuttableSurface, CutterChoice, DeformedSurface, IncisionFinished,
         IncisionPlugin, IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut,
-        RejectReason, ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceCutState,
+        RejectReason, ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceChunk, SurfaceCutState,
         SurfaceRemeshed, Uncuttable,
     };
     pub use crate::cut::IncisionId;

@@ -1,8 +1,8 @@
 //! The plugin's systems: thin conversions between the ECS and the cutters.
 
 use super::components::{
-    CutOrigin, CuttableSurface, Observed, PlaneFrame, Scalpel, ScalpelSlot, SurfaceCutState,
-    SurfaceEngine, Uncuttable,
+    CutOrigin, CuttableSurface, Observed, PlaneFrame, Scalpel, ScalpelSlot, SurfaceChunk,
+    SurfaceCutState, SurfaceEngine, Uncuttable,
 };
 use super::messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
@@ -11,16 +11,23 @@ use super::mirror::{Look, Mirror};
 use super::record::{PlayCut, RecordCut};
 use crate::cut::{Blade, IncisionId, ScalpelId};
 use bevy::asset::{AssetServer, Assets, LoadState, RenderAssetUsages};
+use bevy::ecs::component::ComponentId;
 use bevy::ecs::entity::Entity;
+use bevy::ecs::hierarchy::ChildOf;
 use bevy::ecs::lifecycle::{Remove, RemovedComponents};
 use bevy::ecs::message::MessageWriter;
 use bevy::ecs::observer::On;
 use bevy::ecs::query::{With, Without};
+use bevy::ecs::reflect::AppTypeRegistry;
+use bevy::ecs::system::Command;
 use bevy::ecs::system::{Commands, Query, Res, ResMut, SystemParam};
+use bevy::ecs::world::World;
 use bevy::log::warn;
 use bevy::math::Vec3;
-use bevy::mesh::{Mesh, Mesh3d};
+use bevy::mesh::skinning::SkinnedMesh;
+use bevy::mesh::{Mesh, Mesh3d, PrimitiveTopology};
 use bevy::time::Time;
+use bevy::transform::components::Transform;
 use bevy::transform::helper::TransformHelper;
 use glam::DVec2;
 
@@ -78,13 +85,34 @@ pub(crate) fn drop_removed_surfaces(
 
 /// A surface's cutting state goes (the component removed, or the entity
 /// despawned): its open incisions end.
+///
+/// A surface drawn in chunks is drawn whole again by its own mesh, as cut,
+/// and its chunk entities go.
 pub(crate) fn finish_dropped_incisions(
     ev: On<Remove, SurfaceCutState>,
     mut states: Query<&mut SurfaceCutState>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut commands: Commands,
     mut out: Outbox,
 ) {
     if let Ok(mut state) = states.get_mut(ev.entity) {
         out.finish_open(ev.entity, &mut state);
+        if state.chunks.is_empty() {
+            return;
+        }
+        if let (Some(mirror), Some(mut mesh)) = (&state.mirror, meshes.get_mut(&state.mesh))
+            && let Err(err) = mirror.write_whole(&mut mesh, state.carried.as_ref())
+        {
+            warn!(
+                "bevy_incision: cannot write the cut of entity {} whole: {err}",
+                ev.entity
+            );
+        }
+        for (_, child) in state.chunks.drain(..) {
+            if let Ok(mut c) = commands.get_entity(child) {
+                c.try_despawn();
+            }
+        }
     }
 }
 
@@ -355,20 +383,19 @@ pub(crate) fn step(
 }
 
 /// Writes changed surfaces back into their mesh assets: whole the first
-/// time, then only the triangles and vertices the cut changed (see
-/// [`Mirror`]).
+/// time, then only the triangles and vertices the cut changed, in the chunks
+/// that hold them (see [`Mirror`]); a chunk seen for the first time gets a
+/// mesh asset and a child entity ([`SurfaceChunk`]).
 pub(crate) fn regenerate(
+    mut commands: Commands,
     mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut remeshed: MessageWriter<SurfaceRemeshed>,
 ) {
     for (surface, mut state) in &mut surfaces {
-        if !state.dirty {
+        if !state.dirty || !meshes.contains(&state.mesh) {
             continue;
         }
-        let Some(mut mesh) = meshes.get_mut(&state.mesh) else {
-            continue;
-        };
         let changed = state.take_mirror_changes();
         let state = &mut *state;
         state.touched.extend(changed.iter().copied());
@@ -385,19 +412,71 @@ pub(crate) fn regenerate(
             SurfaceEngine::Planar(c) => c.mesh(),
             SurfaceEngine::Surface(c) => c.mesh(),
         };
-        let written = match &mut state.mirror {
-            Some(mirror) => mirror.update(kernel, &mut mesh, changed, &look),
-            None => Mirror::build(kernel, &mut mesh, &look).map(|m| {
-                state.mirror = Some(m);
-            }),
-        };
-        let written = written.and_then(|()| match (&state.mirror, &state.deformation) {
-            (Some(mirror), Some(d)) if state.render_deformed => {
-                mirror.pose(kernel, &mut mesh, &look, d)
+        let built = state.mirror.is_none();
+        let mirror = match &mut state.mirror {
+            Some(mirror) => {
+                mirror.update(kernel, changed, &look);
+                mirror
             }
-            _ => Ok(()),
-        });
-        if let Err(err) = written {
+            None => state
+                .mirror
+                .insert(Mirror::build(kernel, &look, state.chunk_triangles)),
+        };
+        let posed = state.deformation.as_ref().filter(|_| state.render_deformed);
+        let mut which = mirror.take_changed_chunks();
+        if posed.is_some() {
+            which = (0..mirror.chunk_count()).collect();
+        }
+        let usage = meshes
+            .get(&state.mesh)
+            .map_or(RenderAssetUsages::default(), |m| m.asset_usage);
+        let mut failed = None;
+        for k in which {
+            // A new chunk: its own asset, on a child entity.
+            while state.chunks.len() < k {
+                let mesh = Mesh::new(PrimitiveTopology::TriangleList, usage);
+                let handle = meshes.add(mesh);
+                let index = state.chunks.len() + 1;
+                let child = commands
+                    .spawn((
+                        Mesh3d(handle.clone()),
+                        SurfaceChunk { surface, index },
+                        Transform::IDENTITY,
+                        ChildOf(surface),
+                    ))
+                    .id();
+                commands.queue(CopyLook {
+                    from: surface,
+                    to: child,
+                });
+                state.chunks.push((handle, child));
+            }
+            let handle = if k == 0 {
+                &state.mesh
+            } else {
+                &state.chunks[k - 1].0
+            };
+            let Some(mut mesh) = meshes.get_mut(handle) else {
+                continue;
+            };
+            let written = match posed {
+                Some(d) => mirror.write_chunk_posed(k, kernel, &mut mesh, &look, d),
+                None => mirror.write_chunk(k, &mut mesh, look.carried),
+            };
+            if let Err(err) = written {
+                failed = Some(err);
+                break;
+            }
+        }
+        if built {
+            // Chunks of an earlier build that this one does not have.
+            for (handle, _) in state.chunks.iter().skip(mirror.chunk_count().max(1) - 1) {
+                if let Some(mut mesh) = meshes.get_mut(handle) {
+                    *mesh = Mesh::new(PrimitiveTopology::TriangleList, usage);
+                }
+            }
+        }
+        if let Some(err) = failed {
             warn!(
                 "bevy_incision: cannot write the cut of entity {surface} into its mesh: {err}; \
                  keep the mesh in the main world (RenderAssetUsages::default())"
@@ -405,14 +484,72 @@ pub(crate) fn regenerate(
             state.mirror = None;
             continue;
         }
-        let min_angle_deg = state
-            .mirror
-            .as_ref()
-            .map_or(f64::INFINITY, Mirror::smallest_angle_deg);
+        let min_angle_deg = mirror.smallest_angle_deg();
         remeshed.write(SurfaceRemeshed {
             surface,
             triangles: kernel.face_count(),
             min_angle_deg,
+        });
+    }
+}
+
+/// Copies the rendering components of a surface onto one of its chunk
+/// entities (see [`SurfaceChunk`]), by their registered type: the material
+/// whatever its type, skinning, shadow and layer settings.
+struct CopyLook {
+    from: Entity,
+    to: Entity,
+}
+
+/// The components [`CopyLook`] copies, by type name (without generics).
+const LOOK: &[&str] = &[
+    "MeshMaterial3d",
+    "SkinnedMesh",
+    "NotShadowCaster",
+    "NotShadowReceiver",
+    "TransmittedShadowReceiver",
+    "RenderLayers",
+    "MeshTag",
+    "Wireframe",
+    "NoWireframe",
+    "WireframeColor",
+];
+
+impl Command for CopyLook {
+    type Out = ();
+    fn apply(self, world: &mut World) {
+        let (Ok(from), true) = (
+            world.get_entity(self.from),
+            world.get_entity(self.to).is_ok(),
+        ) else {
+            return;
+        };
+        let ids: Vec<ComponentId> = {
+            let registry = world.resource::<AppTypeRegistry>().read();
+            from.archetype()
+                .components()
+                .iter()
+                .copied()
+                .filter(|&id| {
+                    let t = world
+                        .components()
+                        .get_info(id)
+                        .and_then(|info| info.type_id());
+                    // (Skinning is known here even when not registered.)
+                    t == Some(std::any::TypeId::of::<SkinnedMesh>())
+                        || t.and_then(|t| registry.get(t)).is_some_and(|r| {
+                            LOOK.contains(&r.type_info().type_path_table().ident().unwrap_or(""))
+                        })
+                })
+                .collect()
+        };
+        if ids.is_empty() {
+            return;
+        }
+        world.entity_mut(self.from).clone_with_opt_in(self.to, |b| {
+            b.without_required_components(|b| {
+                b.allow_by_ids(ids);
+            });
         });
     }
 }

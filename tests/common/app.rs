@@ -99,13 +99,19 @@ pub fn stroke(y: f64) -> Vec<(f64, f64)> {
     (0..=60).map(|i| (-0.5 + 0.1 * i as f64, y)).collect()
 }
 
+/// The rendered mesh of `surface`: its own mesh asset, and those of its
+/// chunks merged onto it when it is drawn in chunks.
 pub fn mesh_of(app: &App, surface: Entity) -> Mesh {
     let handle = app.world().get::<Mesh3d>(surface).unwrap().0.clone();
-    app.world()
-        .resource::<Assets<Mesh>>()
-        .get(&handle)
-        .unwrap()
-        .clone()
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    let mut mesh = meshes.get(&handle).unwrap().clone();
+    if let Some(state) = app.world().get::<SurfaceCutState>(surface) {
+        assert_eq!(state.chunk_meshes().next(), Some(&handle));
+        for chunk in state.chunk_meshes().skip(1) {
+            mesh.merge(meshes.get(chunk).unwrap()).unwrap();
+        }
+    }
+    mesh
 }
 
 pub fn triangle_count(mesh: &Mesh) -> usize {
