@@ -61,6 +61,8 @@ struct Arm {
     next: usize,
     frame: u64,
     angle: f32,
+    /// Frames the elbow has stood still at the picture's angle.
+    still: u32,
     elbow: Entity,
     surface: Entity,
     scalpel: Entity,
@@ -301,6 +303,7 @@ fn setup(
         next: 0,
         frame: 0,
         angle: PICTURE_ANGLE,
+        still: 0,
         elbow,
         surface,
         scalpel,
@@ -313,11 +316,13 @@ fn setup(
 fn bend(options: Res<Options>, mut arm: ResMut<Arm>, mut transforms: Query<&mut Transform>) {
     let playing = arm.next < options.script.len();
     arm.frame += 1;
-    arm.angle = if options.screenshot.is_some() && !playing {
+    let still = options.screenshot.is_some() && !playing;
+    arm.angle = if still {
         PICTURE_ANGLE
     } else {
         PICTURE_ANGLE + 20.0 * (arm.frame as f32 * 0.04).sin()
     };
+    arm.still = if still { arm.still + 1 } else { 0 };
     if let Ok(mut t) = transforms.get_mut(arm.elbow) {
         *t = elbow_transform(arm.angle);
     }
@@ -470,7 +475,10 @@ fn screenshot_when_settled(
         return;
     }
     let now = time.elapsed();
-    let ready = now.as_secs_f32() >= options.settle;
+    // Once the elbow stands at the picture's angle: where the incisions
+    // are in the picture is worked out with that angle (a script that
+    // plays past the settling time ends in a frame whose elbow still swung).
+    let ready = now.as_secs_f32() >= options.settle && arm.still >= 2;
     match cut_pixels::screenshot_step(&mut commands, path, now, ready, &mut requested) {
         cut_pixels::Shot::Take => {
             if let (Some((camera, at)), Ok(window), Ok(state)) = (
