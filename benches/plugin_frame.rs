@@ -16,6 +16,11 @@
 //! frames cut the same bell carrying a game mesh's attributes (tangents, a
 //! colour set, a second UV set, joint indices and weights, a custom float),
 //! every one of them written for the vertices a step changed.
+//!
+//! The `skinned tube` frames cut a tube of about 100,000 triangles skinned
+//! to two joints whose elbow swings every frame (45° ± 15°), the blade
+//! standing on the posed skin: the plugin poses only the triangles the blade
+//! can reach (its `Skin`), so the frame does not grow with the mesh either.
 
 use bevy::asset::AssetPlugin;
 use bevy::mesh::{MeshPlugin, MeshVertexAttribute, VertexAttributeValues, VertexFormat};
@@ -29,6 +34,10 @@ use glam::DVec3;
 use std::f32::consts::FRAC_PI_2;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
+
+#[path = "../tests/common/tube.rs"]
+#[allow(dead_code)]
+mod tube;
 
 const Y: f64 = 0.3;
 
@@ -155,6 +164,83 @@ impl Alone {
     }
 }
 
+/// A cut in progress on a skinned tube whose elbow keeps swinging.
+struct SkinnedCut {
+    app: App,
+    scalpel: Entity,
+    elbow: Entity,
+    x: f32,
+    step: f32,
+    frame: usize,
+}
+
+impl SkinnedCut {
+    fn new(rings: usize, around: usize) -> Self {
+        use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
+        let mut app = App::new();
+        app.add_plugins((
+            MinimalPlugins,
+            AssetPlugin::default(),
+            MeshPlugin,
+            IncisionPlugin::default(),
+        ));
+        let shoulder = app.world_mut().spawn(Transform::default()).id();
+        let elbow = app.world_mut().spawn(tube::joint_1(Self::angle(0))).id();
+        let inverse = app
+            .world_mut()
+            .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
+            .add(SkinnedMeshInverseBindposes::from(vec![
+                Mat4::IDENTITY,
+                Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
+            ]));
+        let handle = app
+            .world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(tube::skinned_tube(rings, around));
+        app.world_mut().spawn((
+            Mesh3d(handle),
+            CuttableSurface::default(),
+            SkinnedMesh {
+                inverse_bindposes: inverse,
+                joints: vec![shoulder, elbow],
+            },
+        ));
+        let scalpel = app
+            .world_mut()
+            .spawn((Scalpel { length: 0.8 }, Transform::default()))
+            .id();
+        let h = (4.0 / rings as f32).max(std::f32::consts::PI / around as f32);
+        let mut cut = SkinnedCut {
+            app,
+            scalpel,
+            elbow,
+            x: 0.3,
+            step: 0.5 * h,
+            frame: 0,
+        };
+        while cut.x < 0.8 {
+            cut.advance();
+        }
+        cut.step = 0.25 * h;
+        cut
+    }
+
+    fn angle(frame: usize) -> f32 {
+        (45.0 + 15.0 * (frame as f32 * 0.05).sin()).to_radians()
+    }
+
+    fn advance(&mut self) {
+        self.frame += 1;
+        self.x += self.step;
+        let a = Self::angle(self.frame);
+        let world = self.app.world_mut();
+        *world.get_mut::<Transform>(self.elbow).unwrap() = tube::joint_1(a);
+        *world.get_mut::<Transform>(self.scalpel).unwrap() =
+            tube::blade_on_posed_tube(Vec3::new(self.x, 0.5, 0.02), a);
+        self.app.update();
+    }
+}
+
 fn bench_plugin_frames(c: &mut Criterion) {
     let mut group = c.benchmark_group("plugin_frame");
     group
@@ -203,6 +289,29 @@ fn bench_plugin_frames(c: &mut Criterion) {
             })
         });
     }
+    // 2 · 312 · 160 = 99,840 triangles.
+    let mut cut: Option<SkinnedCut> = None;
+    group.bench_function(
+        BenchmarkId::new(
+            "plugin frame, skinned tube, joints moving",
+            "99840 triangles",
+        ),
+        |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let c = match &mut cut {
+                        Some(c) if c.x + c.step < 3.6 => c,
+                        _ => cut.insert(SkinnedCut::new(312, 160)),
+                    };
+                    let t0 = Instant::now();
+                    c.advance();
+                    total += t0.elapsed();
+                }
+                total
+            })
+        },
+    );
     group.finish();
 }
 

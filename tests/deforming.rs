@@ -10,6 +10,7 @@ use glam::DVec3;
 
 mod common;
 use common::app::*;
+use common::tube::*;
 
 /// The bend: the flat grid (local (x, 0, −y)) wrapped around an axis along
 /// z at height 1/κ, so that x = 8 has turned `8κ` radians (about 69°).
@@ -192,65 +193,6 @@ fn a_deformation_of_the_wrong_size_is_ignored_with_a_warning_and_removing_it_unb
 
 /// The joints' weights along the tube: joint 1's share rises smoothly from
 /// x = 1.5 to x = 2.5.
-fn weight_of_joint_1(x: f32) -> f32 {
-    let t = ((x - 1.5) / 1.0).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// An open tube along x from 0 to 4, radius 0.5, skinned to two joints.
-fn skinned_tube() -> Mesh {
-    use bevy::mesh::{Indices, PrimitiveTopology};
-    let (rings, around) = (40usize, 16usize);
-    let (mut p, mut n, mut j, mut w, mut ix) = (vec![], vec![], vec![], vec![], vec![]);
-    for i in 0..=rings {
-        let x = 4.0 * i as f32 / rings as f32;
-        for k in 0..around {
-            let a = std::f32::consts::TAU * k as f32 / around as f32;
-            p.push([x, 0.5 * a.cos(), 0.5 * a.sin()]);
-            n.push([0.0, a.cos(), a.sin()]);
-            let w1 = weight_of_joint_1(x);
-            j.push([0u16, 1, 0, 0]);
-            w.push([1.0 - w1, w1, 0.0, 0.0]);
-        }
-    }
-    for i in 0..rings {
-        for k in 0..around {
-            let at = |i: usize, k: usize| (i * around + k % around) as u32;
-            let (a, b, c, d) = (at(i, k), at(i + 1, k), at(i + 1, k + 1), at(i, k + 1));
-            // Counter-clockwise seen from outside.
-            ix.extend([a, c, b, a, d, c]);
-        }
-    }
-    Mesh::new(PrimitiveTopology::TriangleList, default())
-        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, p)
-        .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, n)
-        .with_inserted_attribute(Mesh::ATTRIBUTE_JOINT_INDEX, V::Uint16x4(j))
-        .with_inserted_attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT, w)
-        .with_inserted_indices(Indices::U32(ix))
-}
-
-/// Joint 1 turned by `angle` about z around x = 2: the matrix that takes a
-/// bind-pose point of the joint to its posed place.
-fn joint_1(angle: f32) -> Transform {
-    Transform::from_xyz(2.0, 0.0, 0.0).with_rotation(Quat::from_rotation_z(angle))
-}
-
-/// A bind-pose point skinned with the tube's weights.
-fn posed(p: Vec3, angle: f32) -> Vec3 {
-    let w1 = weight_of_joint_1(p.x);
-    let m1 = joint_1(angle).to_matrix() * Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0));
-    let m = Mat4::IDENTITY * (1.0 - w1) + m1 * w1;
-    m.transform_point3(p)
-}
-
-/// A blade standing on the posed tube above bind-pose point `p` of its top.
-fn blade_on_posed_tube(p: Vec3, angle: f32) -> Transform {
-    let q = posed(p, angle);
-    let n = (posed(p + Vec3::Y * 0.01, angle) - q).normalize();
-    let head = q + n * 0.6;
-    Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(Vec3::NEG_Y, -n))
-}
-
 #[test]
 fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin() {
     use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
@@ -268,7 +210,7 @@ fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin(
     let handle = app
         .world_mut()
         .resource_mut::<Assets<Mesh>>()
-        .add(skinned_tube());
+        .add(skinned_tube(40, 16));
     let surface = app
         .world_mut()
         .spawn((
@@ -300,10 +242,8 @@ fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin(
         state.mesh().validate().unwrap();
     }
     assert!(
-        app.world()
-            .get::<DeformedSurface>(surface)
-            .is_some_and(|d| !d.render),
-        "the plugin posed the skin itself, for the sweep only"
+        app.world().get::<DeformedSurface>(surface).is_none(),
+        "the plugin posed the skin itself, only where the blade is"
     );
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     let h = bevy_incision::mesh::metrics::mean_edge_length(state.mesh());
@@ -368,4 +308,77 @@ fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin(
     }
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     assert!(state.incisions().len() >= 2, "the second stroke cut too");
+}
+
+#[test]
+fn a_skin_whose_weights_are_no_mean_is_posed_whole_and_still_cut_where_the_blade_meets_it() {
+    use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
+    let mut app = app();
+    let angle = 30f32.to_radians();
+    let j0 = app.world_mut().spawn(Transform::default()).id();
+    let j1 = app.world_mut().spawn(joint_1(angle)).id();
+    let inverse = app
+        .world_mut()
+        .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
+        .add(SkinnedMeshInverseBindposes::from(vec![
+            Mat4::IDENTITY,
+            Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
+        ]));
+    // Weights summing to 0.4 nowhere near the elbow's joint: no weighted
+    // mean, so no Skin; the plugin poses every vertex as the GPU would.
+    let mut mesh = skinned_tube(40, 16);
+    if let Some(V::Float32x4(w)) = mesh.attribute_mut(Mesh::ATTRIBUTE_JOINT_WEIGHT) {
+        w[0] = [0.2, 0.2, 0.0, 0.0];
+    }
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
+    let surface = app
+        .world_mut()
+        .spawn((
+            Mesh3d(handle),
+            Transform::default(),
+            CuttableSurface::default(),
+            SkinnedMesh {
+                inverse_bindposes: inverse,
+                joints: vec![j0, j1],
+            },
+        ))
+        .id();
+    let top = |x: f32| Vec3::new(x, 0.5, 0.02);
+    let scalpel = app
+        .world_mut()
+        .spawn((
+            Scalpel { length: 0.8 },
+            blade_on_posed_tube(top(2.4), angle),
+        ))
+        .id();
+    app.update();
+    app.update();
+    for k in 0..=10 {
+        let x = 2.4 + 0.1 * k as f32;
+        *app.world_mut().get_mut::<Transform>(scalpel).unwrap() =
+            blade_on_posed_tube(top(x), angle);
+        app.update();
+    }
+    assert!(
+        app.world()
+            .get::<DeformedSurface>(surface)
+            .is_some_and(|d| !d.render),
+        "posed whole, for the sweep only"
+    );
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().unwrap();
+    let h = bevy_incision::mesh::metrics::mean_edge_length(state.mesh());
+    let path: Vec<DVec3> = (0..=10)
+        .map(|k| posed(top(2.4 + 0.1 * k as f32), angle).as_dvec3())
+        .collect();
+    let mut points = 0;
+    for r in state.incisions() {
+        for &p in &r.realized {
+            let q = posed(state.to_local(p).as_vec3(), angle).as_dvec3();
+            let d = bevy_incision::mesh::metrics::point_polyline_distance(q, &path);
+            assert!(d <= h / 4.0, "{q} is {d} from the blade's path");
+            points += 1;
+        }
+    }
+    assert!(points > 3, "the blade cut the posed skin");
 }

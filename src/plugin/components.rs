@@ -269,6 +269,11 @@ pub struct SurfaceCutState {
     /// whether the rendered mesh shows it, and whether a deformation of
     /// the wrong size was reported.
     pub(crate) deformation: Option<crate::cut::deformation::Deformation>,
+    /// A skinned surface's skin, this frame's joint transforms, and whether
+    /// its weights made no skin (it is then posed whole).
+    pub(crate) skin: Option<crate::cut::deformation::Skin>,
+    pub(crate) skin_pose: Vec<glam::DAffine3>,
+    pub(crate) skin_refused: bool,
     pub(crate) render_deformed: bool,
     pub(crate) deformation_refused: bool,
     /// For the [`CutScore`](super::CutScore): the faces the cut created or
@@ -364,6 +369,9 @@ impl SurfaceCutState {
             chunks: Vec::new(),
             carried: None,
             deformation: None,
+            skin: None,
+            skin_pose: Vec::new(),
+            skin_refused: false,
             render_deformed: false,
             deformation_refused: false,
             touched: Default::default(),

@@ -6,7 +6,7 @@
 //! is shown deformed.
 
 use super::components::{CutOrigin, SurfaceCutState};
-use crate::cut::deformation::Deformation;
+use crate::cut::deformation::{Deformation, Skin};
 use bevy::asset::Assets;
 use bevy::ecs::component::Component;
 use bevy::ecs::entity::Entity;
@@ -36,6 +36,9 @@ use glam::DVec3;
 /// deformation of the original triangle it lies in; normals and tangents
 /// turned with it). Without `render` the rendered mesh keeps the mesh's own
 /// shape, for a renderer that deforms it itself (GPU skinning).
+///
+/// A surface with a `SkinnedMesh` needs none: the plugin poses it itself
+/// (only where the blades are), and a `DeformedSurface` on it is not used.
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct DeformedSurface {
     /// The deformed position of each vertex of the mesh the user gave.
@@ -97,27 +100,38 @@ pub(crate) fn update_deformations(
     }
 }
 
-/// Poses the cuttable surfaces that have a [`SkinnedMesh`]: each vertex of
-/// the mesh the user gave skinned on the CPU by the same linear blend the
-/// renderer uses (its joints' global transforms times their inverse bind
-/// poses, weighted), in the surface entity's local coordinates, as a
-/// [`DeformedSurface`] that the renderer does not need (`render: false`: the
-/// GPU skins the cut mesh, whose new vertices carry blended joint weights).
-/// All vertices are posed each frame; a skinned mesh without joint
-/// attributes, or whose joints are not all there, is left unposed.
+/// Poses the cuttable surfaces that have a [`SkinnedMesh`], for the sweep:
+/// each frame, the joints' transforms (their global transforms times their
+/// inverse bind poses, in the surface entity's local coordinates), with
+/// which the surface's [`Skin`] finds the posed triangles a blade can reach
+/// and poses only those, by the same linear blend the renderer uses. The
+/// renderer skins the cut mesh itself (its new vertices carry blended joint
+/// weights). A skinned mesh without joint attributes, or whose joints are not
+/// all there, is left unposed. One whose weights are no weighted mean (they
+/// sum to less than ½, or some are negative) is posed whole each frame
+/// instead, as a [`DeformedSurface`] the renderer does not need.
 pub(crate) fn pose_skinned_surfaces(
     mut commands: Commands,
     mut surfaces: Query<(
         Entity,
         &CutOrigin,
         &SkinnedMesh,
+        &mut SurfaceCutState,
         Option<&mut DeformedSurface>,
     )>,
+    mut unskinned: RemovedComponents<SkinnedMesh>,
+    mut states: Query<&mut SurfaceCutState, Without<SkinnedMesh>>,
     bindposes: Option<Res<Assets<SkinnedMeshInverseBindposes>>>,
     transforms: TransformHelper,
 ) {
+    for e in unskinned.read() {
+        if let Ok(mut state) = states.get_mut(e) {
+            state.skin = None;
+            state.skin_refused = false;
+        }
+    }
     let Some(bindposes) = bindposes else { return };
-    for (e, origin, skin, shape) in &mut surfaces {
+    for (e, origin, skin, mut state, shape) in &mut surfaces {
         let Some(inverse) = bindposes.get(&skin.inverse_bindposes) else {
             continue;
         };
@@ -135,6 +149,20 @@ pub(crate) fn pose_skinned_surfaces(
             })
             .collect();
         let Some(joints) = joints else { continue };
+        let state = &mut *state;
+        if state.skin.is_none() && !state.skin_refused {
+            state.skin = skin_of(&origin.source, state);
+            state.skin_refused = state.skin.is_none();
+        }
+        if state.skin.is_some() {
+            state.skin_pose.clear();
+            state.skin_pose.extend(
+                joints
+                    .iter()
+                    .map(|m| glam::DAffine3::from_mat4(Mat4::from(*m).as_dmat4())),
+            );
+            continue;
+        }
         let Some(positions) = skinned_positions(&origin.source, &joints) else {
             continue;
         };
@@ -151,6 +179,28 @@ pub(crate) fn pose_skinned_surfaces(
             }
         }
     }
+}
+
+/// The [`Skin`] of the mesh the user gave (its positions, joints and
+/// weights, over the triangles the cut carries attributes from), if it has
+/// one that is a weighted mean.
+fn skin_of(mesh: &Mesh, state: &SurfaceCutState) -> Option<Skin> {
+    let carried = state.carried.as_ref()?;
+    let (
+        Some(VertexAttributeValues::Float32x3(p)),
+        Some(VertexAttributeValues::Uint16x4(j)),
+        Some(VertexAttributeValues::Float32x4(w)),
+    ) = (
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION),
+        mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
+        mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT),
+    )
+    else {
+        return None;
+    };
+    let rest = p.iter().map(|&x| Vec3::from(x).as_dvec3()).collect();
+    let triangles = carried.reference_triangles().map(|(_, ix)| ix).collect();
+    Skin::new(rest, j, w, triangles)
 }
 
 /// The linear-blend-skinned positions of `mesh`'s vertices by `joints` (each

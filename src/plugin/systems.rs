@@ -247,9 +247,12 @@ pub(crate) fn sweep(
                 }
             };
             // On a deforming surface, the blade on the surface's own shape.
-            let (head, tail) = match &state.deformation {
-                Some(d) => d.blade_to_reference(head.as_dvec3(), tail.as_dvec3()),
-                None => (head.as_dvec3(), tail.as_dvec3()),
+            let (head, tail) = match (&state.skin, &state.deformation) {
+                (Some(s), _) => {
+                    s.blade_to_reference(&state.skin_pose, head.as_dvec3(), tail.as_dvec3())
+                }
+                (None, Some(d)) => d.blade_to_reference(head.as_dvec3(), tail.as_dvec3()),
+                (None, None) => (head.as_dvec3(), tail.as_dvec3()),
             };
             pending.push((index, Observed::Blade(Blade::new(head, tail))));
         }

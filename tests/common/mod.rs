@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod app;
+pub mod tube;
 
 use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
 use glam::{DVec2, DVec3};
