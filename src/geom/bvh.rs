@@ -80,8 +80,10 @@ impl Aabb {
 #[derive(Clone, Debug)]
 pub struct Hull {
     aabb: Aabb,
-    /// (axis, lowest and highest projection of the points).
-    axes: Vec<(DVec3, f64, f64)>,
+    /// (axis, lowest and highest projection of the points): the first
+    /// `count` of at most 4 + 18.
+    axes: [(DVec3, f64, f64); 22],
+    count: usize,
     /// The hull's size, for the rounding margin.
     scale: f64,
 }
@@ -91,7 +93,8 @@ impl Hull {
     pub fn new(points: &[DVec3]) -> Self {
         let points = &points[..points.len().min(4)];
         let aabb = Aabb::around(points);
-        let mut axes = Vec::with_capacity(22);
+        let mut axes = [(DVec3::ZERO, 0.0, 0.0); 22];
+        let mut count = 0;
         let mut add = |axis: DVec3| {
             let length = axis.length();
             if length.is_nan() || length <= f64::MIN_POSITIVE {
@@ -104,7 +107,8 @@ impl Hull {
                     let d = p.dot(axis);
                     (lo.min(d), hi.max(d))
                 });
-            axes.push((axis, lo, hi));
+            axes[count] = (axis, lo, hi);
+            count += 1;
         };
         let n = points.len();
         // The face normals first: a nearly flat sweep is told from most
@@ -127,7 +131,12 @@ impl Hull {
         let scale = points
             .iter()
             .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
-        Self { aabb, axes, scale }
+        Self {
+            aabb,
+            axes,
+            count,
+            scale,
+        }
     }
 
     /// Whether box `b` meets the hull (touching counts, with a margin of
@@ -139,7 +148,7 @@ impl Hull {
         let centre = (b.min + b.max) * 0.5;
         let half = (b.max - b.min) * 0.5;
         let tol = 1e-9 * (self.scale + centre.abs().max_element() + half.max_element());
-        self.axes.iter().all(|&(axis, lo, hi)| {
+        self.axes[..self.count].iter().all(|&(axis, lo, hi)| {
             let c = centre.dot(axis);
             let r = half.dot(axis.abs());
             hi >= c - r - tol && lo <= c + r + tol
@@ -186,8 +195,14 @@ impl Bvh {
     /// Reserves room for `items` more items (two nodes each), so that inserts
     /// do not reallocate (a clone has no spare room).
     pub fn reserve(&mut self, items: usize) {
-        self.nodes.reserve(2 * items);
-        self.leaf_of.reserve(items);
+        let blank = Node {
+            aabb: Aabb::around(&[]),
+            parent: NULL,
+            child: [NULL; 2],
+            item: NULL,
+        };
+        self.nodes.reserve(2 * items, blank);
+        self.leaf_of.reserve(items, NULL);
     }
 
     /// The number of items.
