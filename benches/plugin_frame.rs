@@ -176,7 +176,6 @@ struct SkinnedCut {
 
 impl SkinnedCut {
     fn new(rings: usize, around: usize) -> Self {
-        use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
         let mut app = App::new();
         app.add_plugins((
             MinimalPlugins,
@@ -184,27 +183,8 @@ impl SkinnedCut {
             MeshPlugin,
             IncisionPlugin::default(),
         ));
-        let shoulder = app.world_mut().spawn(Transform::default()).id();
-        let elbow = app.world_mut().spawn(tube::joint_1(Self::angle(0))).id();
-        let inverse = app
-            .world_mut()
-            .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
-            .add(SkinnedMeshInverseBindposes::from(vec![
-                Mat4::IDENTITY,
-                Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
-            ]));
-        let handle = app
-            .world_mut()
-            .resource_mut::<Assets<Mesh>>()
-            .add(tube::skinned_tube(rings, around));
-        app.world_mut().spawn((
-            Mesh3d(handle),
-            CuttableSurface::default(),
-            SkinnedMesh {
-                inverse_bindposes: inverse,
-                joints: vec![shoulder, elbow],
-            },
-        ));
+        let (_, elbow) =
+            tube::spawn_skinned(&mut app, tube::skinned_tube(rings, around), Self::angle(0));
         let scalpel = app
             .world_mut()
             .spawn((Scalpel { length: 0.8 }, Transform::default()))

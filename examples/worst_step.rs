@@ -12,6 +12,12 @@
 //! height that changes from stroke to stroke (with a gentle wave), and the
 //! scalpel is lifted at its end; strokes follow one another until the steps
 //! are done. The first 200 steps are not counted (warm-up).
+//!
+//! Each run is made twice, the same steps on the same mesh (the cutters are
+//! deterministic). Beside the first run's maximum, `max_repeatable_us` is
+//! the largest over the steps of the smaller of a step's two times: a step
+//! slow in one run only was slowed by the machine (another process, the
+//! hypervisor), not by its work.
 
 use bevy::asset::AssetPlugin;
 use bevy::mesh::MeshPlugin;
@@ -40,7 +46,14 @@ fn along(k: usize, lo: f64, hi: f64, step: f64) -> (DVec2, bool) {
     (p, i + 1 == per_stroke)
 }
 
-fn report(what: &str, triangles: usize, mut times: Vec<Duration>) {
+fn report(what: &str, triangles: usize, mut times: Vec<Duration>, again: Vec<Duration>) {
+    let repeatable = times
+        .iter()
+        .zip(&again)
+        .skip(WARM_UP)
+        .map(|(a, b)| *a.min(b))
+        .max()
+        .unwrap_or_default();
     times.drain(..WARM_UP.min(times.len()));
     times.sort();
     let at = |q: f64| {
@@ -48,16 +61,17 @@ fn report(what: &str, triangles: usize, mut times: Vec<Duration>) {
         times[i].as_secs_f64() * 1e6
     };
     println!(
-        "{{\"what\": \"{what}\", \"triangles\": {triangles}, \"steps\": {}, \"median_us\": {:.1}, \"p99_us\": {:.1}, \"p999_us\": {:.1}, \"max_us\": {:.1}}}",
+        "{{\"what\": \"{what}\", \"triangles\": {triangles}, \"steps\": {}, \"median_us\": {:.1}, \"p99_us\": {:.1}, \"p999_us\": {:.1}, \"max_us\": {:.1}, \"max_repeatable_us\": {:.1}}}",
         times.len(),
         at(0.5),
         at(0.99),
         at(0.999),
-        at(1.0)
+        at(1.0),
+        repeatable.as_secs_f64() * 1e6
     );
 }
 
-fn planar(n: usize, steps: usize, mut cutter: Box<dyn Cutter>, what: &str) {
+fn planar(n: usize, steps: usize, mut cutter: Box<dyn Cutter>) -> (usize, Vec<Duration>) {
     let triangles = cutter.mesh().face_count();
     let h = mean_edge_length(cutter.mesh());
     let mut times = Vec::with_capacity(steps + WARM_UP);
@@ -70,14 +84,14 @@ fn planar(n: usize, steps: usize, mut cutter: Box<dyn Cutter>, what: &str) {
         }
         times.push(t0.elapsed());
     }
-    report(what, triangles, times);
+    (triangles, times)
 }
 
 fn blade_at(p: DVec2) -> Blade {
     Blade::new(p.extend(2.0), p.extend(-0.5))
 }
 
-fn surface(steps: usize, mut cutter: Box<dyn BladeCutter>, what: &str) {
+fn surface(steps: usize, mut cutter: Box<dyn BladeCutter>) -> (usize, Vec<Duration>) {
     let triangles = cutter.mesh().face_count();
     let h = mean_edge_length(cutter.mesh());
     let mut times = Vec::with_capacity(steps + WARM_UP);
@@ -90,10 +104,10 @@ fn surface(steps: usize, mut cutter: Box<dyn BladeCutter>, what: &str) {
         }
         times.push(t0.elapsed());
     }
-    report(what, triangles, times);
+    (triangles, times)
 }
 
-fn plugin(n: usize, steps: usize) {
+fn plugin(n: usize, steps: usize) -> (usize, Vec<Duration>) {
     let mesh = bell(n);
     let triangles = mesh.face_count();
     let h = mean_edge_length(&mesh);
@@ -135,7 +149,14 @@ fn plugin(n: usize, steps: usize) {
         app.update();
         times.push(t0.elapsed());
     }
-    report("plugin frame (bell, Delaunay)", triangles, times);
+    (triangles, times)
+}
+
+/// Runs `run` twice and reports it.
+fn twice(what: &str, run: impl Fn() -> (usize, Vec<Duration>)) {
+    let (triangles, times) = run();
+    let (_, again) = run();
+    report(what, triangles, times, again);
 }
 
 fn main() {
@@ -163,28 +184,25 @@ fn main() {
                 std::process::exit(2);
             }
         };
-        planar(
-            n,
-            steps,
-            Box::new(DelaunayCutter::new(grid(n, n), CutParams::default())),
-            "planar Delaunay (grid)",
-        );
-        planar(
-            n,
-            steps,
-            Box::new(SubdivisionCutter::new(grid(n, n))),
-            "planar subdivision (grid)",
-        );
-        surface(
-            steps,
-            Box::new(SurfaceCutter::new(bell(n), CutParams::default())),
-            "surface Delaunay (bell)",
-        );
-        surface(
-            steps,
-            Box::new(SubdivisionCutter::new(bell(n))),
-            "surface subdivision (bell)",
-        );
-        plugin(n, steps);
+        twice("planar Delaunay (grid)", || {
+            planar(
+                n,
+                steps,
+                Box::new(DelaunayCutter::new(grid(n, n), CutParams::default())),
+            )
+        });
+        twice("planar subdivision (grid)", || {
+            planar(n, steps, Box::new(SubdivisionCutter::new(grid(n, n))))
+        });
+        twice("surface Delaunay (bell)", || {
+            surface(
+                steps,
+                Box::new(SurfaceCutter::new(bell(n), CutParams::default())),
+            )
+        });
+        twice("surface subdivision (bell)", || {
+            surface(steps, Box::new(SubdivisionCutter::new(bell(n))))
+        });
+        twice("plugin frame (bell, Delaunay)", || plugin(n, steps));
     }
 }

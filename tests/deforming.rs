@@ -195,34 +195,9 @@ fn a_deformation_of_the_wrong_size_is_ignored_with_a_warning_and_removing_it_unb
 /// x = 1.5 to x = 2.5.
 #[test]
 fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin() {
-    use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
     let mut app = app();
     let angle = 60f32.to_radians();
-    let j0 = app.world_mut().spawn(Transform::default()).id();
-    let j1 = app.world_mut().spawn(joint_1(angle)).id();
-    let inverse = app
-        .world_mut()
-        .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
-        .add(SkinnedMeshInverseBindposes::from(vec![
-            Mat4::IDENTITY,
-            Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
-        ]));
-    let handle = app
-        .world_mut()
-        .resource_mut::<Assets<Mesh>>()
-        .add(skinned_tube(40, 16));
-    let surface = app
-        .world_mut()
-        .spawn((
-            Mesh3d(handle),
-            Transform::default(),
-            CuttableSurface::default(),
-            SkinnedMesh {
-                inverse_bindposes: inverse,
-                joints: vec![j0, j1],
-            },
-        ))
-        .id();
+    let (surface, j1) = spawn_skinned(&mut app, skinned_tube(40, 16), angle);
     let top = |x: f32| Vec3::new(x, 0.5, 0.02);
     let scalpel = app
         .world_mut()
@@ -312,37 +287,15 @@ fn a_skinned_tube_bent_by_its_joint_is_cut_where_the_blade_meets_the_posed_skin(
 
 #[test]
 fn a_skin_whose_weights_are_no_mean_is_posed_whole_and_still_cut_where_the_blade_meets_it() {
-    use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
     let mut app = app();
     let angle = 30f32.to_radians();
-    let j0 = app.world_mut().spawn(Transform::default()).id();
-    let j1 = app.world_mut().spawn(joint_1(angle)).id();
-    let inverse = app
-        .world_mut()
-        .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
-        .add(SkinnedMeshInverseBindposes::from(vec![
-            Mat4::IDENTITY,
-            Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
-        ]));
     // Weights summing to 0.4 nowhere near the elbow's joint: no weighted
     // mean, so no Skin; the plugin poses every vertex as the GPU would.
     let mut mesh = skinned_tube(40, 16);
     if let Some(V::Float32x4(w)) = mesh.attribute_mut(Mesh::ATTRIBUTE_JOINT_WEIGHT) {
         w[0] = [0.2, 0.2, 0.0, 0.0];
     }
-    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
-    let surface = app
-        .world_mut()
-        .spawn((
-            Mesh3d(handle),
-            Transform::default(),
-            CuttableSurface::default(),
-            SkinnedMesh {
-                inverse_bindposes: inverse,
-                joints: vec![j0, j1],
-            },
-        ))
-        .id();
+    let (surface, _) = spawn_skinned(&mut app, mesh, angle);
     let top = |x: f32| Vec3::new(x, 0.5, 0.02);
     let scalpel = app
         .world_mut()

@@ -500,7 +500,10 @@ mod tests {
 
     /// A strip of quads along x from 0 to 4, skinned to two joints: joint 1's
     /// weight rises from 0 at x = 1.5 to 1 at x = 2.5.
-    fn strip() -> (Vec<DVec3>, Vec<[u16; 4]>, Vec<[f32; 4]>, Vec<[u32; 3]>) {
+    /// Rest positions, joints, weights and triangles.
+    type Strip = (Vec<DVec3>, Vec<[u16; 4]>, Vec<[f32; 4]>, Vec<[u32; 3]>);
+
+    fn strip() -> Strip {
         let (nx, ny) = (80, 6);
         let mut rest = Vec::new();
         let mut joints = Vec::new();

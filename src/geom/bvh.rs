@@ -195,14 +195,8 @@ impl Bvh {
     /// Reserves room for `items` more items (two nodes each), so that inserts
     /// do not reallocate (a clone has no spare room).
     pub fn reserve(&mut self, items: usize) {
-        let blank = Node {
-            aabb: Aabb::around(&[]),
-            parent: NULL,
-            child: [NULL; 2],
-            item: NULL,
-        };
-        self.nodes.reserve(2 * items, blank);
-        self.leaf_of.reserve(items, NULL);
+        self.nodes.reserve(2 * items);
+        self.leaf_of.reserve(items);
     }
 
     /// The number of items.

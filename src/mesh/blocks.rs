@@ -14,12 +14,10 @@ const SHIFT: usize = 12;
 const BLOCK: usize = 1 << SHIFT;
 const MASK: usize = BLOCK - 1;
 
-/// A vector stored in blocks of 4096 elements. Each block is a whole array,
-/// filled when it is made with copies of the element that opened it, so an
-/// index inside a block needs no bounds check of its own.
+/// A vector stored in blocks of 4096 elements.
 #[derive(Clone, Debug)]
 pub struct Blocks<T> {
-    blocks: Vec<Box<[T; BLOCK]>>,
+    blocks: Vec<Vec<T>>,
     len: usize,
 }
 
@@ -43,6 +41,16 @@ impl<T> Blocks<T> {
         self.len == 0
     }
 
+    /// Appends `value`: at most one new block is allocated, and nothing
+    /// stored moves.
+    pub fn push(&mut self, value: T) {
+        if self.len & MASK == 0 && self.len >> SHIFT == self.blocks.len() {
+            self.blocks.push(Vec::with_capacity(BLOCK));
+        }
+        self.blocks[self.len >> SHIFT].push(value);
+        self.len += 1;
+    }
+
     /// The element at `i`, if there is one.
     pub fn get(&self, i: usize) -> Option<&T> {
         (i < self.len).then(|| &self.blocks[i >> SHIFT][i & MASK])
@@ -53,61 +61,36 @@ impl<T> Blocks<T> {
         (i < self.len).then(|| &mut self.blocks[i >> SHIFT][i & MASK])
     }
 
+    /// Makes room for `additional` more elements without allocating later
+    /// (whole blocks, allocated now).
+    pub fn reserve(&mut self, additional: usize) {
+        let want = (self.len + additional).div_ceil(BLOCK);
+        while self.blocks.len() < want {
+            self.blocks.push(Vec::with_capacity(BLOCK));
+        }
+    }
+
     /// The elements in order.
-    pub fn iter(&self) -> impl Iterator<Item = &T> + '_ {
-        self.blocks.iter().flat_map(|b| b.iter()).take(self.len)
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = &T> + '_ {
+        self.blocks.iter().flatten()
     }
 
     /// The elements in order, mutably.
-    pub fn iter_mut(&mut self) -> impl Iterator<Item = &mut T> + '_ {
-        let len = self.len;
-        self.blocks.iter_mut().flat_map(|b| b.iter_mut()).take(len)
+    pub fn iter_mut(&mut self) -> impl DoubleEndedIterator<Item = &mut T> + '_ {
+        self.blocks.iter_mut().flatten()
     }
 
-    /// Removes the last element (its slot keeps a copy until it is pushed
-    /// over).
-    pub fn pop(&mut self) -> Option<T>
-    where
-        T: Clone,
-    {
+    /// Removes the last element.
+    pub fn pop(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
-        let last = self[self.len - 1].clone();
         self.len -= 1;
-        Some(last)
+        self.blocks[self.len >> SHIFT].pop()
     }
 }
 
 impl<T: Clone> Blocks<T> {
-    /// Appends `value`: at most one new block is allocated, and nothing
-    /// stored moves.
-    pub fn push(&mut self, value: T) {
-        let (b, k) = (self.len >> SHIFT, self.len & MASK);
-        if b == self.blocks.len() {
-            self.blocks.push(Self::block(&value));
-        }
-        self.blocks[b][k] = value;
-        self.len += 1;
-    }
-
-    /// A block of copies of `value`.
-    fn block(value: &T) -> Box<[T; BLOCK]> {
-        vec![value.clone(); BLOCK]
-            .into_boxed_slice()
-            .try_into()
-            .unwrap_or_else(|_| unreachable!("a block has BLOCK elements"))
-    }
-
-    /// Makes room for `additional` more elements without allocating later
-    /// (whole blocks, allocated now, filled with copies of `filler`).
-    pub fn reserve(&mut self, additional: usize, filler: T) {
-        let want = (self.len + additional).div_ceil(BLOCK);
-        while self.blocks.len() < want {
-            self.blocks.push(Self::block(&filler));
-        }
-    }
-
     /// Grows to `len` elements, the new ones `value` (never shrinks).
     pub fn grow_to(&mut self, len: usize, value: T) {
         while self.len < len {
@@ -127,7 +110,6 @@ impl<T> Index<usize> for Blocks<T> {
     type Output = T;
     #[inline]
     fn index(&self, i: usize) -> &T {
-        debug_assert!(i < self.len, "index {i} past {}", self.len);
         &self.blocks[i >> SHIFT][i & MASK]
     }
 }
@@ -135,18 +117,25 @@ impl<T> Index<usize> for Blocks<T> {
 impl<T> IndexMut<usize> for Blocks<T> {
     #[inline]
     fn index_mut(&mut self, i: usize) -> &mut T {
-        debug_assert!(i < self.len, "index {i} past {}", self.len);
         &mut self.blocks[i >> SHIFT][i & MASK]
     }
 }
 
-impl<T: Clone> FromIterator<T> for Blocks<T> {
+impl<T> FromIterator<T> for Blocks<T> {
     fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
         let mut b = Self::default();
         for x in iter {
             b.push(x);
         }
         b
+    }
+}
+
+impl<'a, T> IntoIterator for &'a Blocks<T> {
+    type Item = &'a T;
+    type IntoIter = std::iter::Flatten<std::slice::Iter<'a, Vec<T>>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.blocks.iter().flatten()
     }
 }
 
@@ -179,7 +168,7 @@ mod tests {
         assert!(b.iter().eq(v.iter()));
         b.grow_to(4 * BLOCK + 1, 7);
         v.resize(4 * BLOCK + 1, 7);
-        assert!(b.iter().eq(v.iter()));
+        assert!(b.iter().rev().eq(v.iter().rev()));
         b.fill(2);
         assert!(b.iter().all(|&x| x == 2) && b.len() == 4 * BLOCK + 1);
     }
@@ -187,7 +176,7 @@ mod tests {
     #[test]
     fn reserved_blocks_are_used_in_order() {
         let mut b = Blocks::default();
-        b.reserve(2 * BLOCK + 1, 0);
+        b.reserve(2 * BLOCK + 1);
         assert_eq!(b.blocks.len(), 3);
         for i in 0..2 * BLOCK + 1 {
             b.push(i);

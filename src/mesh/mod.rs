@@ -614,26 +614,10 @@ impl SurfaceMesh {
     /// (a reallocation copies the whole mesh: a hitch in a haptic loop).
     /// Cutters call this when they are made; a clone has no spare room.
     pub fn reserve(&mut self, vertices: usize, edges: usize, faces: usize) {
-        let vertex = Vertex {
-            position: DVec3::ZERO,
-            halfedge: INVALID_HALFEDGE,
-            alive: false,
-        };
-        let halfedge = HalfEdge {
-            origin: VertexId(u32::MAX),
-            next: INVALID_HALFEDGE,
-            prev: INVALID_HALFEDGE,
-            face: None,
-            uv: DVec2::ZERO,
-        };
-        let face = Face {
-            halfedge: INVALID_HALFEDGE,
-            alive: false,
-        };
-        self.vertices.reserve(vertices, vertex);
-        self.edges.reserve(edges, EdgeFlags::default());
-        self.halfedges.reserve(2 * edges, halfedge);
-        self.faces.reserve(faces, face);
+        self.vertices.reserve(vertices);
+        self.edges.reserve(edges);
+        self.halfedges.reserve(2 * edges);
+        self.faces.reserve(faces);
     }
 
     // ----- compaction ------------------------------------------------------------

@@ -186,18 +186,7 @@ pub(crate) fn pose_skinned_surfaces(
 /// one that is a weighted mean.
 fn skin_of(mesh: &Mesh, state: &SurfaceCutState) -> Option<Skin> {
     let carried = state.carried.as_ref()?;
-    let (
-        Some(VertexAttributeValues::Float32x3(p)),
-        Some(VertexAttributeValues::Uint16x4(j)),
-        Some(VertexAttributeValues::Float32x4(w)),
-    ) = (
-        mesh.attribute(Mesh::ATTRIBUTE_POSITION),
-        mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
-        mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT),
-    )
-    else {
-        return None;
-    };
+    let (p, j, w) = skin_attributes(mesh)?;
     let rest = p.iter().map(|&x| Vec3::from(x).as_dvec3()).collect();
     let triangles = carried.reference_triangles().map(|(_, ix)| ix).collect();
     Skin::new(rest, j, w, triangles)
@@ -207,18 +196,7 @@ fn skin_of(mesh: &Mesh, state: &SurfaceCutState) -> Option<Skin> {
 /// a joint's transform times its inverse bind pose): `None` without joint
 /// indices and weights.
 pub fn skinned_positions(mesh: &Mesh, joints: &[Affine3A]) -> Option<Vec<Vec3>> {
-    let (
-        Some(VertexAttributeValues::Float32x3(p)),
-        Some(VertexAttributeValues::Uint16x4(j)),
-        Some(VertexAttributeValues::Float32x4(w)),
-    ) = (
-        mesh.attribute(Mesh::ATTRIBUTE_POSITION),
-        mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
-        mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT),
-    )
-    else {
-        return None;
-    };
+    let (p, j, w) = skin_attributes(mesh)?;
     Some(
         p.iter()
             .zip(j.iter().zip(w))
@@ -235,4 +213,23 @@ pub fn skinned_positions(mesh: &Mesh, joints: &[Affine3A]) -> Option<Vec<Vec3>> 
             })
             .collect(),
     )
+}
+
+/// A mesh's positions, joint indices and joint weights, if it has all three
+/// in the formats Bevy skins.
+type SkinAttributes<'a> = (&'a [[f32; 3]], &'a [[u16; 4]], &'a [[f32; 4]]);
+
+fn skin_attributes(mesh: &Mesh) -> Option<SkinAttributes<'_>> {
+    match (
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION),
+        mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
+        mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT),
+    ) {
+        (
+            Some(VertexAttributeValues::Float32x3(p)),
+            Some(VertexAttributeValues::Uint16x4(j)),
+            Some(VertexAttributeValues::Float32x4(w)),
+        ) => Some((p, j, w)),
+        _ => None,
+    }
 }

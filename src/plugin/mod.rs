@@ -20,6 +20,12 @@
 //!
 //! The messages are also entity events on the surface, for observers.
 //!
+//! A surface of more than twice [`CuttableSurface::chunk_triangles`]
+//! triangles is drawn in chunks ([`SurfaceChunk`] child entities, with the
+//! surface's material and skinning); a skinned surface (`SkinnedMesh`) is
+//! posed on the CPU only where a blade can reach, and cut where the blade
+//! meets the posed skin ([`DeformedSurface`] for any other deformation).
+//!
 //! # A training game
 //!
 //! A [`PlannedIncision`] on a surface gets a live [`CutScore`] (each figure
@@ -143,7 +149,9 @@ pub enum IncisionSystems {
     Remesh,
     /// Writes the cut surfaces back into their `Mesh` assets, only for
     /// surfaces that changed and, after the first time, only the triangles
-    /// and vertices the cut changed, every vertex attribute of the mesh
+    /// and vertices the cut changed, in the chunks that hold them (a large
+    /// surface is drawn in chunks, each its own asset on a [`SurfaceChunk`]
+    /// child, so a frame uploads only what changed), every vertex attribute of the mesh
     /// carried per corner (untouched vertices keep theirs bit for bit, new
     /// ones get them interpolated: see `attributes.rs`), and reports
     /// [`SurfaceRemeshed`].

@@ -65,3 +65,34 @@ pub fn blade_on_posed_tube(p: Vec3, angle: f32) -> Transform {
     let head = q + n * 0.6;
     Transform::from_translation(head).with_rotation(Quat::from_rotation_arc(Vec3::NEG_Y, -n))
 }
+
+/// Spawns `mesh` (a tube from [`skinned_tube`]) as a cuttable surface
+/// skinned to a shoulder at the origin and an elbow at x = 2 turned by
+/// `angle`: the surface and the elbow joint.
+pub fn spawn_skinned(app: &mut App, mesh: Mesh, angle: f32) -> (Entity, Entity) {
+    use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
+    use bevy_incision::prelude::CuttableSurface;
+    let shoulder = app.world_mut().spawn(Transform::default()).id();
+    let elbow = app.world_mut().spawn(joint_1(angle)).id();
+    let inverse = app
+        .world_mut()
+        .resource_mut::<Assets<SkinnedMeshInverseBindposes>>()
+        .add(SkinnedMeshInverseBindposes::from(vec![
+            Mat4::IDENTITY,
+            Mat4::from_translation(Vec3::new(-2.0, 0.0, 0.0)),
+        ]));
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
+    let surface = app
+        .world_mut()
+        .spawn((
+            Mesh3d(handle),
+            Transform::default(),
+            CuttableSurface::default(),
+            SkinnedMesh {
+                inverse_bindposes: inverse,
+                joints: vec![shoulder, elbow],
+            },
+        ))
+        .id();
+    (surface, elbow)
+}
