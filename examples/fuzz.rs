@@ -398,7 +398,12 @@ fn plugin_round(rng: &mut SplitMix64, tally: &mut Tally, seed: u64, budget: u64)
             .spawn((
                 Mesh3d(handle),
                 Transform::from_xyz(3.0 * k as f32, 0.0, 0.0),
-                CuttableSurface::default(),
+                // Tiny chunks, so that chunk entities come and go with the
+                // surfaces and scalpels.
+                CuttableSurface {
+                    chunk_triangles: 24,
+                    ..default()
+                },
             ))
             .id()
     };
