@@ -131,14 +131,6 @@ impl<T> FromIterator<T> for Blocks<T> {
     }
 }
 
-impl<'a, T> IntoIterator for &'a Blocks<T> {
-    type Item = &'a T;
-    type IntoIter = std::iter::Flatten<std::slice::Iter<'a, Vec<T>>>;
-    fn into_iter(self) -> Self::IntoIter {
-        self.blocks.iter().flatten()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
