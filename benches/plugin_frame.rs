@@ -83,13 +83,7 @@ impl Cut {
     fn new(n: usize, attributes: bool) -> Self {
         let mesh = bell(n);
         let h = SurfaceCutter::new(mesh.clone(), CutParams::default()).mean_edge_length();
-        let mut app = App::new();
-        app.add_plugins((
-            MinimalPlugins,
-            AssetPlugin::default(),
-            MeshPlugin,
-            IncisionPlugin::default(),
-        ));
+        let mut app = headless_app();
         let handle = app
             .world_mut()
             .resource_mut::<Assets<Mesh>>()
@@ -164,6 +158,18 @@ impl Alone {
     }
 }
 
+/// A headless app with the plugin.
+fn headless_app() -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin::default(),
+        MeshPlugin,
+        IncisionPlugin::default(),
+    ));
+    app
+}
+
 /// A cut in progress on a skinned tube whose elbow keeps swinging.
 struct SkinnedCut {
     app: App,
@@ -176,13 +182,7 @@ struct SkinnedCut {
 
 impl SkinnedCut {
     fn new(rings: usize, around: usize) -> Self {
-        let mut app = App::new();
-        app.add_plugins((
-            MinimalPlugins,
-            AssetPlugin::default(),
-            MeshPlugin,
-            IncisionPlugin::default(),
-        ));
+        let mut app = headless_app();
         let (_, elbow) =
             tube::spawn_skinned(&mut app, tube::skinned_tube(rings, around), Self::angle(0));
         let scalpel = app
