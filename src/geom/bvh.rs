@@ -70,13 +70,19 @@ impl Aabb {
     }
 }
 
+/// The cosine above which two separating axes count as one (about 2.6°).
+const NEAR_PARALLEL: f64 = 0.999;
+
 /// The convex hull of at most four points (a point, a segment such as a
 /// blade, or the four ends of a blade's sweep, whose bilinear patch lies
 /// inside their hull), ready for separating-axis tests against boxes: the
 /// box's axes (the hull's own box), the crossings of every pair of points
 /// with them and the normal of every three points, with the hull's extent
 /// along each, worked out once. Enough for every hull of up to four points,
-/// degenerate or not.
+/// degenerate or not; an axis within [`NEAR_PARALLEL`] of one already kept
+/// (a sweep's four face normals are nearly one when the blade moves a
+/// little) is left out, so a box just off the hull may be called met, but
+/// a box the hull meets never is called apart.
 #[derive(Clone, Debug)]
 pub struct Hull {
     aabb: Aabb,
@@ -101,6 +107,16 @@ impl Hull {
                 return;
             }
             let axis = axis / length;
+            // An axis within a few degrees of one already tested (or of the
+            // box's, which the box test covers) would separate little more:
+            // skipped, the test stays conservative (it may call a box near
+            // the hull met, never one the hull meets apart).
+            let close = |other: DVec3| axis.dot(other).abs() > NEAR_PARALLEL;
+            if axis.abs().max_element() > NEAR_PARALLEL
+                || axes[..count].iter().any(|&(other, _, _)| close(other))
+            {
+                return;
+            }
             let (lo, hi) = points
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
@@ -157,6 +173,49 @@ impl Hull {
 }
 
 const NULL: u32 = u32::MAX;
+
+/// A traversal stack of nodes kept on the call stack (a query allocates
+/// nothing), spilling onto the heap only for a tree deeper than it holds.
+struct Stack {
+    top: [u32; 64],
+    len: usize,
+    spill: Vec<u32>,
+}
+
+impl Stack {
+    fn new(root: u32) -> Self {
+        let mut top = [NULL; 64];
+        top[0] = root;
+        Stack {
+            top,
+            len: 1,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, n: u32) {
+        if self.len < self.top.len() {
+            self.top[self.len] = n;
+            self.len += 1;
+        } else {
+            self.spill.push(n);
+        }
+    }
+
+    /// The last pushed (what spilled was pushed after the array filled).
+    #[inline]
+    fn pop(&mut self) -> Option<u32> {
+        if let Some(n) = self.spill.pop() {
+            return Some(n);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.top[self.len])
+    }
+}
 
 #[derive(Clone, Debug)]
 struct Node {
@@ -337,7 +396,7 @@ impl Bvh {
         if self.root == NULL {
             return;
         }
-        let mut stack = vec![self.root];
+        let mut stack = Stack::new(self.root);
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
             if !node.aabb.overlaps(aabb) {
@@ -346,9 +405,34 @@ impl Bvh {
             if node.child[0] == NULL {
                 f(node.item);
             } else {
-                stack.extend(node.child);
+                stack.push(node.child[0]);
+                stack.push(node.child[1]);
             }
         }
+    }
+
+    /// Whether `f` holds for some item whose (fattened) box overlaps `aabb`,
+    /// asked of them in [`Bvh::query`]'s order until one does.
+    pub fn any(&self, aabb: Aabb, mut f: impl FnMut(u32) -> bool) -> bool {
+        if self.root == NULL {
+            return false;
+        }
+        let mut stack = Stack::new(self.root);
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !node.aabb.overlaps(aabb) {
+                continue;
+            }
+            if node.child[0] == NULL {
+                if f(node.item) {
+                    return true;
+                }
+            } else {
+                stack.push(node.child[0]);
+                stack.push(node.child[1]);
+            }
+        }
+        false
     }
 
     /// Calls `f` with every item whose (fattened) box meets the convex hull
@@ -361,7 +445,7 @@ impl Bvh {
             return;
         }
         let hull = Hull::new(points);
-        let mut stack = vec![self.root];
+        let mut stack = Stack::new(self.root);
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n as usize];
             if !hull.meets(node.aabb) {
@@ -370,7 +454,8 @@ impl Bvh {
             if node.child[0] == NULL {
                 f(node.item);
             } else {
-                stack.extend(node.child);
+                stack.push(node.child[0]);
+                stack.push(node.child[1]);
             }
         }
     }
@@ -547,6 +632,43 @@ mod tests {
             }
         }
         assert_eq!(t.len(), boxes.iter().filter(|b| b.is_some()).count());
+    }
+
+    #[test]
+    fn any_holds_exactly_when_some_item_a_query_reports_passes() {
+        let mut rng = SplitMix64(5);
+        let items: Vec<(u32, Aabb)> = (0..300).map(|i| (i, random_box(&mut rng))).collect();
+        let t = Bvh::build(0.0, &items);
+        let mut held = 0;
+        for _ in 0..200 {
+            let q = random_box(&mut rng).grown(2.0);
+            let cut = rng.next_u64() % 300;
+            let mut want = false;
+            t.query(q, |i| want |= u64::from(i) % 300 > cut && i % 3 == 0);
+            let mut asked = 0;
+            let got = t.any(q, |i| {
+                asked += 1;
+                u64::from(i) % 300 > cut && i % 3 == 0
+            });
+            assert_eq!(got, want);
+            held += usize::from(got);
+            let mut reported = 0;
+            t.query(q, |_| reported += 1);
+            assert!(asked <= reported);
+        }
+        assert!(held > 0 && held < 200, "both answers are tested: {held}");
+    }
+
+    #[test]
+    fn a_traversal_stack_deeper_than_its_array_pops_in_last_in_first_out_order() {
+        let mut s = Stack::new(0);
+        for n in 1..200 {
+            s.push(n);
+        }
+        for n in (0..200).rev() {
+            assert_eq!(s.pop(), Some(n));
+        }
+        assert_eq!(s.pop(), None);
     }
 
     /// Whether the hull of `points` meets the box, by sampling: a point of

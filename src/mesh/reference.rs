@@ -63,6 +63,16 @@ impl ReferenceSurface {
         }
     }
 
+    /// Whether some point of the surface lies within `limit` of `p`
+    /// (`distance(p) <= limit`, found sooner: the search stops at the first
+    /// such triangle).
+    pub fn within(&self, p: DVec3, limit: f64) -> bool {
+        self.bvh.any(Aabb::around(&[p]).grown(limit), |i| {
+            let [a, b, c] = self.triangles[i as usize];
+            (geom::closest_point_on_triangle(p, a, b, c).0 - p).length() <= limit
+        })
+    }
+
     /// The point of the surface nearest `p`.
     pub fn closest_point(&self, p: DVec3) -> DVec3 {
         self.closest(p).point
@@ -105,33 +115,72 @@ impl ReferenceSurface {
     /// for a point on an edge or at a vertex of the surface, the triangle on
     /// the side of `toward`.
     pub fn closest_toward(&self, p: DVec3, toward: DVec3) -> Closest {
-        let nearest = self.closest(p);
-        if nearest.triangle == usize::MAX {
-            return nearest;
+        self.toward(&self.nearest(p), toward)
+    }
+
+    /// The triangles nearest `p` (within a millionth of h̄ of the nearest),
+    /// for [`ReferenceSurface::toward`]: found once for a point that several
+    /// faces ask about.
+    pub fn nearest(&self, p: DVec3) -> Nearest {
+        let tie = 1e-6 * self.h;
+        let mut r = SEARCH_START * self.h;
+        let mut near: Vec<(f64, u32)> = Vec::new();
+        loop {
+            near.clear();
+            self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
+                let [a, b, c] = self.triangles[i as usize];
+                near.push((
+                    (geom::closest_point_on_triangle(p, a, b, c).0 - p).length(),
+                    i,
+                ));
+            });
+            let nearest = near.iter().map(|n| n.0).fold(f64::INFINITY, f64::min);
+            // Every triangle within `tie` of the nearest is in the box.
+            if nearest + tie <= r || r > 1e3 * self.h {
+                near.retain(|n| n.0 <= nearest + tie);
+                return Nearest {
+                    p,
+                    triangles: near.into_iter().map(|n| n.1).collect(),
+                };
+            }
+            r *= 4.0;
         }
-        let reach = nearest.distance + 1e-6 * self.h;
-        let mut best = (f64::INFINITY, nearest);
-        self.bvh.query(Aabb::around(&[p]).grown(reach), |i| {
+    }
+
+    /// Of the triangles `near`, the one nearest `toward` (the first in the
+    /// search's order of equally near ones), with the point of it nearest
+    /// the point asked about ([`Closest::triangle`] is `usize::MAX` when
+    /// there is none).
+    pub fn toward(&self, near: &Nearest, toward: DVec3) -> Closest {
+        let mut best: Option<(f64, u32)> = None;
+        for &i in &near.triangles {
             let [a, b, c] = self.triangles[i as usize];
-            let (q, w) = geom::closest_point_on_triangle(p, a, b, c);
-            let d = (q - p).length();
-            if d > reach {
-                return;
+            let side = if near.triangles.len() == 1 {
+                0.0
+            } else {
+                (geom::closest_point_on_triangle(toward, a, b, c).0 - toward).length()
+            };
+            if best.is_none_or(|(s, _)| side < s) {
+                best = Some((side, i));
             }
-            let side = (geom::closest_point_on_triangle(toward, a, b, c).0 - toward).length();
-            if side < best.0 {
-                best = (
-                    side,
-                    Closest {
-                        triangle: i as usize,
-                        point: q,
-                        barycentric: w,
-                        distance: d,
-                    },
-                );
-            }
-        });
-        best.1
+        }
+        let p = near.p;
+        let Some((_, i)) = best else {
+            return Closest {
+                triangle: usize::MAX,
+                point: p,
+                barycentric: [1.0, 0.0, 0.0],
+                distance: f64::INFINITY,
+            };
+        };
+        let [a, b, c] = self.triangles[i as usize];
+        let (point, barycentric) = geom::closest_point_on_triangle(p, a, b, c);
+        Closest {
+            triangle: i as usize,
+            point,
+            barycentric,
+            distance: (point - p).length(),
+        }
     }
 
     /// Triangle `t` (its corners).
@@ -156,9 +205,17 @@ impl ReferenceSurface {
         let Some([a, b, c, d]) = mesh.edge_quad(e) else {
             return true;
         };
-        let new = self.distance((c + d) * 0.5);
-        new <= limit || new <= self.distance((a + b) * 0.5)
+        let new = (c + d) * 0.5;
+        self.within(new, limit) || self.distance(new) <= self.distance((a + b) * 0.5)
     }
+}
+
+/// The triangles nearest a point, as [`ReferenceSurface::nearest`] found
+/// them.
+#[derive(Clone, Debug)]
+pub struct Nearest {
+    p: DVec3,
+    triangles: Vec<u32>,
 }
 
 /// What [`ReferenceSurface::closest`] found.

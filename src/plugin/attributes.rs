@@ -256,15 +256,17 @@ impl Carried {
         if self.unmoved(mesh, v) {
             // An original vertex: the original corner of the triangle
             // around it nearest its face.
-            let best = self.around[v.index()].iter().copied().min_by(|&s, &t| {
-                let d = |t: u32| {
-                    let [x, y, z] = self.reference.triangle(t as usize);
-                    crate::geom::closest_point_on_triangle(centroid, x, y, z)
-                        .0
-                        .distance_squared(centroid)
-                };
-                d(s).total_cmp(&d(t))
-            });
+            let distance = |t: u32| {
+                let [x, y, z] = self.reference.triangle(t as usize);
+                crate::geom::closest_point_on_triangle(centroid, x, y, z)
+                    .0
+                    .distance_squared(centroid)
+            };
+            let best = self.around[v.index()]
+                .iter()
+                .map(|&t| (distance(t), t))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, t)| t);
             if let Some(t) = best {
                 let k = self.kernel[t as usize].iter().position(|&x| x == v);
                 if let Some(k) = k {
@@ -499,4 +501,37 @@ macro_rules! append_arms {
 /// Appends `from` to `to` (the same format; nothing otherwise).
 pub(crate) fn append(to: &mut V, from: &V) {
     each_variant!(append_arms, to, from);
+}
+
+macro_rules! patch_arms {
+    ($to:ident, $from:ident, $dirty:ident; $($v:ident),*) => {
+        match ($to, $from) {
+            $((V::$v(d), V::$v(s)) => patch_slice(d, s, $dirty),)*
+            _ => false,
+        }
+    };
+}
+
+/// Brings `to`, an earlier copy of `from` that has since changed only at
+/// the elements `dirty` and by growing, up to date: the new tail appended
+/// and the dirty elements copied. False, with `to` left as it was, when
+/// `to` is longer than `from` (not such a copy).
+pub(crate) fn patch_slice<T: Copy>(to: &mut Vec<T>, from: &[T], dirty: &[u32]) -> bool {
+    let old = to.len();
+    if old > from.len() {
+        return false;
+    }
+    to.extend_from_slice(&from[old..]);
+    for &i in dirty {
+        let i = i as usize;
+        if i < old {
+            to[i] = from[i];
+        }
+    }
+    true
+}
+
+/// [`patch_slice`] for attribute buffers (false too for another format).
+pub(crate) fn patch(to: &mut V, from: &V, dirty: &[u32]) -> bool {
+    each_variant!(patch_arms, to, from, dirty)
 }

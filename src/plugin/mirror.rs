@@ -104,6 +104,62 @@ struct Chunk {
     face_of_tri: Vec<FaceId>,
     /// Whether it changed since [`Mirror::take_changed_chunks`].
     changed: bool,
+    /// Whether its `Mesh` holds its buffers as last written, but for the
+    /// Bevy vertices in `dirty` and the triangles in `dirty_triangles`
+    /// (written since) and what has grown: then a write copies only those
+    /// (a frame of a cut rewrites a few dozen vertices of a chunk of
+    /// thousands). False until the first write, and after a posed one.
+    synced: bool,
+    dirty: Vec<u32>,
+    dirty_triangles: Vec<u32>,
+}
+
+impl Chunk {
+    /// Bevy vertex `s` was written.
+    fn dirty(&mut self, s: u32) {
+        self.changed = true;
+        if self.synced {
+            self.dirty.push(s);
+        }
+    }
+
+    /// Triangle `t` of the index buffer was written.
+    fn dirty_triangle(&mut self, t: u32) {
+        self.changed = true;
+        if self.synced {
+            self.dirty_triangles.push(t);
+        }
+    }
+
+    /// Writes it into `mesh`: only what changed if `mesh` is in sync (see
+    /// [`Chunk::synced`]) and little changed, else whole.
+    /// Returns whether only what changed was copied.
+    fn write(
+        &mut self,
+        mesh: &mut Mesh,
+        carried: Option<&Carried>,
+    ) -> Result<bool, MeshAccessError> {
+        let few = self.dirty.len() + self.dirty_triangles.len() < self.slots.len() / 2;
+        let patched = self.synced
+            && few
+            && self
+                .buffers
+                .patch(mesh, carried, &self.dirty, &self.dirty_triangles)?;
+        if !patched {
+            self.buffers.clone().put(mesh, carried)?;
+        }
+        self.synced = true;
+        self.dirty.clear();
+        self.dirty_triangles.clear();
+        Ok(patched)
+    }
+
+    /// Its mesh no longer holds its buffers as written.
+    fn unsync(&mut self) {
+        self.synced = false;
+        self.dirty.clear();
+        self.dirty_triangles.clear();
+    }
 }
 
 /// The spatial tiles faces are sorted into: cubes of side `cell` from
@@ -184,6 +240,8 @@ pub(crate) struct Mirror {
     face_mark: Blocks<u32>,
     vertex_mark: Blocks<u32>,
     stamp: u32,
+    /// How many chunk writes copied only what changed.
+    patched: usize,
 }
 
 impl Mirror {
@@ -208,6 +266,7 @@ impl Mirror {
             face_mark: Blocks::default(),
             vertex_mark: Blocks::default(),
             stamp: 0,
+            patched: 0,
         };
         mirror.apply(surface, surface.faces(), look);
         mirror
@@ -250,15 +309,20 @@ impl Mirror {
     /// and any other vertex attribute of the mesh (whose length would no
     /// longer match) is dropped.
     pub(crate) fn write_chunk(
-        &self,
+        &mut self,
         k: usize,
         mesh: &mut Mesh,
         carried: Option<&Carried>,
     ) -> Result<(), MeshAccessError> {
-        self.chunks[k].buffers.clone().put(mesh, carried)
+        let patched = self.chunks[k].write(mesh, carried)?;
+        self.patched += usize::from(patched);
+        Ok(())
     }
 
-    /// Writes every chunk into `mesh` as one (the whole surface).
+    /// Writes every chunk into `mesh` as one (the whole surface). Written
+    /// into chunk 0's own mesh, it leaves buffers longer than the chunk's
+    /// (or, for a surface of one chunk, the chunk's own), so the chunk's next
+    /// write is still right.
     pub(crate) fn write_whole(
         &self,
         mesh: &mut Mesh,
@@ -311,6 +375,9 @@ impl Mirror {
             free: Vec::new(),
             face_of_tri: Vec::new(),
             changed: true,
+            synced: false,
+            dirty: Vec::new(),
+            dirty_triangles: Vec::new(),
         });
         self.tiles.chunk_of.insert(key, k);
         k
@@ -388,15 +455,16 @@ impl Mirror {
                 }
                 self.corners[i] = corner;
                 let c = &mut self.chunks[chunk as usize];
-                c.changed = true;
                 if written {
                     let t = self.tri_of_face[i] as usize;
                     c.buffers.indices[3 * t..3 * t + 3].copy_from_slice(&corner);
+                    c.dirty_triangle(t as u32);
                 } else {
                     self.tri_of_face[i] = c.face_of_tri.len() as u32;
                     self.chunk_of_face[i] = chunk;
                     c.face_of_tri.push(f);
                     c.buffers.indices.extend(corner);
+                    c.dirty_triangle(self.tri_of_face[i]);
                 }
                 // (max: a degenerate triangle's NaN counts as 0.)
                 let angle = face_smallest_angle(surface, f).max(0.0);
@@ -412,6 +480,7 @@ impl Mirror {
                     c.face_of_tri[t] = moved;
                     self.tri_of_face[moved.index()] = t as u32;
                     c.buffers.indices.copy_within(3 * last..3 * last + 3, 3 * t);
+                    c.dirty_triangle(t as u32);
                 }
                 c.face_of_tri.pop();
                 c.buffers.indices.truncate(3 * last);
@@ -500,6 +569,7 @@ impl Mirror {
             if let Some((carried, source)) = source {
                 carried.write(source, &mut c.buffers.extra, local as usize);
             }
+            c.dirty(local);
             self.first[v.index()] = SlotRef { chunk, local };
             local
         };
@@ -587,7 +657,7 @@ impl Mirror {
             if let Some(n) = &mut c.buffers.normals {
                 n[s] = normal;
             }
-            c.changed = true;
+            c.dirty(at.local);
             at = c.slots[s].next;
         }
     }
@@ -598,7 +668,7 @@ impl Mirror {
     /// the map (a frame of a deforming surface rewrites every chunk). The
     /// mirror's own buffers keep the rest shape.
     pub(crate) fn write_chunk_posed<P: Fn(DVec3) -> DVec3, K: Fn(VertexId) -> bool>(
-        &self,
+        &mut self,
         k: usize,
         surface: &SurfaceMesh,
         mesh: &mut Mesh,
@@ -608,6 +678,7 @@ impl Mirror {
         let Some(carried) = look.carried else {
             return self.write_chunk(k, mesh, None);
         };
+        self.chunks[k].unsync();
         let chunk = &self.chunks[k];
         let mut buffers = chunk.buffers.clone();
         let (normal_at, tangent_at) = carried.normal_and_tangent();
@@ -658,6 +729,73 @@ impl Buffers {
             indices: Vec::new(),
             extra: extra.to_vec(),
         }
+    }
+
+    /// Brings `mesh`, which holds these buffers as they were at an earlier
+    /// write, up to date: what grew since is appended, and the Bevy vertices
+    /// `dirty` and triangles `dirty_triangles` are copied. False when `mesh`
+    /// turns out not to hold such buffers (other attributes, other formats,
+    /// longer buffers), which [`Buffers::put`] then replaces whole.
+    fn patch(
+        &self,
+        mesh: &mut Mesh,
+        carried: Option<&Carried>,
+        dirty: &[u32],
+        dirty_triangles: &[u32],
+    ) -> Result<bool, MeshAccessError> {
+        use super::attributes::{patch, patch_slice};
+        use VertexAttributeValues as V;
+        let extra = carried.map_or(0, |c| c.ids().count());
+        let ours = 2 + usize::from(self.normals.is_some()) + extra;
+        if mesh.try_attributes()?.count() != ours {
+            return Ok(false);
+        }
+        let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_POSITION)? {
+            Some(V::Float32x3(to)) => patch_slice(to, &self.positions, dirty),
+            _ => false,
+        };
+        if !fits {
+            return Ok(false);
+        }
+        if let Some(normals) = &self.normals {
+            let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_NORMAL)? {
+                Some(V::Float32x3(to)) => patch_slice(to, normals, dirty),
+                _ => false,
+            };
+            if !fits {
+                return Ok(false);
+            }
+        }
+        let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_UV_0)? {
+            Some(V::Float32x2(to)) => patch_slice(to, &self.uvs, dirty),
+            _ => false,
+        };
+        if !fits {
+            return Ok(false);
+        }
+        for (id, from) in carried.into_iter().flat_map(Carried::ids).zip(&self.extra) {
+            let fits = match mesh.try_attribute_mut_option(id.id)? {
+                Some(to) => patch(to, from, dirty),
+                None => false,
+            };
+            if !fits {
+                return Ok(false);
+            }
+        }
+        let Some(Indices::U32(to)) = mesh.try_indices_mut_option()? else {
+            return Ok(false);
+        };
+        // Triangles leave from the end of the index buffer.
+        to.truncate(self.indices.len());
+        let old = to.len();
+        to.extend_from_slice(&self.indices[old..]);
+        for &t in dirty_triangles {
+            let t = 3 * t as usize;
+            if t + 3 <= old {
+                to[t..t + 3].copy_from_slice(&self.indices[t..t + 3]);
+            }
+        }
+        Ok(true)
     }
 
     /// Puts the buffers into `mesh`, replacing its own; any other vertex
@@ -969,6 +1107,63 @@ mod tests {
                 "{per_step} chunk writes per changing step, of {chunks} chunks"
             );
         }
+    }
+
+    #[test]
+    fn a_chunk_mesh_replaced_between_writes_is_written_whole_and_an_untouched_one_only_where_it_changed()
+     {
+        let mut cutter = SurfaceCutter::new(generate::bell(24), CutParams::default());
+        let trajectory = trajectory("fig5_19.json");
+        let changes = cutter.take_mirror_changes();
+        let mut watch = Watch::new(cutter.mesh(), changes, 64);
+        let mut samples = 0;
+        let mut forced = 0;
+        for stroke in &trajectory.strokes {
+            for s in stroke {
+                let Sample::Segment { head, tail } = *s else {
+                    panic!("a blade trajectory")
+                };
+                cutter.move_blade(Blade::new(head, tail));
+                samples += 1;
+                // Every 7th step someone else replaces every chunk's mesh:
+                // an empty one, or one whose positions are longer than the
+                // chunk's; every chunk is then written again.
+                let replaced = samples % 7 == 0;
+                if replaced {
+                    for (k, mesh) in watch.chunks.iter_mut().enumerate() {
+                        if k % 2 == 0 {
+                            *mesh = empty_mesh();
+                        } else if let Some(VertexAttributeValues::Float32x3(p)) =
+                            mesh.attribute_mut(Mesh::ATTRIBUTE_POSITION)
+                        {
+                            p.push([9.0; 3]);
+                        }
+                    }
+                    for c in &mut watch.mirror.chunks {
+                        c.changed = true;
+                    }
+                }
+                let changes = cutter.take_mirror_changes();
+                let (written, patched) = (watch.written, watch.mirror.patched);
+                watch.step(cutter.mesh(), changes);
+                if replaced {
+                    assert_eq!(
+                        watch.mirror.patched, patched,
+                        "a replaced mesh is written whole"
+                    );
+                    forced += watch.written - written;
+                }
+            }
+        }
+        assert!(samples > 30 && forced > 0);
+        // The other writes copied only what changed (the step checks what
+        // every chunk shows).
+        let others = watch.written - forced;
+        assert!(
+            watch.mirror.patched * 10 >= others * 9,
+            "{} of {others} writes patched",
+            watch.mirror.patched
+        );
     }
 
     #[test]

@@ -123,10 +123,10 @@ impl SurfaceCutter {
                 }
                 let [p, q] = self.mesh.edge_vertices(e);
                 let mid = (self.mesh.position(p) + self.mesh.position(q)) * 0.5;
-                let now = self.reference.distance(mid);
-                if now <= limit || self.mesh.can_flip(e).is_err() {
+                if self.reference.within(mid, limit) || self.mesh.can_flip(e).is_err() {
                     continue;
                 }
+                let now = self.reference.distance(mid);
                 let h = e.halfedge();
                 let c = self.mesh.position(self.mesh.origin(self.mesh.prev(h)));
                 let d = self
