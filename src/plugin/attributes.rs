@@ -236,7 +236,15 @@ impl Carried {
     }
 
     /// What corner `h` (of its face, at its origin) of the cut mesh takes.
-    pub(crate) fn source(&self, mesh: &SurfaceMesh, h: HalfEdgeId) -> Source {
+    /// `memo` keeps the original triangles nearest the moved vertices asked
+    /// about, by position (a node the incision left behind is asked about
+    /// whenever a face at it changes).
+    pub(crate) fn source(
+        &self,
+        mesh: &SurfaceMesh,
+        h: HalfEdgeId,
+        memo: &mut NearestMemo,
+    ) -> Source {
         let v = mesh.origin(h);
         let f = mesh.face(h).expect("a corner has a face");
         let [a, b, c] = mesh.face_vertices(f);
@@ -283,7 +291,15 @@ impl Carried {
             triangle: t,
             barycentric: w,
             ..
-        } = self.reference.closest_toward(p, inside);
+        } = {
+            if memo.len() >= MEMO_LIMIT {
+                memo.clear();
+            }
+            let near = memo
+                .entry(p.to_array().map(f64::to_bits))
+                .or_insert_with(|| self.reference.nearest(p));
+            self.reference.toward(near, inside)
+        };
         if t == usize::MAX {
             return Source::Copy { i: 0, t: 0 };
         }
@@ -442,6 +458,13 @@ fn set_joints(out: &mut V, slot: usize, j: [u16; 4]) {
         }
     }
 }
+
+/// The original triangles nearest moved vertices, by position (which is all
+/// they depend on), for [`Carried::source`].
+pub(crate) type NearestMemo = std::collections::HashMap<[u64; 3], crate::mesh::reference::Nearest>;
+
+/// How many positions a [`NearestMemo`] keeps before it starts again.
+const MEMO_LIMIT: usize = 1 << 14;
 
 /// Every variant of Bevy's vertex attribute values, for the generic copies.
 macro_rules! each_variant {

@@ -242,6 +242,8 @@ pub(crate) struct Mirror {
     stamp: u32,
     /// How many chunk writes copied only what changed.
     patched: usize,
+    /// The original triangles nearest the moved vertices met so far.
+    nearest: super::attributes::NearestMemo,
 }
 
 impl Mirror {
@@ -267,6 +269,7 @@ impl Mirror {
             vertex_mark: Blocks::default(),
             stamp: 0,
             patched: 0,
+            nearest: Default::default(),
         };
         mirror.apply(surface, surface.faces(), look);
         mirror
@@ -447,7 +450,9 @@ impl Mirror {
                 for (k, h) in hs.into_iter().enumerate() {
                     let v = surface.origin(h);
                     let uv = surface.corner_uv(h);
-                    let source = look.carried.map(|c| (c, c.source(surface, h)));
+                    let source = look
+                        .carried
+                        .map(|c| (c, c.source(surface, h, &mut self.nearest)));
                     let [a, b, c, d] = source.map_or([0; 4], |(_, s)| s.key());
                     let key = [uv.x.to_bits(), uv.y.to_bits(), a, b, c, d];
                     corner[k] = self.acquire(v, key, chunk, uv, source);
