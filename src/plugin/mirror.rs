@@ -28,7 +28,7 @@ use crate::mesh::metrics::face_smallest_angle;
 use crate::mesh::{FaceId, SurfaceMesh, VertexId};
 use bevy::mesh::{Indices, Mesh, MeshAccessError, VertexAttributeValues};
 use glam::DVec3;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 
 /// No slot, triangle or chunk.
 const NONE: u32 = u32::MAX;
@@ -212,6 +212,88 @@ impl Tiles {
     }
 }
 
+/// Face slots per group of [`SmallestAngle`], and groups per group above.
+const GROUP: usize = 64;
+
+/// The smallest of the faces' smallest angles, kept over groups of face
+/// slots: a face whose angle changes marks its group, and an update takes
+/// the smallest again over the marked groups (64 slots each), then over their
+/// groups (64 groups each), then over those few. (A search tree keyed by
+/// angle, which this replaces, cost a few cache misses for each changed face
+/// on a mesh of a million triangles.)
+#[derive(Debug)]
+struct SmallestAngle {
+    /// Per face slot: its angle (NaN for none).
+    face: Blocks<f64>,
+    /// The smallest per 64 slots, and per 64 of those (NaN for none).
+    low: Blocks<f64>,
+    high: Vec<f64>,
+    /// Low groups marked since the last update.
+    marked: Vec<u32>,
+    /// The smallest of all, as of the last update (∞ for none).
+    smallest: f64,
+}
+
+impl Default for SmallestAngle {
+    fn default() -> Self {
+        Self {
+            face: Blocks::default(),
+            low: Blocks::default(),
+            high: Vec::new(),
+            marked: Vec::new(),
+            smallest: f64::INFINITY,
+        }
+    }
+}
+
+impl SmallestAngle {
+    fn grow_to(&mut self, faces: usize) {
+        self.face.grow_to(faces, f64::NAN);
+        self.low.grow_to(faces.div_ceil(GROUP), f64::NAN);
+        let high = self.low.len().div_ceil(GROUP);
+        if self.high.len() < high {
+            self.high.resize(high, f64::NAN);
+        }
+    }
+
+    /// Face slot `i` (within the length grown to) has angle `a` (NaN: none).
+    fn set(&mut self, i: usize, a: f64) {
+        if self.face[i].to_bits() != a.to_bits() {
+            self.face[i] = a;
+            self.marked.push((i / GROUP) as u32);
+        }
+    }
+
+    /// The smallest of `n` slots from `start` (`f64::min` passes over NaN).
+    fn least(values: impl Fn(usize) -> f64, start: usize, n: usize) -> f64 {
+        (start..start + n).map(values).fold(f64::NAN, f64::min)
+    }
+
+    fn update(&mut self) {
+        if self.marked.is_empty() {
+            return;
+        }
+        self.marked.sort_unstable();
+        self.marked.dedup();
+        let mut highs: Vec<usize> = Vec::new();
+        for &g in &self.marked {
+            let g = g as usize;
+            let n = GROUP.min(self.face.len() - g * GROUP);
+            self.low[g] = Self::least(|i| self.face[i], g * GROUP, n);
+            if highs.last() != Some(&(g / GROUP)) {
+                highs.push(g / GROUP);
+            }
+        }
+        self.marked.clear();
+        for h in highs {
+            let n = GROUP.min(self.low.len() - h * GROUP);
+            self.high[h] = Self::least(|i| self.low[i], h * GROUP, n);
+        }
+        let least = self.high.iter().copied().fold(f64::NAN, f64::min);
+        self.smallest = if least.is_nan() { f64::INFINITY } else { least };
+    }
+}
+
 /// Where the kernel mesh is in the chunks' buffers.
 #[derive(Debug)]
 pub(crate) struct Mirror {
@@ -230,11 +312,8 @@ pub(crate) struct Mirror {
     computed_normals: bool,
     /// Empty buffers for the carried attributes (a new chunk's).
     empty_extra: Vec<VertexAttributeValues>,
-    /// Per kernel face slot: the smallest angle it was written with (NaN for
-    /// none), and how many faces have each angle (keyed by the angle's bits,
-    /// which order as the angles do for angles ≥ 0).
-    angle_of_face: Blocks<f64>,
-    angles: BTreeMap<u64, u32>,
+    /// Per kernel face slot: the smallest angle it was written with.
+    angles: SmallestAngle,
     /// Marks for this update's faces and vertices (a face or vertex is seen
     /// when its mark equals `stamp`).
     face_mark: Blocks<u32>,
@@ -263,8 +342,7 @@ impl Mirror {
             tiles: Tiles::new(surface, per_chunk),
             computed_normals: look.carried.is_none_or(|c| !c.normals),
             empty_extra: look.carried.map_or(Vec::new(), Carried::empty_buffers),
-            angle_of_face: Blocks::default(),
-            angles: BTreeMap::new(),
+            angles: SmallestAngle::default(),
             face_mark: Blocks::default(),
             vertex_mark: Blocks::default(),
             stamp: 0,
@@ -351,10 +429,7 @@ impl Mirror {
     /// The smallest angle of the mesh as last written, in degrees (∞ when it
     /// has no triangle).
     pub(crate) fn smallest_angle_deg(&self) -> f64 {
-        self.angles
-            .keys()
-            .next()
-            .map_or(f64::INFINITY, |&bits| f64::from_bits(bits).to_degrees())
+        self.angles.smallest.to_degrees()
     }
 
     /// How many triangles the chunks hold.
@@ -423,15 +498,7 @@ impl Mirror {
                     self.touch(v, &mut touched);
                 }
             }
-            let old = std::mem::replace(&mut self.angle_of_face[i], f64::NAN);
-            if !old.is_nan() {
-                let key = old.to_bits();
-                let n = self.angles.get_mut(&key).expect("angle recorded");
-                *n -= 1;
-                if *n == 0 {
-                    self.angles.remove(&key);
-                }
-            }
+            self.angles.set(i, f64::NAN);
         }
         // Then the live ones take corners again and are (re)written; the
         // freed ones leave their chunk's index buffer (its last triangle
@@ -472,9 +539,7 @@ impl Mirror {
                     c.dirty_triangle(self.tri_of_face[i]);
                 }
                 // (max: a degenerate triangle's NaN counts as 0.)
-                let angle = face_smallest_angle(surface, f).max(0.0);
-                self.angle_of_face[i] = angle;
-                *self.angles.entry(angle.to_bits()).or_insert(0) += 1;
+                self.angles.set(i, face_smallest_angle(surface, f).max(0.0));
             } else if self.tri_of_face[i] != NONE {
                 let t = self.tri_of_face[i] as usize;
                 let c = &mut self.chunks[self.chunk_of_face[i] as usize];
@@ -498,6 +563,7 @@ impl Mirror {
                 self.write_vertex(surface, v, look);
             }
         }
+        self.angles.update();
     }
 
     /// Makes the per-handle tables as long as the mesh's handle ranges.
@@ -506,7 +572,7 @@ impl Mirror {
         self.tri_of_face.grow_to(faces, NONE);
         self.chunk_of_face.grow_to(faces, NONE);
         self.corners.grow_to(faces, [NONE; 3]);
-        self.angle_of_face.grow_to(faces, f64::NAN);
+        self.angles.grow_to(faces);
         self.face_mark.grow_to(faces, 0);
         let vertices = surface.vertex_capacity();
         self.first.grow_to(vertices, NO_SLOT);
@@ -1112,6 +1178,47 @@ mod tests {
                 "{per_step} chunk writes per changing step, of {chunks} chunks"
             );
         }
+    }
+
+    #[test]
+    fn the_smallest_angle_kept_in_groups_is_the_smallest_of_every_face_slot_after_each_update() {
+        let mut rng = crate::mesh::generate::SplitMix64(9);
+        let mut kept = SmallestAngle::default();
+        let mut all: Vec<f64> = Vec::new();
+        let least = |all: &[f64]| {
+            all.iter()
+                .copied()
+                .filter(|a| !a.is_nan())
+                .fold(f64::INFINITY, f64::min)
+        };
+        for round in 0..400 {
+            // Faces are made (past two levels of groups), changed and freed.
+            let len = (all.len() + (rng.next_u64() % 64) as usize).min(20_000);
+            kept.grow_to(len);
+            all.resize(len, f64::NAN);
+            for _ in 0..(rng.next_u64() % 40) {
+                let i = (rng.next_u64() % len.max(1) as u64) as usize;
+                if i < len {
+                    let a = if rng.next_u64().is_multiple_of(4) {
+                        f64::NAN
+                    } else {
+                        rng.next_f64()
+                    };
+                    kept.set(i, a);
+                    all[i] = a;
+                }
+            }
+            kept.update();
+            assert_eq!(kept.smallest, least(&all), "round {round}");
+        }
+        assert!(all.len() > 2 * GROUP * GROUP);
+        // Freeing the smallest gives the next.
+        let i = (0..all.len()).find(|&i| all[i] == least(&all)).unwrap();
+        kept.set(i, f64::NAN);
+        all[i] = f64::NAN;
+        kept.update();
+        assert_eq!(kept.smallest, least(&all));
+        assert_eq!(SmallestAngle::default().smallest, f64::INFINITY);
     }
 
     #[test]
