@@ -79,7 +79,7 @@ const NEAR_PARALLEL: f64 = 0.999;
 /// box's axes (the hull's own box), the crossings of every pair of points
 /// with them and the normal of every three points, with the hull's extent
 /// along each, worked out once. Enough for every hull of up to four points,
-/// degenerate or not; an axis within [`NEAR_PARALLEL`] of one already kept
+/// degenerate or not; an axis within about 2.6° of one already kept
 /// (a sweep's four face normals are nearly one when the blade moves a
 /// little) is left out, so a box just off the hull may be called met, but
 /// a box the hull meets never is called apart.
