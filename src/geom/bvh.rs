@@ -393,26 +393,15 @@ impl Bvh {
 
     /// Calls `f` with every item whose (fattened) box overlaps `aabb`.
     pub fn query(&self, aabb: Aabb, mut f: impl FnMut(u32)) {
-        if self.root == NULL {
-            return;
-        }
-        let mut stack = Stack::new(self.root);
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            if !node.aabb.overlaps(aabb) {
-                continue;
-            }
-            if node.child[0] == NULL {
-                f(node.item);
-            } else {
-                stack.push(node.child[0]);
-                stack.push(node.child[1]);
-            }
-        }
+        self.any(aabb, |i| {
+            f(i);
+            false
+        });
     }
 
     /// Whether `f` holds for some item whose (fattened) box overlaps `aabb`,
-    /// asked of them in [`Bvh::query`]'s order until one does.
+    /// asked of them in [`Bvh::query`]'s order (the tree's, depth first)
+    /// until one does.
     pub fn any(&self, aabb: Aabb, mut f: impl FnMut(u32) -> bool) -> bool {
         if self.root == NULL {
             return false;
