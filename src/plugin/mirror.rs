@@ -121,6 +121,7 @@ impl Chunk {
         self.changed = true;
         if self.synced {
             self.dirty.push(s);
+            self.bound_dirt();
         }
     }
 
@@ -129,6 +130,17 @@ impl Chunk {
         self.changed = true;
         if self.synced {
             self.dirty_triangles.push(t);
+            self.bound_dirt();
+        }
+    }
+
+    /// More written since the last write than the chunk holds (its mesh has
+    /// not been written for a while): the next write is whole, and the
+    /// lists stop growing.
+    fn bound_dirt(&mut self) {
+        if self.dirty.len() + self.dirty_triangles.len() > self.slots.len() + self.face_of_tri.len()
+        {
+            self.unsync();
         }
     }
 
