@@ -110,14 +110,6 @@ impl ReferenceSurface {
         }
     }
 
-    /// Among the triangles nearest `p` (within a millionth of h̄ of the
-    /// nearest), the one nearest `toward`, with the point of it nearest `p`:
-    /// for a point on an edge or at a vertex of the surface, the triangle on
-    /// the side of `toward`.
-    pub fn closest_toward(&self, p: DVec3, toward: DVec3) -> Closest {
-        self.toward(&self.nearest(p), toward)
-    }
-
     /// The triangles nearest `p` (within a millionth of h̄ of the nearest),
     /// for [`ReferenceSurface::toward`]: found once for a point that several
     /// faces ask about.
@@ -147,10 +139,11 @@ impl ReferenceSurface {
         }
     }
 
-    /// Of the triangles `near`, the one nearest `toward` (the first in the
-    /// search's order of equally near ones), with the point of it nearest
-    /// the point asked about ([`Closest::triangle`] is `usize::MAX` when
-    /// there is none).
+    /// Of the triangles `near` (those nearest a point `p`), the one nearest
+    /// `toward` (the first in the search's order of equally near ones), with
+    /// the point of it nearest `p`: for a point on an edge or at a vertex of
+    /// the surface, the triangle on the side of `toward`
+    /// ([`Closest::triangle`] is `usize::MAX` when there is none).
     pub fn toward(&self, near: &Nearest, toward: DVec3) -> Closest {
         let mut best: Option<(f64, u32)> = None;
         for &i in &near.triangles {
