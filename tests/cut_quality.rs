@@ -481,3 +481,47 @@ fn an_entry_near_a_boundary_node_slides_that_node_there_instead_of_adding_one() 
         assert_eq!(c.mesh().vertex_count(), before + usize::from(!slides));
     }
 }
+
+#[test]
+fn a_blade_along_a_column_of_the_bell_s_nodes_does_not_zigzag_between_them() {
+    use bevy_incision::cut::replay_blade;
+    use bevy_incision::cut::trajectory::Trajectory;
+    // A vertical blade drawn along y a little beside a column of bell:14's
+    // lattice (x = 0 and x = ±2/7): the active node snaps to the column's
+    // nodes near the crest, which it may not remove. With the paper's
+    // method a split between two of them, on the path a few hundredths of
+    // h off the column, leaves triangles of 150° and more; with ours the
+    // incision goes straight from node to node where the path stays within
+    // the bend tolerance of that chord, and no farther than h/4 from it.
+    for x in [0.018, -0.022, 0.031, 2.0 / 7.0 + 0.02, -2.0 / 7.0 - 0.015] {
+        let stroke: Vec<(DVec3, DVec3)> = (0..=120)
+            .map(|i| {
+                let y = -1.2 + 2.4 * i as f64 / 120.0;
+                (DVec3::new(x, y, 2.0), DVec3::new(x, y, -0.5))
+            })
+            .collect();
+        let t = Trajectory::blades(vec![stroke]);
+        let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
+        let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+        let a = replay_blade(&mut paper, &t, true, |_, _| {});
+        let b = replay_blade(&mut ours, &t, true, |_, _| {});
+        assert!(a.valid && b.valid, "x = {x}: {a:?} / {b:?}");
+        let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
+        println!(
+            "x = {x:.3}: paper {pa:.1?}, ours {pb:.1?}, away from the ends {:.1?}",
+            b.cut_angles_away_deg
+        );
+        // Without the chord rule ours left 158–163° at three of these.
+        // Beside the crest's column (x = 0), where the active node snaps
+        // to every node, ours left 159–163° before the chord rule.
+        if x.abs() < 0.1 {
+            assert!(pb.1 <= 141.0, "x = {x}: paper {pa:?}, ours {pb:?}");
+        }
+        assert!(
+            pb.1 <= pa.1 && pb.0 >= pa.0,
+            "x = {x}: paper {pa:?}, ours {pb:?}"
+        );
+        assert!(b.hausdorff_over_h.unwrap() <= 0.25, "x = {x}: {b:?}");
+        assert!(b.end_triangles <= a.end_triangles, "x = {x}: {a:?} / {b:?}");
+    }
+}

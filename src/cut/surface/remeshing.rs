@@ -210,7 +210,10 @@ impl SurfaceCutter {
     /// h̄/2 of the incision's last split, that split is taken back (its two
     /// nodes are contracted into `a`), so the incision goes straight from
     /// the node before to the snapped node instead of through two nodes a
-    /// few hundredths of h̄ apart, with slivers between them.
+    /// few hundredths of h̄ apart, with slivers between them. So is a split
+    /// farther from `a` that the incision does not need
+    /// ([`SurfaceCutter::split_not_needed`]): where the blade runs beside a
+    /// row of nodes it snaps to, the incision goes from node to node.
     fn undo_split_next_to(&mut self, a: VertexId) {
         if self.params.bend_tolerance.is_none()
             || !matches!(self.inc().phase, SurfacePhase::Incising { .. })
@@ -233,7 +236,11 @@ impl SurfaceCutter {
                 .realized
                 .last()
                 .is_some_and(|&x| (x - split_at).length() <= 1e-9 + 1e-3 * self.h_mean);
-        if !is_last_split || (p1 - pa).length() >= gap || (p2 - pa).length() >= gap {
+        if !is_last_split {
+            return;
+        }
+        let next_to = (p1 - pa).length() < gap && (p2 - pa).length() < gap;
+        if !next_to && !self.split_not_needed(rec.realized[rec.realized.len() - 2], split_at, pa) {
             return;
         }
         if self.mesh.can_collapse(quad.bi).is_err() {
@@ -248,6 +255,21 @@ impl SurfaceCutter {
             self.mesh.collapse(bo.twin());
         }
         self.incisions[id.index()].realized.pop();
+    }
+
+    /// Whether the incision could go straight from its node `before` the
+    /// last split (at `split_at`) to the snapped node at `pa`: the split and
+    /// the stored path since it lie within `bend_tolerance` of that chord,
+    /// which lies on the surface ([`SurfaceCutter::chord_serves`]).
+    fn split_not_needed(&self, before: DVec3, split_at: DVec3, pa: DVec3) -> bool {
+        let off = |p: DVec3| crate::geom::point_segment_distance(p, before, pa).0;
+        let path_off = match &self.inc().phase {
+            SurfacePhase::Puncture { path, .. } | SurfacePhase::Incising { path, .. } => {
+                path.iter().map(|q| off(q.at)).fold(0.0, f64::max)
+            }
+            _ => 0.0,
+        };
+        self.chord_serves(off(split_at).max(path_off), before, pa)
     }
 
     fn set_active(&mut self, n: VertexId) {

@@ -123,6 +123,18 @@ impl SurfaceCutter {
         if legal && stray.is_none_or(|(d, _)| d <= limit) {
             return false;
         }
+        // Our addition: between two nodes the active node snapped to, a
+        // chord on the surface that the path keeps near needs no split.
+        if legal
+            && self.inc().snapped == Some(a)
+            && self.chord_serves(
+                beside_chord(path, back.at, m.position(a)),
+                back.at,
+                m.position(a),
+            )
+        {
+            return false;
+        }
         let tip = PathPoint {
             at: m.position(a),
             uv: m.vertex_uv(a),
@@ -223,6 +235,44 @@ fn path_crossing(
         }
     }
     None
+}
+
+impl SurfaceCutter {
+    /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
+    /// method): the path strays from the chord `from`–`to` of the cut edges
+    /// by `stray`, more than `flip_deviation` maybe, but no more than
+    /// `bend_tolerance`, and the chord itself lies within `flip_deviation`
+    /// of the surface. Then no split is needed there: the incision is on the
+    /// surface and follows the path within the tolerance. Where the blade
+    /// runs beside a row of nodes it snaps to (a column of the bell's
+    /// lattice), a split between two of them made the incision zigzag, with
+    /// triangles of 150° and more between.
+    pub(super) fn chord_serves(&self, stray: f64, from: DVec3, to: DVec3) -> bool {
+        let Some(t) = self.params.bend_tolerance else {
+            return false;
+        };
+        let limit = self.params.flip_deviation * self.h_mean;
+        stray <= t * self.h_mean
+            && [0.25, 0.5, 0.75]
+                .iter()
+                .all(|&s| self.reference.within(from.lerp(to, s), limit))
+    }
+}
+
+/// How far the points of `path` that lie beside the chord `from`–`to`
+/// (their projection onto its line falls inside it) stray from it. After a
+/// snap the stored path may begin before `from`, where the incision went
+/// through other nodes.
+fn beside_chord(path: &[PathPoint], from: DVec3, to: DVec3) -> f64 {
+    let d = to - from;
+    let len2 = d.length_squared();
+    if len2 == 0.0 {
+        return 0.0;
+    }
+    path.iter()
+        .filter(|p| (0.0..=1.0).contains(&((p.at - from).dot(d) / len2)))
+        .map(|p| geom::point_segment_distance(p.at, from, to).0)
+        .fold(0.0, f64::max)
 }
 
 /// The inner point of `path` farthest from the chord `from`–`to`: its
