@@ -433,8 +433,9 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
 #[test]
 fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
     use bevy_incision::cut::replay_blade;
-    // The bell set-ups do not meet issue 11's targets yet (the thin triangles
-    // lie between incision nodes); ours must still not lose to the paper's
+    // The bell set-ups do not meet issue 11's angle targets yet (the thin
+    // triangles lie where flips would move the coarse bell more than
+    // flip_deviation); ours must still not lose to the paper's
     // method there: a better worst angle, no more triangles, and close to the
     // surface.
     for name in [
@@ -452,6 +453,12 @@ fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
         let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
         assert!(pb.0 >= pa.0, "{name}: paper {pa:?}, ours {pb:?}");
         assert!(b.end_triangles <= a.end_triangles, "{name}: {a:?} / {b:?}");
+        // Issue 11's path target is met on the paper's bell and the tilted
+        // blade (the tilted blade strayed 0.31 h when the active node
+        // snapped to nodes up to h/3 away).
+        if name == "fig5_19.json" || name == "bell_tilted.json" {
+            assert!(b.hausdorff_over_h.unwrap() <= 0.25, "{name}: {b:?}");
+        }
         // Within 0.1 h of the surface before cutting, as every surface cut
         // (tests/surface_cutter.rs); the paper's method is within 0.08 here.
         assert!(

@@ -12,6 +12,17 @@ use crate::mesh::delaunay::legalize;
 use glam::DVec3;
 use restrictions::separates_active;
 
+/// The part of `eps_edge` within which the active node snaps to a node it
+/// may not remove (our addition; [`SurfaceCutter::beyond_snap`]): 0.28 h̄ at
+/// the default `eps_edge` of h̄/3. Chosen from runs on the bell: from 0.27
+/// to 0.29 h̄ the tilted blade stays within h̄/4 of its path (0.19–0.20 h̄)
+/// and every other bell set-up is as good or better; at h̄/4 the tilted
+/// blade's upper incision exits into its own cut beside a node and leaves a
+/// 1.5° triangle; from 0.31 h̄ it strays 0.31 h̄ as with the whole of
+/// `eps_edge`. Passing every node beyond 0.19 h̄ (¾ of the bend tolerance)
+/// made a blade drawn along a row of the bell stick beside one.
+const SNAP_FRACTION: f64 = 0.85;
+
 impl SurfaceCutter {
     /// The remeshing after a sub-move of active node `a` by `dir`: flips,
     /// removal of close nodes, the entry fix-up when due, incision splits and
@@ -171,6 +182,9 @@ impl SurfaceCutter {
             tried.push(n);
             let at = self.mesh.position(n);
             if !self.removal_keeps_shape(n) {
+                if self.beyond_snap(a, n) {
+                    continue;
+                }
                 if let Some(h) = self.mesh.find_halfedge(a, n)
                     && self.mesh.can_collapse(h).is_ok()
                 {
@@ -203,6 +217,20 @@ impl SurfaceCutter {
                 self.legalize_around(report, a);
             }
         }
+    }
+
+    /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
+    /// method): the active node `a` snaps only to a node within
+    /// [`SNAP_FRACTION`] of `eps_edge`, not the whole of it. The incision
+    /// goes through the node it snaps to, so the node's distance from the
+    /// active node (on the path) is how far the incision may stray from the
+    /// path there: on the tilted blade over the bell, nodes of the crest
+    /// snapped to at up to h̄/3 took it 0.31 h̄ from the path. A node in
+    /// between is passed, or snapped to when the active node comes nearer.
+    fn beyond_snap(&self, a: VertexId, n: VertexId) -> bool {
+        self.params.bend_tolerance.is_some()
+            && (self.mesh.position(a) - self.mesh.position(n)).length()
+                > SNAP_FRACTION * self.params.eps_edge * self.scale_at(a)
     }
 
     /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
