@@ -431,6 +431,32 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
 }
 
 #[test]
+fn figure_5_19_meets_every_target_of_issue_11() {
+    use bevy_incision::cut::{BladeCutter, replay_blade};
+    // The paper's bell and its two strokes (the second over the crest and
+    // across the first): 20° to 130° away from the incisions' ends, 10° near
+    // them, within h/4 of the path, at most the paper's growth and a fifth
+    // of subdivision's.
+    let t = trajectory("fig5_19.json");
+    let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
+    let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+    let mut sub = SubdivisionCutter::new(bell(14));
+    let a = replay_blade(&mut paper, &t, true, |_, _| {});
+    let s = replay_blade(&mut ours, &t, true, |_, _| {});
+    let b = replay_blade(&mut sub as &mut dyn BladeCutter, &t, true, |_, _| {});
+    assert!(s.valid, "{s:?}");
+    let (lo, hi) = s.cut_angles_away_deg.unwrap();
+    assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
+    assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
+    assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
+    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    assert!(
+        grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
+        "{s:?} / {a:?} / {b:?}"
+    );
+}
+
+#[test]
 fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
     use bevy_incision::cut::replay_blade;
     // The bell set-ups do not meet issue 11's angle targets yet (the thin

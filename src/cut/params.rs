@@ -51,6 +51,16 @@ pub struct CutParams {
     /// is removed only when it lies within twice this of the triangles that
     /// replace it. Flips on a curved surface change its shape; this keeps the
     /// change small. 0 in the plane.
+    ///
+    /// 0.06 by default, 0.03 in [`CutParams::paper`] (our first bound, which
+    /// the paper's method as we run it keeps). The looser bound leaves better
+    /// shaped cuts on a coarse curved mesh, where the stricter one forbids
+    /// most flips near the cut: on 40 random wavy strokes over `bell:22` the
+    /// mean smallest cut angle goes from 11.6° to 17.9°, the mean largest
+    /// from 143.8° to 122.2°, the strokes within h̄/4 of their path from 90%
+    /// to 95%, the mean growth from +24.4 to +16.8 triangles, and the
+    /// largest distance from the surface before cutting from 0.072 h̄ to
+    /// 0.090 h̄.
     #[serde(default = "default_flip_deviation")]
     pub flip_deviation: f64,
     /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however
@@ -98,7 +108,7 @@ fn default_relaxation() -> usize {
 }
 
 fn default_flip_deviation() -> f64 {
-    0.03
+    0.06
 }
 
 fn default_min_submove() -> f64 {
@@ -128,13 +138,15 @@ impl CutParams {
     /// The paper's method as it is written: the defaults with our additions
     /// to the cut's quality (issue 11: relaxation behind the scalpel, the
     /// path followed at its bends, boundary nodes slid to entry and exit
-    /// points) turned off. For reproducing the paper's
+    /// points) turned off, and flips on a curved surface held to the
+    /// stricter `flip_deviation` of 0.03 h̄. For reproducing the paper's
     /// figures and measuring what the additions give.
     pub fn paper() -> Self {
         Self {
             relaxation: 0,
             bend_tolerance: None,
             boundary_slide: None,
+            flip_deviation: 0.03,
             ..Self::default()
         }
     }

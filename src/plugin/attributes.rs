@@ -527,9 +527,9 @@ pub(crate) fn append(to: &mut V, from: &V) {
 }
 
 macro_rules! patch_arms {
-    ($to:ident, $from:ident, $dirty:ident; $($v:ident),*) => {
+    ($to:ident, $from:ident, $dirty:ident, $held:ident; $($v:ident),*) => {
         match ($to, $from) {
-            $((V::$v(d), V::$v(s)) => patch_slice(d, s, $dirty),)*
+            $((V::$v(d), V::$v(s)) => patch_slice(d, s, $dirty, $held),)*
             _ => false,
         }
     };
@@ -538,10 +538,16 @@ macro_rules! patch_arms {
 /// Brings `to`, an earlier copy of `from` that has since changed only at
 /// the elements `dirty` and by growing, up to date: the new tail appended
 /// and the dirty elements copied. False, with `to` left as it was, when
-/// `to` is longer than `from` (not such a copy).
-pub(crate) fn patch_slice<T: Copy>(to: &mut Vec<T>, from: &[T], dirty: &[u32]) -> bool {
+/// `to` does not hold the `held` elements of that copy or is longer than
+/// `from` (not such a copy).
+pub(crate) fn patch_slice<T: Copy>(
+    to: &mut Vec<T>,
+    from: &[T],
+    dirty: &[u32],
+    held: usize,
+) -> bool {
     let old = to.len();
-    if old > from.len() {
+    if old != held || old > from.len() {
         return false;
     }
     to.extend_from_slice(&from[old..]);
@@ -555,6 +561,6 @@ pub(crate) fn patch_slice<T: Copy>(to: &mut Vec<T>, from: &[T], dirty: &[u32]) -
 }
 
 /// [`patch_slice`] for attribute buffers (false too for another format).
-pub(crate) fn patch(to: &mut V, from: &V, dirty: &[u32]) -> bool {
-    each_variant!(patch_arms, to, from, dirty)
+pub(crate) fn patch(to: &mut V, from: &V, dirty: &[u32], held: usize) -> bool {
+    each_variant!(patch_arms, to, from, dirty, held)
 }

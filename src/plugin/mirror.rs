@@ -111,6 +111,10 @@ struct Chunk {
     /// (a frame of a cut rewrites a few dozen vertices of a chunk of
     /// thousands). False until the first write, and after a posed one.
     synced: bool,
+    /// How many Bevy vertices and indices its mesh held after the last
+    /// write: a mesh with other lengths is not in sync, whatever `synced`
+    /// says (someone else replaced it).
+    held: [usize; 2],
     dirty: Vec<u32>,
     dirty_triangles: Vec<u32>,
 }
@@ -157,10 +161,11 @@ impl Chunk {
             && few
             && self
                 .buffers
-                .patch(mesh, carried, &self.dirty, &self.dirty_triangles)?;
+                .patch(mesh, carried, &self.dirty, &self.dirty_triangles, self.held)?;
         if !patched {
             self.buffers.clone().put(mesh, carried)?;
         }
+        self.held = [self.buffers.positions.len(), self.buffers.indices.len()];
         self.synced = true;
         self.dirty.clear();
         self.dirty_triangles.clear();
@@ -467,6 +472,7 @@ impl Mirror {
             face_of_tri: Vec::new(),
             changed: true,
             synced: false,
+            held: [0; 2],
             dirty: Vec::new(),
             dirty_triangles: Vec::new(),
         });
@@ -826,6 +832,7 @@ impl Buffers {
         carried: Option<&Carried>,
         dirty: &[u32],
         dirty_triangles: &[u32],
+        [vertices, indices]: [usize; 2],
     ) -> Result<bool, MeshAccessError> {
         use super::attributes::{patch, patch_slice};
         use VertexAttributeValues as V;
@@ -835,7 +842,7 @@ impl Buffers {
             return Ok(false);
         }
         let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_POSITION)? {
-            Some(V::Float32x3(to)) => patch_slice(to, &self.positions, dirty),
+            Some(V::Float32x3(to)) => patch_slice(to, &self.positions, dirty, vertices),
             _ => false,
         };
         if !fits {
@@ -843,7 +850,7 @@ impl Buffers {
         }
         if let Some(normals) = &self.normals {
             let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_NORMAL)? {
-                Some(V::Float32x3(to)) => patch_slice(to, normals, dirty),
+                Some(V::Float32x3(to)) => patch_slice(to, normals, dirty, vertices),
                 _ => false,
             };
             if !fits {
@@ -851,7 +858,7 @@ impl Buffers {
             }
         }
         let fits = match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_UV_0)? {
-            Some(V::Float32x2(to)) => patch_slice(to, &self.uvs, dirty),
+            Some(V::Float32x2(to)) => patch_slice(to, &self.uvs, dirty, vertices),
             _ => false,
         };
         if !fits {
@@ -859,7 +866,7 @@ impl Buffers {
         }
         for (id, from) in carried.into_iter().flat_map(Carried::ids).zip(&self.extra) {
             let fits = match mesh.try_attribute_mut_option(id.id)? {
-                Some(to) => patch(to, from, dirty),
+                Some(to) => patch(to, from, dirty, vertices),
                 None => false,
             };
             if !fits {
@@ -869,6 +876,9 @@ impl Buffers {
         let Some(Indices::U32(to)) = mesh.try_indices_mut_option()? else {
             return Ok(false);
         };
+        if to.len() != indices {
+            return Ok(false);
+        }
         // Triangles leave from the end of the index buffer.
         to.truncate(self.indices.len());
         let old = to.len();

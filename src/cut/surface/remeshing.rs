@@ -12,17 +12,6 @@ use crate::mesh::delaunay::legalize;
 use glam::DVec3;
 use restrictions::separates_active;
 
-/// The part of `eps_edge` within which the active node snaps to a node it
-/// may not remove (our addition; [`SurfaceCutter::beyond_snap`]): 0.28 h̄ at
-/// the default `eps_edge` of h̄/3. Chosen from runs on the bell: from 0.27
-/// to 0.29 h̄ the tilted blade stays within h̄/4 of its path (0.19–0.20 h̄)
-/// and every other bell set-up is as good or better; at h̄/4 the tilted
-/// blade's upper incision exits into its own cut beside a node and leaves a
-/// 1.5° triangle; from 0.31 h̄ it strays 0.31 h̄ as with the whole of
-/// `eps_edge`. Passing every node beyond 0.19 h̄ (¾ of the bend tolerance)
-/// made a blade drawn along a row of the bell stick beside one.
-const SNAP_FRACTION: f64 = 0.85;
-
 impl SurfaceCutter {
     /// The remeshing after a sub-move of active node `a` by `dir`: flips,
     /// removal of close nodes, the entry fix-up when due, incision splits and
@@ -221,16 +210,17 @@ impl SurfaceCutter {
 
     /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
     /// method): the active node `a` snaps only to a node within
-    /// [`SNAP_FRACTION`] of `eps_edge`, not the whole of it. The incision
-    /// goes through the node it snaps to, so the node's distance from the
-    /// active node (on the path) is how far the incision may stray from the
-    /// path there: on the tilted blade over the bell, nodes of the crest
-    /// snapped to at up to h̄/3 took it 0.31 h̄ from the path. A node in
-    /// between is passed, or snapped to when the active node comes nearer.
+    /// `bend_tolerance` of it, not within the whole of `eps_edge`. The
+    /// incision goes through the node it snaps to, so that node's distance
+    /// from the active node (on the path) is about how far the incision
+    /// strays from the path there: on the tilted blade over the bell, nodes
+    /// of the crest snapped to at up to h̄/3 took it 0.31 h̄ from the path. A
+    /// node farther away is passed, or snapped to when the active node comes
+    /// nearer.
     fn beyond_snap(&self, a: VertexId, n: VertexId) -> bool {
-        self.params.bend_tolerance.is_some()
-            && (self.mesh.position(a) - self.mesh.position(n)).length()
-                > SNAP_FRACTION * self.params.eps_edge * self.scale_at(a)
+        self.params.bend_tolerance.is_some_and(|t| {
+            (self.mesh.position(a) - self.mesh.position(n)).length() > t * self.scale_at(a)
+        })
     }
 
     /// Our addition (issue 11, with `bend_tolerance`; off in the paper's
@@ -268,7 +258,7 @@ impl SurfaceCutter {
             return;
         }
         let next_to = (p1 - pa).length() < gap && (p2 - pa).length() < gap;
-        if !next_to && !self.split_not_needed(rec.realized[rec.realized.len() - 2], split_at, pa) {
+        if !next_to && !self.split_not_needed(a, rec.realized[rec.realized.len() - 2], split_at) {
             return;
         }
         if self.mesh.can_collapse(quad.bi).is_err() {
@@ -286,10 +276,14 @@ impl SurfaceCutter {
     }
 
     /// Whether the incision could go straight from its node `before` the
-    /// last split (at `split_at`) to the snapped node at `pa`: the split and
-    /// the stored path since it lie within `bend_tolerance` of that chord,
-    /// which lies on the surface ([`SurfaceCutter::chord_serves`]).
-    fn split_not_needed(&self, before: DVec3, split_at: DVec3, pa: DVec3) -> bool {
+    /// last split (at `split_at`) to the snapped node `a`: the split and the
+    /// stored path since it lie within `bend_tolerance` of that chord, which
+    /// lies on the surface ([`SurfaceCutter::chord_serves`]) and is no longer
+    /// than two edges (a longer cut edge fails the Delaunay test and is split
+    /// again at once, about where it was: on Figure 5.13 that left a 174°
+    /// triangle).
+    fn split_not_needed(&self, a: VertexId, before: DVec3, split_at: DVec3) -> bool {
+        let pa = self.mesh.position(a);
         let off = |p: DVec3| crate::geom::point_segment_distance(p, before, pa).0;
         let path_off = match &self.inc().phase {
             SurfacePhase::Puncture { path, .. } | SurfacePhase::Incising { path, .. } => {
@@ -297,7 +291,8 @@ impl SurfaceCutter {
             }
             _ => 0.0,
         };
-        self.chord_serves(off(split_at).max(path_off), before, pa)
+        (pa - before).length() <= 2.0 * self.scale_at(a)
+            && self.chord_serves(off(split_at).max(path_off), before, pa)
     }
 
     fn set_active(&mut self, n: VertexId) {
