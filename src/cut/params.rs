@@ -55,12 +55,12 @@ pub struct CutParams {
     /// 0.06 by default, 0.03 in [`CutParams::paper`] (our first bound, which
     /// the paper's method as we run it keeps). The looser bound leaves better
     /// shaped cuts on a coarse curved mesh, where the stricter one forbids
-    /// most flips near the cut: on 40 random wavy strokes over `bell:22` the
-    /// mean smallest cut angle goes from 11.6° to 17.9°, the mean largest
-    /// from 143.8° to 122.2°, the strokes within h̄/4 of their path from 90%
-    /// to 95%, the mean growth from +24.4 to +16.8 triangles, and the
-    /// largest distance from the surface before cutting from 0.072 h̄ to
-    /// 0.090 h̄.
+    /// most flips near the cut: on 40 random wavy strokes over `bell:22`
+    /// (`examples/random_strokes.rs`) the mean smallest cut angle goes from
+    /// 11.8° to 17.9°, the mean largest from 143.2° to 122.2°, the strokes
+    /// within h̄/4 of their path from 90% to 95%, the mean growth from +24.3
+    /// to +16.8 triangles, and the largest distance from the surface before
+    /// cutting from 0.072 h̄ to 0.090 h̄.
     #[serde(default = "default_flip_deviation")]
     pub flip_deviation: f64,
     /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however

@@ -1,0 +1,140 @@
+//! Cut quality on strokes no test was tuned to: seeded random wavy strokes of
+//! a vertical blade across `bell:N`, each on a fresh bell, every step
+//! validated. Prints one JSON line: the mean smallest and largest angle of
+//! the triangles each cut made or changed away from the incisions' ends,
+//! the share of strokes meeting issue 11's targets, the mean Hausdorff
+//! distance between path and incision over h̄, the mean growth and the
+//! largest distance from the surface before cutting over h̄.
+//!
+//! ```sh
+//! cargo run --release --example random_strokes -- --bell 22 --strokes 40
+//! cargo run --release --example random_strokes -- --bell 22 --flip-deviation 0.03
+//! ```
+//!
+//! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
+//! parameter (a fraction of h̄) on whichever method is asked for.
+
+use bevy_incision::cut::trajectory::Trajectory;
+use bevy_incision::cut::{CutParams, ReplayStats, SurfaceCutter, replay_blade};
+use bevy_incision::mesh::generate::{SplitMix64, bell};
+use glam::{DVec2, DVec3};
+use std::process::ExitCode;
+
+const USAGE: &str =
+    "usage: random_strokes [--bell N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("random_strokes: {e}\n{USAGE}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
+        match a.as_str() {
+            "--bell" => {
+                n = value("a size")?
+                    .parse()
+                    .map_err(|e| format!("--bell: {e}"))?
+            }
+            "--strokes" => {
+                strokes = value("a count")?
+                    .parse()
+                    .map_err(|e| format!("--strokes: {e}"))?
+            }
+            "--seed" => {
+                seed = value("a seed")?
+                    .parse()
+                    .map_err(|e| format!("--seed: {e}"))?
+            }
+            "--paper" => paper = true,
+            "--flip-deviation" => {
+                let f: f64 = value("a fraction of h")?
+                    .parse()
+                    .map_err(|e| format!("--flip-deviation: {e}"))?;
+                if !(f.is_finite() && f >= 0.0) {
+                    return Err(format!(
+                        "--flip-deviation {f}: expected a non-negative number"
+                    ));
+                }
+                flip = Some(f);
+            }
+            _ => return Err(format!("unknown argument {a}")),
+        }
+    }
+    if n < 2 || strokes == 0 {
+        return Err("--bell needs at least 2 and --strokes at least 1".into());
+    }
+    let mut params = if paper {
+        CutParams::paper()
+    } else {
+        CutParams::default()
+    };
+    if let Some(f) = flip {
+        params.flip_deviation = f;
+    }
+    let mut rng = SplitMix64(seed);
+    let mut rows: Vec<ReplayStats> = Vec::new();
+    for k in 0..strokes {
+        let t = Trajectory::blades(vec![wavy_stroke(&mut rng)]);
+        let mut c = SurfaceCutter::new(bell(n), params);
+        let s = replay_blade(&mut c, &t, true, |_, _| {});
+        if let Some(reason) = &s.invalid_reason {
+            return Err(format!(
+                "stroke {k} (seed {seed}) left an invalid mesh: {reason}"
+            ));
+        }
+        if s.cut_angles_away_deg.is_some() {
+            rows.push(s);
+        }
+    }
+    let m = rows.len().max(1) as f64;
+    let away = |r: &ReplayStats| r.cut_angles_away_deg.unwrap_or((0.0, 0.0));
+    let mean = |f: &dyn Fn(&ReplayStats) -> f64| rows.iter().map(f).sum::<f64>() / m;
+    let share = |f: &dyn Fn(&ReplayStats) -> bool| rows.iter().filter(|r| f(r)).count() as f64 / m;
+    let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
+    println!(
+        "{{\"mesh\": \"bell:{n}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}}}",
+        if paper { "paper" } else { "ours" },
+        params.flip_deviation,
+        rows.len(),
+        mean(&|r| away(r).0),
+        worst,
+        mean(&|r| away(r).1),
+        share(&|r| away(r).0 >= 20.0),
+        share(&|r| away(r).1 <= 130.0),
+        share(&|r| r.hausdorff_over_h.is_some_and(|h| h <= 0.25)),
+        mean(&|r| r.hausdorff_over_h.unwrap_or(0.0)),
+        mean(&|r| r.end_triangles as f64 - r.start_triangles as f64),
+        rows.iter()
+            .map(|r| r.max_surface_deviation_over_h)
+            .fold(0.0, f64::max),
+    );
+    Ok(())
+}
+
+/// A stroke of a vertical blade across the bell ([-1, 1]²): a random
+/// direction and offset from the centre, waving about its line with a
+/// random amplitude (up to an eighth of the bell) and wavelength.
+fn wavy_stroke(rng: &mut SplitMix64) -> Vec<(DVec3, DVec3)> {
+    let angle = rng.next_f64() * std::f64::consts::TAU;
+    let offset = (rng.next_f64() - 0.5) * 1.2;
+    let amplitude = rng.next_f64() * 0.25;
+    let waves = 0.5 + rng.next_f64() * 2.0;
+    let d = DVec2::new(angle.cos(), angle.sin());
+    let across = d.perp();
+    (0..=150)
+        .map(|i| {
+            let s = -1.6 + 3.2 * i as f64 / 150.0;
+            let p = d * s + across * (offset + amplitude * (waves * s * 3.0).sin());
+            (DVec3::new(p.x, p.y, 2.0), DVec3::new(p.x, p.y, -0.5))
+        })
+        .collect()
+}
