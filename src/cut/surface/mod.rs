@@ -550,6 +550,15 @@ impl SurfaceCutter {
         self.cur = self.active.len() - 1;
     }
 
+    /// The stored path of the incision being worked on (since its last
+    /// split), while it is in the mesh.
+    fn path(&self) -> Option<&[PathPoint]> {
+        match &self.active[self.cur].phase {
+            SurfacePhase::Puncture { path, .. } | SurfacePhase::Incising { path, .. } => Some(path),
+            _ => None,
+        }
+    }
+
     fn path_mut(&mut self) -> Option<&mut Vec<PathPoint>> {
         match &mut self.active[self.cur].phase {
             SurfacePhase::Puncture { path, .. } | SurfacePhase::Incising { path, .. } => Some(path),

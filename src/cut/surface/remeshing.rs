@@ -285,12 +285,9 @@ impl SurfaceCutter {
     fn split_not_needed(&self, a: VertexId, before: DVec3, split_at: DVec3) -> bool {
         let pa = self.mesh.position(a);
         let off = |p: DVec3| crate::geom::point_segment_distance(p, before, pa).0;
-        let path_off = match &self.inc().phase {
-            SurfacePhase::Puncture { path, .. } | SurfacePhase::Incising { path, .. } => {
-                path.iter().map(|q| off(q.at)).fold(0.0, f64::max)
-            }
-            _ => 0.0,
-        };
+        let path_off = self.path().map_or(0.0, |path| {
+            path.iter().map(|q| off(q.at)).fold(0.0, f64::max)
+        });
         (pa - before).length() <= 2.0 * self.scale_at(a)
             && self.chord_serves(off(split_at).max(path_off), before, pa)
     }
