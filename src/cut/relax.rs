@@ -248,8 +248,10 @@ pub(crate) trait Surface {
     fn onto(&self, p: DVec3) -> DVec3;
     /// How far the triangles at `v` stray from the surface with `v` at `p`.
     fn stray(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> f64;
-    /// How far they may stray (or no farther than they do).
-    fn limit(&self) -> f64;
+    /// Whether they stray no farther than they may (a limit of the
+    /// surface's; farther is allowed only when no farther than with `v`
+    /// where it is). Usually answered sooner than [`Surface::stray`].
+    fn keeps_to(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> bool;
 }
 
 /// A star whose worst triangle has at least this mean ratio is left alone
@@ -346,13 +348,12 @@ pub(crate) fn relax_node(
         if after <= before * (1.0 + 1e-9) {
             continue;
         }
-        if let Some(s) = surface {
-            let stray = s.stray(mesh, v, target);
-            if stray > s.limit()
-                && stray > *stray_before.get_or_insert_with(|| s.stray(mesh, v, here))
-            {
-                continue;
-            }
+        if let Some(s) = surface
+            && !s.keeps_to(mesh, v, target)
+            && s.stray(mesh, v, target)
+                > *stray_before.get_or_insert_with(|| s.stray(mesh, v, here))
+        {
+            continue;
         }
         let uv = mesh.has_uvs().then(|| {
             let [ha, hb, hc] = star_halfedges(mesh, f, v);

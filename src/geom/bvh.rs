@@ -3,10 +3,17 @@
 //! in O(log n) for a balanced tree, so a scalpel step that changes a few
 //! triangles updates only those. Leaf boxes are stored *fattened* by a margin
 //! so that small moves (the active node following the scalpel) usually need
-//! no tree update at all.
+//! no tree update at all; a leaf moved a little farther stays in its place if
+//! an ancestor a few levels up still holds it, and the boxes above are
+//! refitted only as far as they change, not up to the root.
 
 use crate::mesh::blocks::Blocks;
 use glam::DVec3;
+
+/// How many levels above a moved leaf [`Bvh::update`] looks for a box that
+/// still holds it (a subtree of up to 2⁴ leaves) before it takes the leaf out
+/// and inserts it again from the root.
+const NUDGE_LEVELS: usize = 4;
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -374,8 +381,26 @@ impl Bvh {
         if self.nodes[leaf as usize].aabb.contains(aabb) {
             return;
         }
+        let fat = aabb.grown(self.margin);
+        // A box nudged within the region of a near ancestor (a face whose
+        // corner moved a little) stays where it is in the tree: only the
+        // boxes below that ancestor are refitted, instead of a removal and a
+        // descent from the root.
+        let parent = self.nodes[leaf as usize].parent;
+        let mut n = parent;
+        for _ in 0..NUDGE_LEVELS {
+            if n == NULL {
+                break;
+            }
+            if self.nodes[n as usize].aabb.contains(fat) {
+                self.nodes[leaf as usize].aabb = fat;
+                self.refit(parent);
+                return;
+            }
+            n = self.nodes[n as usize].parent;
+        }
         self.remove_leaf(leaf);
-        self.nodes[leaf as usize].aabb = aabb.grown(self.margin);
+        self.nodes[leaf as usize].aabb = fat;
         self.insert_leaf(leaf);
     }
 
@@ -517,7 +542,8 @@ impl Bvh {
                 p.child[1] = parent;
             }
         }
-        self.refit(self.nodes[leaf as usize].parent);
+        // The new parent's box is the union of its children already.
+        self.refit(old_parent);
     }
 
     fn remove_leaf(&mut self, leaf: u32) {
@@ -545,12 +571,20 @@ impl Bvh {
         self.free.push(parent);
     }
 
+    /// Makes the boxes of `n` and its ancestors the unions of their
+    /// children's again, stopping at the first that does not change (every
+    /// box above it is then a union of unchanged boxes): a leaf moved or
+    /// added deep in a large tree touches the few levels whose boxes it
+    /// changes, not all of them up to the root.
     fn refit(&mut self, mut n: u32) {
         while n != NULL {
             let [c0, c1] = self.nodes[n as usize].child;
             let b = self.nodes[c0 as usize]
                 .aabb
                 .union(self.nodes[c1 as usize].aabb);
+            if self.nodes[n as usize].aabb == b {
+                return;
+            }
             self.nodes[n as usize].aabb = b;
             n = self.nodes[n as usize].parent;
         }
@@ -621,6 +655,88 @@ mod tests {
             }
         }
         assert_eq!(t.len(), boxes.iter().filter(|b| b.is_some()).count());
+    }
+
+    /// Every internal box is exactly the union of its children's (what
+    /// [`Bvh::refit`]'s early stop relies on), and every leaf holds its
+    /// item's box.
+    fn assert_tight(t: &Bvh, boxes: &[Option<Aabb>]) {
+        let mut stack = vec![t.root];
+        while let Some(n) = stack.pop() {
+            if n == NULL {
+                continue;
+            }
+            let node = &t.nodes[n as usize];
+            if node.child[0] == NULL {
+                let b = boxes[node.item as usize].expect("a leaf of a live item");
+                assert!(node.aabb.contains(b), "leaf {} misses its box", node.item);
+                continue;
+            }
+            let [c0, c1] = node.child;
+            assert_eq!(t.nodes[c0 as usize].parent, n);
+            assert_eq!(t.nodes[c1 as usize].parent, n);
+            let union = t.nodes[c0 as usize].aabb.union(t.nodes[c1 as usize].aabb);
+            assert_eq!(
+                node.aabb, union,
+                "node {n} is not the union of its children"
+            );
+            stack.extend([c0, c1]);
+        }
+    }
+
+    /// Small moves (a box nudged past its margin, as a relaxed node's
+    /// triangles are) and large ones, mixed with removals: the boxes stay the
+    /// exact unions of their children and queries find every item.
+    #[test]
+    fn moved_boxes_keep_every_internal_box_the_union_of_its_children() {
+        let mut rng = SplitMix64(11);
+        let mut boxes: Vec<Option<Aabb>> = (0..400).map(|_| Some(random_box(&mut rng))).collect();
+        let items: Vec<(u32, Aabb)> = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (i as u32, b.unwrap()))
+            .collect();
+        let mut t = Bvh::build(0.05, &items);
+        assert_tight(&t, &boxes);
+        for round in 0..4000 {
+            let i = (rng.next_u64() % 400) as usize;
+            match (rng.next_u64() % 10, boxes[i]) {
+                (0, _) => {
+                    t.remove(i as u32);
+                    boxes[i] = None;
+                }
+                (1, _) | (_, None) => {
+                    let b = random_box(&mut rng);
+                    t.update(i as u32, b);
+                    boxes[i] = Some(b);
+                }
+                (_, Some(b)) => {
+                    let d = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) - 0.5;
+                    let moved = Aabb {
+                        min: b.min + d * 0.2,
+                        max: b.max + d * 0.2,
+                    };
+                    t.update(i as u32, moved);
+                    boxes[i] = Some(moved);
+                }
+            }
+            if round % 50 == 0 {
+                assert_tight(&t, &boxes);
+                let q = random_box(&mut rng).grown(0.5);
+                let mut got = Vec::new();
+                t.query(q, |x| got.push(x));
+                got.sort();
+                assert_eq!(
+                    brute(&boxes, q)
+                        .into_iter()
+                        .filter(|w| got.binary_search(w).is_err())
+                        .count(),
+                    0,
+                    "a query missed an item"
+                );
+            }
+        }
+        assert_tight(&t, &boxes);
     }
 
     #[test]

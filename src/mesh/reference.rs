@@ -28,6 +28,44 @@ pub struct ReferenceSurface {
     triangles: Vec<[DVec3; 3]>,
     bvh: Bvh,
     h: f64,
+    recent: Recent,
+}
+
+/// How many of the triangles that answered the latest questions are kept.
+const RECENT: usize = 8;
+
+/// The triangles that answered the latest questions, most recent first
+/// (`u32::MAX` for none yet): a step asks about points near the active
+/// node, so the triangle nearest one point is usually near the next, and is
+/// tried before the hierarchy is searched. The answers do not depend on it
+/// (a question the recent triangles settle is settled the same way by the
+/// search); atomics (relaxed) let cutters on several threads share it.
+#[derive(Debug)]
+struct Recent([std::sync::atomic::AtomicU32; RECENT]);
+
+impl Recent {
+    fn new() -> Self {
+        Self([const { std::sync::atomic::AtomicU32::new(u32::MAX) }; RECENT])
+    }
+
+    fn get(&self, k: usize) -> u32 {
+        self.0[k].load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Puts `t` first (moving the others down, the last dropped).
+    fn note(&self, t: u32) {
+        if self.get(0) == t {
+            return;
+        }
+        let mut carry = t;
+        for slot in &self.0 {
+            let old = slot.swap(carry, std::sync::atomic::Ordering::Relaxed);
+            if old == t {
+                return;
+            }
+            carry = old;
+        }
+    }
 }
 
 impl ReferenceSurface {
@@ -44,33 +82,77 @@ impl ReferenceSurface {
             bvh: Bvh::build(0.0, &items),
             triangles,
             h: h.max(f64::MIN_POSITIVE),
+            recent: Recent::new(),
+        }
+    }
+
+    /// The distance from `p` to triangle `t`.
+    fn to_triangle(&self, t: u32, p: DVec3) -> f64 {
+        let [a, b, c] = self.triangles[t as usize];
+        (geom::closest_point_on_triangle(p, a, b, c).0 - p).length()
+    }
+
+    /// The first search radius for `p`: a few hundredths of h̄, or less
+    /// when the most recent triangle lies nearer (the nearest triangle is
+    /// then within that radius, and the smaller box holds fewer triangles).
+    fn first_radius(&self, p: DVec3) -> f64 {
+        let start = SEARCH_START * self.h;
+        match self.recent.get(0) {
+            u32::MAX => start,
+            t => self.to_triangle(t, p).min(start),
         }
     }
 
     /// The distance from `p` to the surface.
     pub fn distance(&self, p: DVec3) -> f64 {
-        let mut r = SEARCH_START * self.h;
+        let mut r = self.first_radius(p);
         loop {
-            let mut best = f64::INFINITY;
+            let mut best = (f64::INFINITY, u32::MAX);
             self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
-                let [a, b, c] = self.triangles[i as usize];
-                best = best.min((geom::closest_point_on_triangle(p, a, b, c).0 - p).length());
+                let d = self.to_triangle(i, p);
+                if d < best.0 {
+                    best = (d, i);
+                }
             });
-            if best <= r || r > 1e3 * self.h {
-                return best;
+            if best.0 <= r || r > 1e3 * self.h {
+                if best.1 != u32::MAX {
+                    self.recent.note(best.1);
+                }
+                return best.0;
             }
             r *= 4.0;
         }
     }
 
     /// Whether some point of the surface lies within `limit` of `p`
-    /// (`distance(p) <= limit`, found sooner: the search stops at the first
-    /// such triangle).
+    /// (`distance(p) <= limit`, found sooner: the recent triangles are tried
+    /// first, and the search stops at the first such triangle).
     pub fn within(&self, p: DVec3, limit: f64) -> bool {
+        for k in 0..RECENT {
+            let t = self.recent.get(k);
+            if t == u32::MAX {
+                break;
+            }
+            // The triangle's box grown by `limit` first: most are rejected
+            // there.
+            let box_ = Aabb::around(&self.triangles[t as usize]).grown(limit);
+            if box_.overlaps(Aabb::around(&[p])) && self.to_triangle(t, p) <= limit {
+                self.recent.note(t);
+                return true;
+            }
+        }
+        let mut found = u32::MAX;
         self.bvh.any(Aabb::around(&[p]).grown(limit), |i| {
-            let [a, b, c] = self.triangles[i as usize];
-            (geom::closest_point_on_triangle(p, a, b, c).0 - p).length() <= limit
-        })
+            let near = self.to_triangle(i, p) <= limit;
+            if near {
+                found = i;
+            }
+            near
+        });
+        if found != u32::MAX {
+            self.recent.note(found);
+        }
+        found != u32::MAX
     }
 
     /// The point of the surface nearest `p`.
@@ -82,7 +164,7 @@ impl ReferenceSurface {
     /// point's barycentric coordinates in it (the first of equally near
     /// triangles, in the hierarchy's order).
     pub fn closest(&self, p: DVec3) -> Closest {
-        let mut r = SEARCH_START * self.h;
+        let mut r = self.first_radius(p);
         loop {
             let mut best = Closest {
                 triangle: usize::MAX,
@@ -104,6 +186,9 @@ impl ReferenceSurface {
                 }
             });
             if best.distance <= r || r > 1e3 * self.h {
+                if best.triangle != usize::MAX {
+                    self.recent.note(best.triangle as u32);
+                }
                 return best;
             }
             r *= 4.0;
@@ -222,4 +307,54 @@ pub struct Closest {
     pub barycentric: [f64; 3],
     /// Its distance from the point asked about.
     pub distance: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::{bell, folded_sheet};
+
+    /// The answers over every triangle, with no hierarchy and no recent
+    /// triangles: (distance, first nearest triangle in the numbering).
+    fn brute(s: &ReferenceSurface, p: DVec3) -> f64 {
+        (0..s.len() as u32)
+            .map(|t| s.to_triangle(t, p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Points near and far, in an order that jumps about (so the recent
+    /// triangles are sometimes near the next point and sometimes not): on a
+    /// bell, and on a folded sheet whose two legs lie close together (the
+    /// triangle nearest the last point is then often on the other leg).
+    #[test]
+    fn the_recent_triangles_never_change_an_answer() {
+        for mesh in [bell(9), folded_sheet(24, 6)] {
+            let h = crate::mesh::metrics::mean_edge_length(&mesh);
+            let s = ReferenceSurface::new(&mesh, h);
+            let faces: Vec<[DVec3; 3]> = (0..s.len()).map(|t| s.triangle(t)).collect();
+            let mut seed = 7u64;
+            let mut next = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for k in 0..400 {
+                let [a, b, c] = faces[(next() * faces.len() as f64) as usize % faces.len()];
+                let n = (b - a).cross(c - a).normalize();
+                // Off the surface by up to h̄ (a few far, most within 0.1 h̄),
+                // beside the last point every other time.
+                let off = if k % 7 == 0 { next() } else { 0.1 * next() } * h;
+                let p = (a + b + c) / 3.0 + n * (off * if k % 2 == 0 { 1.0 } else { -1.0 });
+                let want = brute(&s, p);
+                assert_eq!(s.distance(p), want, "distance at {p}");
+                let got = s.closest(p);
+                assert_eq!(got.distance, want, "closest at {p}");
+                assert_eq!(s.to_triangle(got.triangle as u32, p), want);
+                for limit in [0.5 * want, want, 1.5 * want + 1e-12] {
+                    assert_eq!(s.within(p, limit), want <= limit, "within {limit} at {p}");
+                }
+            }
+        }
+    }
 }

@@ -333,20 +333,21 @@ struct OnReference {
 }
 
 impl OnReference {
-    /// How far the triangles at `v` stray from the surface with `v` at `p`:
-    /// the largest distance of their centroids and of the midpoints of the
-    /// edges at `v`.
-    fn stray(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
-        let mut worst: f64 = 0.0;
-        for h in mesh.outgoing(v) {
+    /// The points at which the triangles at `v`, with `v` at `p`, are
+    /// measured against the surface: the midpoints of the edges at `v` and
+    /// the triangles' centroids.
+    fn probes(
+        mesh: &crate::mesh::SurfaceMesh,
+        v: VertexId,
+        p: DVec3,
+    ) -> impl Iterator<Item = DVec3> + '_ {
+        mesh.outgoing(v).flat_map(move |h| {
             let b = mesh.position(mesh.target(h));
-            worst = worst.max(self.reference.distance(0.5 * (p + b)));
-            if mesh.face(h).is_some() {
-                let c = mesh.position(mesh.target(mesh.next(h)));
-                worst = worst.max(self.reference.distance((p + b + c) / 3.0));
-            }
-        }
-        worst
+            let centroid = mesh
+                .face(h)
+                .map(|_| (p + b + mesh.position(mesh.target(mesh.next(h)))) / 3.0);
+            std::iter::once(0.5 * (p + b)).chain(centroid)
+        })
     }
 }
 
@@ -355,11 +356,16 @@ impl relax::Surface for OnReference {
         self.reference.closest_point(p)
     }
 
+    /// The largest distance of [`OnReference::probes`] from the surface.
     fn stray(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
-        OnReference::stray(self, mesh, v, p)
+        Self::probes(mesh, v, p)
+            .map(|q| self.reference.distance(q))
+            .fold(0.0, f64::max)
     }
 
-    fn limit(&self) -> f64 {
-        self.limit
+    /// Whether every probe lies within the limit (found sooner than the
+    /// stray: the surface's recent triangles usually answer).
+    fn keeps_to(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> bool {
+        Self::probes(mesh, v, p).all(|q| self.reference.within(q, self.limit))
     }
 }
