@@ -259,7 +259,7 @@ impl Bvh {
     }
 
     /// Reserves room for `items` more items (two nodes each), so that inserts
-    /// do not reallocate (a clone has no spare room).
+    /// do not allocate (a clone keeps the room).
     pub fn reserve(&mut self, items: usize) {
         self.nodes.reserve(2 * items);
         self.leaf_of.reserve(items);
@@ -298,6 +298,7 @@ impl Bvh {
         if items.is_empty() {
             return t;
         }
+        t.nodes.reserve(2 * items.len());
         let max_item = items.iter().map(|&(i, _)| i).max().unwrap_or(0);
         t.leaf_of.grow_to(max_item as usize + 1, NULL);
         let mut work: Vec<(u32, Aabb, DVec3)> = items

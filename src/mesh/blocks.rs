@@ -1,10 +1,18 @@
-//! Storage that grows in blocks: a vector whose elements live in fixed-size
-//! blocks, so that a push past the end allocates one new block and never
-//! moves what is already stored. A `Vec` that outgrows its capacity copies
-//! all of itself; on a mesh of a million triangles that is tens of
-//! milliseconds inside one scalpel step, which a haptic loop at 1 kHz cannot
-//! afford. The kernel's element tables, the bounding-volume hierarchy's
-//! nodes and the rendered mirror's tables are kept in blocks.
+//! Storage that grows without moving what it holds: a vector whose first
+//! elements live in one allocation reserved ahead (a table's size when it is
+//! built, with room to grow), and whose elements past that room live in
+//! fixed-size blocks, so that a push past the end allocates at most one new
+//! block and never copies what is already stored. A `Vec` that outgrows its
+//! capacity copies all of itself; on a mesh of a million triangles that is
+//! tens of milliseconds inside one scalpel step, which a haptic loop at 1 kHz
+//! cannot afford. The kernel's element tables, the bounding-volume
+//! hierarchy's nodes and the rendered mirror's tables are kept this way.
+//!
+//! An index into the reserved part costs what an index into a `Vec` costs
+//! (elements in blocks only behind a second lookup, which made the planar
+//! step about a fifth slower when every table lived in blocks). The room is
+//! address space: the pages of an allocation that large are touched only as
+//! elements are pushed.
 
 use std::ops::{Index, IndexMut};
 
@@ -14,86 +22,147 @@ const SHIFT: usize = 12;
 const BLOCK: usize = 1 << SHIFT;
 const MASK: usize = BLOCK - 1;
 
-/// A vector stored in blocks of 4096 elements.
-#[derive(Clone, Debug)]
+/// A vector kept in one reserved allocation and, past its room, in blocks
+/// of 4096 elements.
+#[derive(Debug)]
 pub struct Blocks<T> {
-    blocks: Vec<Vec<T>>,
-    len: usize,
+    /// The first elements; a push never makes it reallocate once it holds
+    /// `BLOCK` elements (only [`Blocks::reserve`] does, while `more` is
+    /// empty).
+    flat: Vec<T>,
+    /// The elements past `flat`'s room, in blocks (all full but the last).
+    more: Vec<Vec<T>>,
+    /// How many elements `more` holds.
+    more_len: usize,
 }
 
 impl<T> Default for Blocks<T> {
     fn default() -> Self {
         Self {
-            blocks: Vec::new(),
-            len: 0,
+            flat: Vec::new(),
+            more: Vec::new(),
+            more_len: 0,
+        }
+    }
+}
+
+impl<T: Clone> Clone for Blocks<T> {
+    /// A copy with the same room (a derived clone would give the reserved
+    /// part no room, and every element pushed into the copy would go into
+    /// blocks).
+    fn clone(&self) -> Self {
+        let mut flat = Vec::with_capacity(self.flat.capacity());
+        flat.extend_from_slice(&self.flat);
+        let more = self
+            .more
+            .iter()
+            .map(|b| {
+                let mut block = Vec::with_capacity(BLOCK);
+                block.extend_from_slice(b);
+                block
+            })
+            .collect();
+        Self {
+            flat,
+            more,
+            more_len: self.more_len,
         }
     }
 }
 
 impl<T> Blocks<T> {
     /// The number of elements.
+    #[inline]
     pub fn len(&self) -> usize {
-        self.len
+        self.flat.len() + self.more_len
     }
 
     /// Whether there is none.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.len() == 0
     }
 
-    /// Appends `value`: at most one new block is allocated, and nothing
-    /// stored moves.
+    /// Appends `value`: into the reserved room while there is some (a small
+    /// table, under one block, grows as a `Vec` does), else into the blocks,
+    /// where at most one new block is allocated. Nothing stored moves.
     pub fn push(&mut self, value: T) {
-        if self.len & MASK == 0 && self.len >> SHIFT == self.blocks.len() {
-            self.blocks.push(Vec::with_capacity(BLOCK));
+        if self.more_len == 0 && (self.flat.len() < self.flat.capacity() || self.flat.len() < BLOCK)
+        {
+            self.flat.push(value);
+            return;
         }
-        self.blocks[self.len >> SHIFT].push(value);
-        self.len += 1;
+        let k = self.more_len >> SHIFT;
+        if self.more_len & MASK == 0 && k == self.more.len() {
+            self.more.push(Vec::with_capacity(BLOCK));
+        }
+        self.more[k].push(value);
+        self.more_len += 1;
     }
 
     /// The element at `i`, if there is one.
+    #[inline]
     pub fn get(&self, i: usize) -> Option<&T> {
-        (i < self.len).then(|| &self.blocks[i >> SHIFT][i & MASK])
+        if i < self.flat.len() {
+            return Some(&self.flat[i]);
+        }
+        let j = i - self.flat.len();
+        (j < self.more_len).then(|| &self.more[j >> SHIFT][j & MASK])
     }
 
     /// The element at `i`, mutably, if there is one.
+    #[inline]
     pub fn get_mut(&mut self, i: usize) -> Option<&mut T> {
-        (i < self.len).then(|| &mut self.blocks[i >> SHIFT][i & MASK])
+        if i < self.flat.len() {
+            return Some(&mut self.flat[i]);
+        }
+        let j = i - self.flat.len();
+        (j < self.more_len).then(|| &mut self.more[j >> SHIFT][j & MASK])
     }
 
-    /// Makes room for `additional` more elements without allocating later
-    /// (whole blocks, allocated now).
+    /// Makes room in the reserved part for `additional` more elements, and
+    /// half as many again as the table will hold (at least a block), so
+    /// that the next pushes neither allocate nor go into blocks. This may
+    /// copy the table once (and moves any elements in blocks into the
+    /// reserved part): it is for setting up (a mesh being built, a cutter
+    /// being made), not for a scalpel step.
     pub fn reserve(&mut self, additional: usize) {
-        let want = (self.len + additional).div_ceil(BLOCK);
-        while self.blocks.len() < want {
-            self.blocks.push(Vec::with_capacity(BLOCK));
+        if self.more_len == 0 && self.flat.capacity() - self.flat.len() >= additional {
+            return;
         }
+        let total = self.len() + additional;
+        let room = total + total / 2 + BLOCK - self.flat.len();
+        self.flat.reserve_exact(room);
+        for block in std::mem::take(&mut self.more) {
+            self.flat.extend(block);
+        }
+        self.more_len = 0;
     }
 
     /// The elements in order.
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = &T> + '_ {
-        self.blocks.iter().flatten()
+        self.flat.iter().chain(self.more.iter().flatten())
     }
 
     /// The elements in order, mutably.
     pub fn iter_mut(&mut self) -> impl DoubleEndedIterator<Item = &mut T> + '_ {
-        self.blocks.iter_mut().flatten()
+        self.flat.iter_mut().chain(self.more.iter_mut().flatten())
     }
 
     /// Removes the last element.
     pub fn pop(&mut self) -> Option<T> {
-        if self.len == 0 {
-            return None;
+        if self.more_len == 0 {
+            return self.flat.pop();
         }
-        self.len -= 1;
-        self.blocks[self.len >> SHIFT].pop()
+        self.more_len -= 1;
+        self.more[self.more_len >> SHIFT].pop()
     }
 }
 
 impl<T: Clone> Blocks<T> {
     /// Grows to `len` elements, the new ones `value` (never shrinks).
     pub fn grow_to(&mut self, len: usize, value: T) {
-        while self.len < len {
+        self.reserve(len.saturating_sub(self.len()));
+        while self.len() < len {
             self.push(value.clone());
         }
     }
@@ -108,22 +177,56 @@ impl<T: Clone> Blocks<T> {
 
 impl<T> Index<usize> for Blocks<T> {
     type Output = T;
+    /// The element at `i`; panics past the end, as a `Vec` does.
     #[inline]
     fn index(&self, i: usize) -> &T {
-        &self.blocks[i >> SHIFT][i & MASK]
+        if i < self.flat.len() {
+            return &self.flat[i];
+        }
+        self.past_room(i)
     }
 }
 
 impl<T> IndexMut<usize> for Blocks<T> {
     #[inline]
     fn index_mut(&mut self, i: usize) -> &mut T {
-        &mut self.blocks[i >> SHIFT][i & MASK]
+        if i < self.flat.len() {
+            return &mut self.flat[i];
+        }
+        self.past_room_mut(i)
+    }
+}
+
+impl<T> Blocks<T> {
+    /// The element at `i`, in the blocks.
+    #[cold]
+    fn past_room(&self, i: usize) -> &T {
+        let j = i - self.flat.len();
+        assert!(
+            j < self.more_len,
+            "index {i} past the {} elements",
+            self.len()
+        );
+        &self.more[j >> SHIFT][j & MASK]
+    }
+
+    #[cold]
+    fn past_room_mut(&mut self, i: usize) -> &mut T {
+        let j = i - self.flat.len();
+        assert!(
+            j < self.more_len,
+            "index {i} past the {} elements",
+            self.len()
+        );
+        &mut self.more[j >> SHIFT][j & MASK]
     }
 }
 
 impl<T> FromIterator<T> for Blocks<T> {
     fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        let iter = iter.into_iter();
         let mut b = Self::default();
+        b.reserve(iter.size_hint().0);
         for x in iter {
             b.push(x);
         }
@@ -136,23 +239,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn blocks_hold_what_a_vec_holds_across_block_borders_and_never_move_an_element() {
+    fn blocks_hold_what_a_vec_holds_across_the_room_and_block_borders() {
         let mut b = Blocks::default();
         let mut v = Vec::new();
         let mut first_addr = None;
         for i in 0..3 * BLOCK + 17 {
             b.push(i as u64 * 3);
             v.push(i as u64 * 3);
-            if i == 5 {
+            if i == BLOCK {
+                // The reserved part is full: nothing in it moves from now on.
                 first_addr = Some(&b[0] as *const u64);
+                assert_eq!(b.more_len, 1, "the push past a full room went into a block");
             }
         }
         assert_eq!(first_addr, Some(&b[0] as *const u64), "element 0 moved");
         assert_eq!(b.len(), v.len());
         assert!(b.iter().eq(v.iter()));
+        assert!((0..v.len()).all(|i| b[i] == v[i] && b.get(i) == Some(&v[i])));
         assert_eq!(b.get(v.len()), None);
         b[BLOCK] = 1;
         v[BLOCK] = 1;
+        b[3] = 4;
+        v[3] = 4;
         assert_eq!(b.pop(), v.pop());
         assert_eq!(b.pop(), v.pop());
         b.push(9);
@@ -163,17 +271,51 @@ mod tests {
         assert!(b.iter().rev().eq(v.iter().rev()));
         b.fill(2);
         assert!(b.iter().all(|&x| x == 2) && b.len() == 4 * BLOCK + 1);
+        while b.pop().is_some() {}
+        assert!(b.is_empty());
     }
 
     #[test]
-    fn reserved_blocks_are_used_in_order() {
+    #[should_panic(expected = "past the")]
+    fn an_index_past_the_end_panics() {
         let mut b = Blocks::default();
-        b.reserve(2 * BLOCK + 1);
-        assert_eq!(b.blocks.len(), 3);
-        for i in 0..2 * BLOCK + 1 {
+        for i in 0..BLOCK + 3 {
             b.push(i);
         }
-        assert_eq!(b.blocks.len(), 3);
-        assert!(b.iter().copied().eq(0..2 * BLOCK + 1));
+        let _ = b[BLOCK + 3];
+    }
+
+    #[test]
+    fn reserved_room_takes_every_push_without_moving_anything() {
+        let mut b = Blocks::default();
+        b.reserve(3 * BLOCK);
+        let addr = b.flat.as_ptr();
+        for i in 0..3 * BLOCK {
+            b.push(i);
+        }
+        assert_eq!((b.flat.as_ptr(), b.more_len), (addr, 0));
+        // A copy keeps the room.
+        let mut c = b.clone();
+        let addr = c.flat.as_ptr();
+        for i in 0..BLOCK {
+            c.push(i);
+        }
+        assert_eq!((c.flat.as_ptr(), c.more_len), (addr, 0));
+        assert!(c.iter().copied().eq((0..3 * BLOCK).chain(0..BLOCK)));
+        // Past the room, pushes go into blocks; reserving takes them back
+        // into the reserved part, in order, with room again.
+        let mut v: Vec<usize> = b.iter().copied().collect();
+        while b.more_len < BLOCK + 5 {
+            b.push(v.len());
+            v.push(v.len());
+        }
+        b.reserve(2 * BLOCK);
+        assert_eq!(b.more_len, 0);
+        assert!(b.iter().copied().eq(v.iter().copied()));
+        let addr = b.flat.as_ptr();
+        for i in 0..2 * BLOCK {
+            b.push(i);
+        }
+        assert_eq!((b.flat.as_ptr(), b.more_len), (addr, 0));
     }
 }

@@ -240,6 +240,7 @@ impl SurfaceMesh {
             has_uvs: soup.corner_uvs.is_some(),
             ..Default::default()
         };
+        mesh.reserve(rep.len(), undirected.len(), tris.len());
         let verts: Vec<VertexId> = rep
             .iter()
             .map(|&i| mesh.alloc_vertex(soup.positions[i]))

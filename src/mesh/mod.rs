@@ -505,6 +505,7 @@ impl SurfaceMesh {
     /// half-edge) and `b`, and the corners `c` and `d` opposite it in the
     /// triangles left and right of `a → b` (`None` for a boundary edge).
     /// Flipping `e` would join `c` and `d`.
+    #[inline]
     pub fn edge_quad(&self, e: EdgeId) -> Option<[DVec3; 4]> {
         if self.is_boundary_edge(e) {
             return None;
@@ -612,7 +613,8 @@ impl SurfaceMesh {
     /// Reserves room for at least `vertices`, `edges` and `faces` more
     /// elements, so that the operations of the next steps never reallocate
     /// (a reallocation copies the whole mesh: a hitch in a haptic loop).
-    /// Cutters call this when they are made; a clone has no spare room.
+    /// Cutters call this when they are made (it may copy the tables once); a
+    /// clone keeps the room.
     pub fn reserve(&mut self, vertices: usize, edges: usize, faces: usize) {
         self.vertices.reserve(vertices);
         self.edges.reserve(edges);
@@ -668,6 +670,8 @@ impl SurfaceMesh {
             .collect();
         let mut halfedges = Blocks::default();
         let mut edges = Blocks::default();
+        halfedges.reserve(self.halfedges.len());
+        edges.reserve(self.edges.len());
         for (i, e) in self.edges.iter().enumerate() {
             if !e.alive {
                 continue;

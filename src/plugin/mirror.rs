@@ -18,7 +18,7 @@
 //! [`FaceLog::Mirror`](crate::mesh::FaceLog::Mirror)) rewrites only those
 //! triangles and the vertices of their corners, so the cost of a frame
 //! follows what the cut changed, not the size of the mesh; the mirror's
-//! tables grow in [`Blocks`], never copying themselves. A changed chunk's
+//! tables grow in [`Blocks`], never copying more than a block of themselves. A changed chunk's
 //! `Mesh` is patched where it changed, not written whole. The mirror also
 //! keeps the smallest angle over every face (in groups of face slots), for
 //! [`super::SurfaceRemeshed`].
