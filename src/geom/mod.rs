@@ -92,17 +92,21 @@ pub fn has_degenerate_angle(a: DVec3, b: DVec3, c: DVec3) -> bool {
     // longer ones (lengths l₁ ≤ l₂), and sin α = 2·area / (l₁ l₂); α ≤ 60°, so
     // α < θ exactly when (2·area)² < sin²θ · l₁² · l₂². No trigonometry: this
     // runs on every operation's validity test.
-    let mut sq = [
+    let [x, y, z] = [
         (b - a).length_squared(),
         (c - b).length_squared(),
         (a - c).length_squared(),
     ];
-    sq.sort_unstable_by(f64::total_cmp);
+    // l₁² · l₂², the product of the two largest: the largest of the three
+    // products (rounding is monotonic, so it is exactly that product).
+    let longer = (x * y).max(y * z).max(x * z);
     let doubled_area_sq = triangle_normal(a, b, c).length_squared();
-    let s = libm::sin(DEGENERATE_ANGLE_DEG.to_radians());
     // Written so that NaN counts as degenerate.
-    doubled_area_sq.partial_cmp(&(s * s * sq[1] * sq[2])) != Some(std::cmp::Ordering::Greater)
+    doubled_area_sq.partial_cmp(&(SIN_SQ_DEGENERATE * longer)) != Some(std::cmp::Ordering::Greater)
 }
+
+/// sin² of [`DEGENERATE_ANGLE_DEG`] (a test checks it against `libm::sin`).
+const SIN_SQ_DEGENERATE: f64 = 3.046174197557781e-10;
 
 /// Whether triangle `abc` is degenerate (zero area or flatter than
 /// [`FLAT_TRIANGLE_RELATIVE_AREA`]).
@@ -141,4 +145,44 @@ pub fn keeps_orientation(a: DVec3, b: DVec3, c: DVec3, reference: DVec3) -> bool
         return false;
     }
     triangle_normal(a, b, c).dot(reference) > 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sliver_threshold_is_the_sine_of_the_degenerate_angle_squared() {
+        let s = libm::sin(DEGENERATE_ANGLE_DEG.to_radians());
+        assert_eq!(SIN_SQ_DEGENERATE, s * s);
+    }
+
+    /// Triangles whose smallest angle is just above and just below the
+    /// threshold, in every order of their corners (the smallest angle
+    /// opposite each edge in turn) and at several scales.
+    #[test]
+    fn a_triangle_is_degenerate_exactly_when_its_smallest_angle_is_below_the_threshold() {
+        for scale in [1e-6, 1.0, 1e6] {
+            for (factor, degenerate) in [(0.5, true), (0.9, true), (1.1, false), (10.0, false)] {
+                let angle = (DEGENERATE_ANGLE_DEG * factor).to_radians();
+                // A right triangle with its smallest angle `angle` at the origin.
+                let corners = [
+                    DVec3::ZERO,
+                    DVec3::new(scale, 0.0, 0.0),
+                    DVec3::new(scale, scale * angle.tan(), 0.0),
+                ];
+                for k in 0..3 {
+                    let [a, b, c] = [corners[k], corners[(k + 1) % 3], corners[(k + 2) % 3]];
+                    assert_eq!(
+                        has_degenerate_angle(a, b, c),
+                        degenerate,
+                        "scale {scale}, {factor} of the threshold, rotation {k}"
+                    );
+                }
+            }
+        }
+        let nan = DVec3::new(f64::NAN, 0.0, 0.0);
+        assert!(has_degenerate_angle(nan, DVec3::X, DVec3::Y));
+        assert!(!has_degenerate_angle(DVec3::ZERO, DVec3::X, DVec3::Y));
+    }
 }
