@@ -159,9 +159,16 @@ impl<T> Blocks<T> {
 }
 
 impl<T: Clone> Blocks<T> {
-    /// Grows to `len` elements, the new ones `value` (never shrinks).
+    /// Grows to `len` elements, the new ones `value` (never shrinks). A
+    /// table at least doubled at once (one being filled) is reserved first,
+    /// a copy that costs no more than the growth itself; one growing by a
+    /// little (a table kept in step with a mesh, a frame at a time) only
+    /// pushes, and never copies itself.
     pub fn grow_to(&mut self, len: usize, value: T) {
-        self.reserve(len.saturating_sub(self.len()));
+        let growth = len.saturating_sub(self.len());
+        if growth >= self.len().max(BLOCK) {
+            self.reserve(growth);
+        }
         while self.len() < len {
             self.push(value.clone());
         }
@@ -273,6 +280,25 @@ mod tests {
         assert!(b.iter().all(|&x| x == 2) && b.len() == 4 * BLOCK + 1);
         while b.pop().is_some() {}
         assert!(b.is_empty());
+    }
+
+    #[test]
+    fn growing_a_large_table_by_a_little_never_copies_it() {
+        let mut b: Blocks<u32> = Blocks::default();
+        b.grow_to(3 * BLOCK, 1);
+        assert_eq!(b.more_len, 0, "a table filled at once is reserved");
+        while b.more_len == 0 {
+            b.push(2);
+        }
+        let addr = b.flat.as_ptr();
+        let len = b.len();
+        b.grow_to(len + 10, 3);
+        assert_eq!(
+            (b.flat.as_ptr(), b.more_len),
+            (addr, 11),
+            "the growth went into the blocks"
+        );
+        assert_eq!(b[len + 9], 3);
     }
 
     #[test]
