@@ -17,7 +17,8 @@
 //! deterministic). Beside the first run's maximum, `max_repeatable_us` is
 //! the largest over the steps of the smaller of a step's two times: a step
 //! slow in one run only was slowed by the machine (another process, the
-//! hypervisor), not by its work.
+//! hypervisor), not by its work; `max_repeatable_step` says which step that
+//! is (counted from the first, warm-up included), to look at it again.
 
 use bevy::asset::AssetPlugin;
 use bevy::mesh::MeshPlugin;
@@ -47,12 +48,15 @@ fn along(k: usize, lo: f64, hi: f64, step: f64) -> (DVec2, bool) {
 }
 
 fn report(what: &str, triangles: usize, mut times: Vec<Duration>, again: Vec<Duration>) {
-    let repeatable = times
+    // The step (counted from the first, warm-up included) whose smaller
+    // time is the largest, and that time.
+    let (repeatable_at, repeatable) = times
         .iter()
         .zip(&again)
+        .enumerate()
         .skip(WARM_UP)
-        .map(|(a, b)| *a.min(b))
-        .max()
+        .map(|(k, (a, b))| (k, *a.min(b)))
+        .max_by_key(|&(_, t)| t)
         .unwrap_or_default();
     times.drain(..WARM_UP.min(times.len()));
     times.sort();
@@ -61,7 +65,7 @@ fn report(what: &str, triangles: usize, mut times: Vec<Duration>, again: Vec<Dur
         times[i].as_secs_f64() * 1e6
     };
     println!(
-        "{{\"what\": \"{what}\", \"triangles\": {triangles}, \"steps\": {}, \"median_us\": {:.1}, \"p99_us\": {:.1}, \"p999_us\": {:.1}, \"max_us\": {:.1}, \"max_repeatable_us\": {:.1}}}",
+        "{{\"what\": \"{what}\", \"triangles\": {triangles}, \"steps\": {}, \"median_us\": {:.1}, \"p99_us\": {:.1}, \"p999_us\": {:.1}, \"max_us\": {:.1}, \"max_repeatable_us\": {:.1}, \"max_repeatable_step\": {repeatable_at}}}",
         times.len(),
         at(0.5),
         at(0.99),
