@@ -215,10 +215,7 @@ impl ReferenceSurface {
             // Every triangle within `tie` of the nearest is in the box.
             if nearest + tie <= r || r > 1e3 * self.h {
                 near.retain(|n| n.0 <= nearest + tie);
-                return Nearest {
-                    p,
-                    triangles: near.into_iter().map(|n| n.1).collect(),
-                };
+                return Nearest::new(p, near.into_iter().map(|n| n.1));
             }
             r *= 4.0;
         }
@@ -231,9 +228,10 @@ impl ReferenceSurface {
     /// ([`Closest::triangle`] is `usize::MAX` when there is none).
     pub fn toward(&self, near: &Nearest, toward: DVec3) -> Closest {
         let mut best: Option<(f64, u32)> = None;
-        for &i in &near.triangles {
+        let single = near.len() == 1;
+        for i in near.triangles() {
             let [a, b, c] = self.triangles[i as usize];
-            let side = if near.triangles.len() == 1 {
+            let side = if single {
                 0.0
             } else {
                 (geom::closest_point_on_triangle(toward, a, b, c).0 - toward).length()
@@ -293,7 +291,56 @@ impl ReferenceSurface {
 #[derive(Clone, Debug)]
 pub struct Nearest {
     p: DVec3,
-    triangles: Vec<u32>,
+    /// The first [`NEAR_INLINE`] triangles, in the search's order.
+    first: [u32; NEAR_INLINE],
+    /// How many of `first` are used.
+    count: u8,
+    /// Any more (empty, so never allocated, for a point inside a triangle,
+    /// on an edge, or at a vertex of up to `NEAR_INLINE` triangles): a memo
+    /// of many points is dropped without a free per point.
+    more: Vec<u32>,
+}
+
+/// How many nearest triangles a [`Nearest`] holds without a heap
+/// allocation.
+const NEAR_INLINE: usize = 6;
+
+impl Nearest {
+    fn new(p: DVec3, triangles: impl IntoIterator<Item = u32>) -> Self {
+        let mut n = Nearest {
+            p,
+            first: [u32::MAX; NEAR_INLINE],
+            count: 0,
+            more: Vec::new(),
+        };
+        for t in triangles {
+            if (n.count as usize) < NEAR_INLINE {
+                n.first[n.count as usize] = t;
+                n.count += 1;
+            } else {
+                n.more.push(t);
+            }
+        }
+        n
+    }
+
+    /// How many triangles are nearest.
+    pub fn len(&self) -> usize {
+        self.count as usize + self.more.len()
+    }
+
+    /// Whether no triangle is (an empty surface).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The nearest triangles, in the search's order.
+    pub fn triangles(&self) -> impl Iterator<Item = u32> + '_ {
+        self.first[..self.count as usize]
+            .iter()
+            .chain(&self.more)
+            .copied()
+    }
 }
 
 /// What [`ReferenceSurface::closest`] found.
@@ -320,6 +367,44 @@ mod tests {
         (0..s.len() as u32)
             .map(|t| s.to_triangle(t, p))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A point at the centre of a fan of ten triangles is nearest all ten
+    /// (four more than are held inline), in the search's order; a point
+    /// inside one triangle is nearest that one, with nothing on the heap.
+    #[test]
+    fn the_nearest_triangles_of_a_vertex_of_many_are_all_kept() {
+        use crate::mesh::SurfaceMesh;
+        let k = 10;
+        let mut positions = vec![DVec3::ZERO];
+        for i in 0..k {
+            let a = std::f64::consts::TAU * i as f64 / k as f64;
+            positions.push(DVec3::new(a.cos(), a.sin(), 0.0));
+        }
+        let triangles: Vec<[u32; 3]> = (0..k as u32)
+            .map(|i| [0, 1 + i, 1 + (i + 1) % k as u32])
+            .collect();
+        let soup = crate::mesh::build::TriangleSoup {
+            positions,
+            triangles,
+            corner_uvs: None,
+        };
+        let mesh = SurfaceMesh::from_soup(&soup, Default::default()).unwrap();
+        let s = ReferenceSurface::new(&mesh, 1.0);
+        let centre = s.nearest(DVec3::ZERO);
+        assert_eq!(centre.len(), k);
+        let mut all: Vec<u32> = centre.triangles().collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..k as u32).collect::<Vec<_>>());
+        // Toward each triangle's centroid, that triangle.
+        for t in 0..k {
+            let [a, b, c] = s.triangle(t);
+            assert_eq!(s.toward(&centre, (a + b + c) / 3.0).triangle, t);
+        }
+        let [a, b, c] = s.triangle(3);
+        let inside = s.nearest((a + b + c) / 3.0);
+        assert_eq!(inside.triangles().collect::<Vec<_>>(), vec![3]);
+        assert_eq!(inside.more.capacity(), 0);
     }
 
     /// Points near and far, in an order that jumps about (so the recent

@@ -466,6 +466,16 @@ pub(crate) type NearestMemo = std::collections::HashMap<[u64; 3], crate::mesh::r
 /// How many positions a [`NearestMemo`] keeps before it starts again.
 const MEMO_LIMIT: usize = 1 << 14;
 
+/// An empty memo with room for [`MEMO_LIMIT`] positions, so that it never
+/// rehashes inside a frame (growing past 8,192 entries did, in one frame of
+/// a million-triangle cut, with fresh pages for the bigger table). Its
+/// buckets are address space until they are used; clearing keeps the room,
+/// and a [`Nearest`](crate::mesh::reference::Nearest) of up to six triangles
+/// holds nothing on the heap, so clearing frees nothing either.
+pub(crate) fn nearest_memo() -> NearestMemo {
+    NearestMemo::with_capacity(MEMO_LIMIT)
+}
+
 /// Every variant of Bevy's vertex attribute values, for the generic copies.
 macro_rules! each_variant {
     ($m:ident, $($args:tt)*) => {

@@ -365,7 +365,7 @@ impl Mirror {
             vertex_mark: Blocks::default(),
             stamp: 0,
             patched: 0,
-            nearest: Default::default(),
+            nearest: super::attributes::nearest_memo(),
         };
         mirror.apply(surface, surface.faces(), look);
         mirror
