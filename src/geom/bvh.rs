@@ -612,16 +612,22 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn queries_find_every_overlapping_item_through_inserts_moves_and_removals() {
-        let mut rng = SplitMix64(3);
-        let mut boxes: Vec<Option<Aabb>> = (0..500).map(|_| Some(random_box(&mut rng))).collect();
+    /// `n` random boxes, numbered in order, and a tree over them (margin
+    /// 0.05), with the generator that made them.
+    fn random_tree(seed: u64, n: usize) -> (Vec<Option<Aabb>>, Bvh, SplitMix64) {
+        let mut rng = SplitMix64(seed);
+        let boxes: Vec<Option<Aabb>> = (0..n).map(|_| Some(random_box(&mut rng))).collect();
         let items: Vec<(u32, Aabb)> = boxes
             .iter()
             .enumerate()
             .map(|(i, b)| (i as u32, b.unwrap()))
             .collect();
-        let mut t = Bvh::build(0.05, &items);
+        (boxes, Bvh::build(0.05, &items), rng)
+    }
+
+    #[test]
+    fn queries_find_every_overlapping_item_through_inserts_moves_and_removals() {
+        let (mut boxes, mut t, mut rng) = random_tree(3, 500);
         for round in 0..3000 {
             let i = (rng.next_u64() % 600) as usize;
             if i >= boxes.len() {
@@ -690,14 +696,7 @@ mod tests {
     /// exact unions of their children and queries find every item.
     #[test]
     fn moved_boxes_keep_every_internal_box_the_union_of_its_children() {
-        let mut rng = SplitMix64(11);
-        let mut boxes: Vec<Option<Aabb>> = (0..400).map(|_| Some(random_box(&mut rng))).collect();
-        let items: Vec<(u32, Aabb)> = boxes
-            .iter()
-            .enumerate()
-            .map(|(i, b)| (i as u32, b.unwrap()))
-            .collect();
-        let mut t = Bvh::build(0.05, &items);
+        let (mut boxes, mut t, mut rng) = random_tree(11, 400);
         assert_tight(&t, &boxes);
         for round in 0..4000 {
             let i = (rng.next_u64() % 400) as usize;
