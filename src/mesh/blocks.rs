@@ -83,8 +83,9 @@ impl<T> Blocks<T> {
     }
 
     /// Appends `value`: into the reserved room while there is some (a small
-    /// table, under one block, grows as a `Vec` does), else into the blocks,
-    /// where at most one new block is allocated. Nothing stored moves.
+    /// table, under one block, grows as a `Vec` does, copying at most a
+    /// block), else into the blocks, where at most one new block is
+    /// allocated and nothing stored moves.
     pub fn push(&mut self, value: T) {
         if self.more_len == 0 && (self.flat.len() < self.flat.capacity() || self.flat.len() < BLOCK)
         {
