@@ -553,30 +553,17 @@ impl DelaunayCutter {
         // step costs the same however long the path since the last node.
         let inner = path.len().saturating_sub(2);
         let stride = inner.div_ceil(BEND_PROBES).max(1);
-        // The squared distances to the piece times its squared length (the
-        // farthest point is the same, and no division is needed per point).
-        let ab = pa - c;
-        let len2 = ab.length_squared();
-        let scale = if len2 > 0.0 { len2 } else { 1.0 };
-        let scaled = |i: usize| {
-            let ap = path[i] - c;
-            let along = ap.dot(ab);
-            let d2 = if along <= 0.0 {
-                ap.length_squared()
-            } else if along >= len2 {
-                (ap - ab).length_squared()
-            } else {
-                // |ap|² − along²/len2, times len2.
-                return ap.length_squared() * len2 - along * along;
-            };
-            d2 * scale
-        };
-        let (d2, i) = (1..=inner)
+        let (d, i) = (1..=inner)
             .step_by(stride)
-            .map(|i| (scaled(i), i))
+            .map(|i| {
+                let p = path[i];
+                let q =
+                    geom::point_segment_distance(p.extend(0.0), c.extend(0.0), pa.extend(0.0)).0;
+                (q, i)
+            })
             .max_by(|x, y| x.0.total_cmp(&y.0))?;
         let x = path[i];
-        (d2 > tol * tol * scale && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
+        (d > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
     }
 
     /// Figure 5.7: exit prediction, dissection and contraction.

@@ -205,11 +205,7 @@ impl ReferenceSurface {
         loop {
             near.clear();
             self.bvh.query(Aabb::around(&[p]).grown(r), |i| {
-                let [a, b, c] = self.triangles[i as usize];
-                near.push((
-                    (geom::closest_point_on_triangle(p, a, b, c).0 - p).length(),
-                    i,
-                ));
+                near.push((self.to_triangle(i, p), i));
             });
             let nearest = near.iter().map(|n| n.0).fold(f64::INFINITY, f64::min);
             // Every triangle within `tie` of the nearest is in the box.
@@ -230,11 +226,10 @@ impl ReferenceSurface {
         let mut best: Option<(f64, u32)> = None;
         let single = near.len() == 1;
         for i in near.triangles() {
-            let [a, b, c] = self.triangles[i as usize];
             let side = if single {
                 0.0
             } else {
-                (geom::closest_point_on_triangle(toward, a, b, c).0 - toward).length()
+                self.to_triangle(i, toward)
             };
             if best.is_none_or(|(s, _)| side < s) {
                 best = Some((side, i));
