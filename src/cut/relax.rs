@@ -9,10 +9,11 @@
 //! not at a locked edge, not next to an active node) are moved to improve the
 //! worst triangle around them: to the optimal-Delaunay position (the
 //! area-weighted mean of their triangles' circumcentres; the centroid of
-//! their neighbours where no circumcentre can be weighed), else halfway to
-//! it, whichever makes the worst triangle of their star better and inverts
-//! none (two candidates: each is checked against the surface on a curved
-//! mesh, which is what relaxation costs). Each move is followed by
+//! their neighbours where no circumcentre can be weighed), else halfway or a
+//! quarter of the way to it, else a slide along one of their edges toward
+//! it, the first that makes the worst triangle of their star better and
+//! inverts none (each is checked against the surface on a curved mesh,
+//! which is what relaxation costs). Each move is followed by
 //! Delaunay flips (by the cutter, with its own restrictions). On a curved
 //! surface the moved node is put back on the surface before cutting, so
 //! relaxation does not change the skin's shape; its texture coordinate is
@@ -306,12 +307,11 @@ pub(crate) fn relax_node(
         }
     }
     centroid /= star.len() as f64;
-    let candidates = if area > 0.0 {
-        let odt = odt / area;
-        vec![odt, odt * 0.5]
-    } else {
-        vec![centroid, centroid * 0.5]
-    };
+    let toward = if area > 0.0 { odt / area } else { centroid };
+    let candidates = candidates(
+        toward,
+        (!planar).then(|| star.iter().map(|&(_, [b, _])| p2(b))),
+    );
     let mut stray_before: Option<f64> = None;
     for c in candidates {
         // The star triangle the candidate lies in, and where that is in 3D.
@@ -368,6 +368,39 @@ pub(crate) fn relax_node(
     false
 }
 
+/// The farthest a node slides along one of its edges, as a fraction of the
+/// edge.
+const SLIDE_LIMIT: f64 = 0.3;
+
+/// Where relaxation tries to put a node, in order, given `toward` (the
+/// optimal-Delaunay position, or the centroid of its neighbours) and the
+/// directions to its neighbours (all in the node's frame, the node at the
+/// origin): `toward`, then halfway and a quarter of the way to it; then, for
+/// each neighbour `toward` leans to, a slide along the edge to that
+/// neighbour as far as `toward` reaches along it (at most
+/// [`SLIDE_LIMIT`] of the edge), then half as far. A slide keeps the node on
+/// the line of one of its edges: on a curved surface, where the straight
+/// moves take the node's triangles too far from the surface (a node on the
+/// crest of a bell), a slide often does not. The slides are tried only when
+/// the straight moves fail. In the plane (`curved` is `None`) only `toward`
+/// and halfway: nothing but the star stops a straight move there, and the
+/// others changed one figure of `paper_figures` in the plane, by half a
+/// degree (Figure 5.8's largest angle).
+fn candidates(toward: DVec2, curved: Option<impl Iterator<Item = DVec2>>) -> Vec<DVec2> {
+    let Some(neighbours) = curved else {
+        return vec![toward, toward * 0.5];
+    };
+    let mut out = vec![toward, toward * 0.5, toward * 0.25];
+    for d in neighbours {
+        let along = toward.dot(d) / d.length_squared();
+        if along > 0.0 && along.is_finite() {
+            out.push(d * along.min(SLIDE_LIMIT));
+            out.push(d * (0.5 * along).min(SLIDE_LIMIT));
+        }
+    }
+    out
+}
+
 /// The corners of `f` starting at `v`.
 fn star_corners(mesh: &SurfaceMesh, f: crate::mesh::FaceId, v: VertexId) -> [VertexId; 3] {
     star_halfedges(mesh, f, v).map(|h| mesh.origin(h))
@@ -410,6 +443,69 @@ mod tests {
             moves += 1;
         }
         assert!(moves < 50, "relaxation does not settle");
+    }
+
+    /// A surface on which a node may only move along the lines of its edges
+    /// (as on a bell's crest, where straight moves leave the surface).
+    struct AlongEdgesOnly {
+        from: DVec3,
+        to: Vec<DVec3>,
+    }
+
+    impl AlongEdgesOnly {
+        fn on_an_edge_line(&self, p: DVec3) -> bool {
+            self.to.iter().any(|&b| {
+                let d = (b - self.from).normalize();
+                let off = p - self.from;
+                (off - d * off.dot(d)).length() < 1e-9
+            })
+        }
+    }
+
+    impl Surface for AlongEdgesOnly {
+        fn onto(&self, p: DVec3) -> DVec3 {
+            p
+        }
+        fn stray(&self, _: &SurfaceMesh, _: VertexId, p: DVec3) -> f64 {
+            if self.on_an_edge_line(p) { 0.0 } else { 1.0 }
+        }
+        fn keeps_to(&self, _: &SurfaceMesh, _: VertexId, p: DVec3) -> bool {
+            self.on_an_edge_line(p)
+        }
+    }
+
+    #[test]
+    fn a_node_the_straight_moves_may_not_take_slides_along_an_edge() {
+        let mut m = grid(4, 4);
+        let v = m
+            .vertices()
+            .find(|&v| m.position(v) == DVec3::new(2.0, 2.0, 0.0))
+            .unwrap();
+        m.set_position(v, DVec3::new(2.45, 2.2, 0.0));
+        let here = m.position(v);
+        let surface = AlongEdgesOnly {
+            from: here,
+            to: m.neighbours(v).map(|n| m.position(n)).collect(),
+        };
+        // The move toward the optimal-Delaunay position is not along an edge.
+        let straight = {
+            let mut probe = m.clone();
+            assert!(relax_node(&mut probe, v, None));
+            probe.position(v)
+        };
+        assert!(!surface.on_an_edge_line(straight), "{straight}");
+        let before = star_quality(&m, v, here);
+        assert!(relax_node(&mut m, v, Some(&surface)));
+        let p = m.position(v);
+        assert!(surface.on_an_edge_line(p) && p != here, "{here} -> {p}");
+        let longest = surface
+            .to
+            .iter()
+            .map(|&b| (b - here).length())
+            .fold(0.0, f64::max);
+        assert!((p - here).length() <= SLIDE_LIMIT * longest + 1e-12);
+        assert!(star_quality(&m, v, p) > before);
+        m.validate().unwrap();
     }
 
     #[test]

@@ -505,7 +505,7 @@ impl SurfaceMesh {
     /// half-edge) and `b`, and the corners `c` and `d` opposite it in the
     /// triangles left and right of `a → b` (`None` for a boundary edge).
     /// Flipping `e` would join `c` and `d`.
-    #[inline]
+    #[inline(always)]
     pub fn edge_quad(&self, e: EdgeId) -> Option<[DVec3; 4]> {
         if self.is_boundary_edge(e) {
             return None;
