@@ -552,18 +552,23 @@ impl DelaunayCutter {
         // BEND_PROBES of its inner points are measured, evenly spread, so a
         // step costs the same however long the path since the last node.
         let inner = path.len().saturating_sub(2);
+        if inner == 0 {
+            return None;
+        }
         let stride = inner.div_ceil(BEND_PROBES).max(1);
-        let (d, i) = (1..=inner)
-            .step_by(stride)
-            .map(|i| {
-                let p = path[i];
-                let q =
-                    geom::point_segment_distance(p.extend(0.0), c.extend(0.0), pa.extend(0.0)).0;
-                (q, i)
-            })
-            .max_by(|x, y| x.0.total_cmp(&y.0))?;
+        // Compared squared: one square root, not one for each probe (the
+        // probes were a tenth of the planar step).
+        let (c3, pa3) = (c.extend(0.0), pa.extend(0.0));
+        let (mut far2, mut i) = (f64::NEG_INFINITY, 0);
+        for k in (1..=inner).step_by(stride) {
+            let d2 = geom::point_segment_distance_squared(path[k].extend(0.0), c3, pa3).0;
+            // `>=`: the last of equally far probes, as before.
+            if d2 >= far2 {
+                (far2, i) = (d2, k);
+            }
+        }
         let x = path[i];
-        (d > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
+        (far2.sqrt() > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
     }
 
     /// Figure 5.7: exit prediction, dissection and contraction.

@@ -20,7 +20,7 @@ pub use predicates::{
 };
 pub use segment::{
     ClosestPoints, SegmentTriangleHit, closest_point_on_triangle, closest_points_segments,
-    point_segment_distance, segment_triangle_intersection,
+    point_segment_distance, point_segment_distance_squared, segment_triangle_intersection,
 };
 pub use sweep::{Degeneracy, SweepHit, SweepOutcome, sweep_edge};
 

@@ -75,6 +75,15 @@ pub fn closest_points_segments(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> Cl
 /// The distance from point `p` to segment `ab`, and the parameter `t ∈ [0, 1]`
 /// of the closest point `a + t (b − a)`.
 pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
+    let (d2, t) = point_segment_distance_squared(p, a, b);
+    (d2.sqrt(), t)
+}
+
+/// [`point_segment_distance`] squared (its distance is exactly the square
+/// root of this one), for a search of the farthest of many points that takes
+/// one square root instead of one for each point.
+#[inline]
+pub fn point_segment_distance_squared(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
     let ab = b - a;
     let len2 = ab.length_squared();
     let t = if len2 > 0.0 {
@@ -82,7 +91,7 @@ pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
     } else {
         0.0
     };
-    ((a + ab * t - p).length(), t)
+    ((a + ab * t - p).length_squared(), t)
 }
 
 /// The point of triangle `abc` closest to `p` (Ericson, *Real-Time Collision
@@ -284,5 +293,30 @@ mod tests {
         let (d, t) = point_segment_distance(DVec3::new(2.0, 1.0, 0.0), DVec3::ZERO, DVec3::X);
         assert_eq!(t, 1.0);
         assert!((d - 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_squared_distance_is_the_square_of_the_distance_bit_for_bit() {
+        // The planar cutter's path following compares squared distances and
+        // takes one root: its decisions must be those the distances give.
+        let mut x = 0.37f64;
+        let mut next = || {
+            x = (x * 7919.0 + 0.123).fract();
+            4.0 * x - 2.0
+        };
+        for _ in 0..1000 {
+            let p = DVec3::new(next(), next(), 0.0);
+            let a = DVec3::new(next(), next(), 0.0);
+            let b = if next() > 1.5 {
+                a
+            } else {
+                DVec3::new(next(), next(), 0.0)
+            };
+            let (d, t) = point_segment_distance(p, a, b);
+            let (d2, t2) = point_segment_distance_squared(p, a, b);
+            assert_eq!(t, t2);
+            assert_eq!(d.to_bits(), d2.sqrt().to_bits());
+            assert!((d2 - (p - (a + (b - a) * t)).length_squared()).abs() <= 1e-12);
+        }
     }
 }
