@@ -384,8 +384,20 @@ pub(crate) fn exit_crossing(
     best.map(|(_, l, y)| (l, y))
 }
 
+/// The end of `l` nearest `y`, if within `reach` of it.
+fn nearest_end_within(mesh: &SurfaceMesh, l: HalfEdgeId, y: DVec3, reach: f64) -> Option<VertexId> {
+    [mesh.origin(l), mesh.target(l)]
+        .into_iter()
+        .map(|v| ((mesh.position(v) - y).length(), v))
+        .filter(|&(d, _)| d < reach)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, v)| v)
+}
+
 /// Figure 5.7b–d: a node at the exit point `y` of boundary edge `l` (an end
-/// of the edge within half of `reach`, or a new one), the edge from the
+/// of the edge within half of `reach`, or a new one; with
+/// [`CutParams::boundary_slide`](crate::cut::CutParams::boundary_slide), an
+/// end within `reach` that cannot slide), the edge from the
 /// active node `a` to it dissected, and the short edges left contracted
 /// toward the exit node. Returns the exit node and the forbidden edges (the
 /// boundary edges at the exit nodes, and at a copy of the active node that
@@ -406,6 +418,16 @@ pub(crate) fn exit_through(
     } else if (mesh.position(w) - y).length() < snap {
         w
     } else if let Some(n) = slide.and_then(|limit| slide_boundary_node(mesh, l, y, limit)) {
+        n
+    } else if let Some(n) = slide
+        .is_some()
+        .then(|| nearest_end_within(mesh, l, y, reach))
+        .flatten()
+    {
+        // Our addition, with the sliding of boundary nodes: an end that
+        // cannot slide (a corner, or a node of an incision, whose copy on
+        // the other side would stay) but lies within `reach` takes the exit,
+        // rather than a node beside it and a short boundary edge.
         n
     } else if mesh.can_split_edge(l.edge(), y).is_ok() {
         mesh.split_edge(l.edge(), y)
