@@ -457,13 +457,43 @@ fn figure_5_19_meets_every_target_of_issue_11() {
 }
 
 #[test]
+fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
+    use bevy_incision::cut::replay_blade;
+    // A blade 15° from the horizontal dragged along the bell's crest cuts
+    // two incisions, the upper one a little off the crest's row of nodes,
+    // with cut edges the bell's curvature keeps short. Sliding their nodes
+    // along the incision (cut::relax::slide_incision_node) and the free
+    // nodes along their edges keeps every triangle at 20° to 130° (before
+    // both: 16.7° and 133.1°). (Its growth is the paper's method's at most,
+    // but not a fifth of subdivision's, which cuts only one of the two
+    // flanks.)
+    let t = trajectory("bell_tilted.json");
+    let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
+    let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+    let a = replay_blade(&mut paper, &t, true, |_, _| {});
+    let mut slid = 0;
+    let s = replay_blade(&mut ours, &t, true, |_, r| {
+        slid += r
+            .events
+            .iter()
+            .filter(|e| matches!(e, bevy_incision::cut::CutEvent::Slid(_)))
+            .count();
+    });
+    assert!(s.valid && slid > 0, "{s:?}");
+    let (lo, hi) = s.cut_angles_away_deg.unwrap();
+    assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
+    assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
+    assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
+    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    assert!(grown(&s) <= grown(&a), "{s:?} / {a:?}");
+}
+
+#[test]
 fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
     use bevy_incision::cut::replay_blade;
-    // The bell set-ups do not meet issue 11's angle targets yet (the thin
-    // triangles lie where flips would move the coarse bell more than
-    // flip_deviation); ours must still not lose to the paper's
-    // method there: a better worst angle, no more triangles, and close to the
-    // surface.
+    // Beyond the set-ups issue 11 names, ours must not lose to the paper's
+    // method on the bell either: a better worst angle, no more triangles,
+    // and close to the surface.
     for name in [
         "fig5_19.json",
         "bell_tilted.json",
@@ -479,6 +509,14 @@ fn on_the_bell_ours_is_no_worse_than_the_papers_method_and_grows_it_no_more() {
         let (pa, pb) = (a.cut_angles_deg.unwrap(), b.cut_angles_deg.unwrap());
         assert!(pb.0 >= pa.0, "{name}: paper {pa:?}, ours {pb:?}");
         assert!(b.end_triangles <= a.end_triangles, "{name}: {a:?} / {b:?}");
+        // 10° near the ends: where the two scalpels' incisions cross, the
+        // second ends in the first 0.1 h from one of its nodes (slid there
+        // along the first cut); without taking that node for its exit it
+        // left 6.4° there.
+        assert!(
+            b.cut_angles_near_ends_deg.unwrap().0 >= 10.0,
+            "{name}: {b:?}"
+        );
         // Issue 11's path target is met on the paper's bell and the tilted
         // blade (the tilted blade strayed 0.31 h when the active node
         // snapped to nodes up to h/3 away).

@@ -35,6 +35,21 @@ fn positions(mesh: &Mesh) -> Vec<[f32; 3]> {
     }
 }
 
+/// The positions of the vertices the triangles use: a vertex the cut no
+/// longer uses keeps its slot in the buffer (and its last position) until
+/// another takes it, but is not drawn.
+fn drawn_positions(mesh: &Mesh) -> Vec<[f32; 3]> {
+    let all = positions(mesh);
+    let mut used = vec![false; all.len()];
+    for i in mesh.indices().expect("indices").iter() {
+        used[i] = true;
+    }
+    all.into_iter()
+        .zip(used)
+        .filter_map(|(p, u)| u.then_some(p))
+        .collect()
+}
+
 /// A blade standing on the bent surface at flat point `p`, along its normal.
 fn blade_at(p: DVec3) -> Transform {
     let q = bend(p);
@@ -175,11 +190,9 @@ fn a_deformation_of_the_wrong_size_is_ignored_with_a_warning_and_removing_it_unb
         render: true,
     });
     app.update();
-    assert!(
-        positions(&mesh_of(&app, surface))
-            .iter()
-            .all(|p| (p[1] - 3.0).abs() < 1e-4)
-    );
+    let drawn = drawn_positions(&mesh_of(&app, surface));
+    assert!(drawn.len() > 25, "{}", drawn.len());
+    assert!(drawn.iter().all(|p| (p[1] - 3.0).abs() < 1e-4), "{drawn:?}");
     app.world_mut()
         .entity_mut(surface)
         .remove::<DeformedSurface>();

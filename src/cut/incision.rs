@@ -65,6 +65,21 @@ impl IncisionRecord {
     }
 }
 
+/// An incision node moved from `from` to `to` (relaxation slid it along the
+/// incision): the realized point within `within` of `from`, the nearest, of
+/// any incision record, follows it.
+pub(crate) fn node_moved(records: &mut [IncisionRecord], from: DVec3, to: DVec3, within: f64) {
+    let nearest = records
+        .iter_mut()
+        .flat_map(|r| r.realized.iter_mut())
+        .map(|p| ((*p - from).length(), p))
+        .filter(|(d, _)| *d <= within)
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((_, p)) = nearest {
+        *p = to;
+    }
+}
+
 /// The index in `states` of the per-scalpel state that `is` picks, the one
 /// `new` makes pushed first if there is none: how every cutter finds what it
 /// keeps of a scalpel.

@@ -109,7 +109,7 @@ pub struct DelaunayCutter {
     pub(crate) index: EntryIndex,
     /// Nodes an incision left, whose surroundings are relaxed once no active
     /// node is next to them (see [`relax`]).
-    behind: Vec<VertexId>,
+    behind: relax::Behind,
 }
 
 impl DelaunayCutter {
@@ -128,7 +128,7 @@ impl DelaunayCutter {
             cur: 0,
             incisions: Vec::new(),
             index,
-            behind: Vec::new(),
+            behind: relax::Behind::default(),
         };
         cutter.cur = cutter.slot(ScalpelId::DEFAULT);
         cutter
@@ -635,7 +635,12 @@ impl DelaunayCutter {
             return;
         }
         let active = self.active_nodes();
-        let nodes = relax::nodes_to_relax(&mut self.behind, &self.mesh, report, before, &active);
+        // (In the plane the incision nodes stay where the incision split put
+        // them: sliding them, as on a surface, changed only Figure 5.8's
+        // smallest angle among the paper's figures here (22.6° to 26.4°),
+        // and cost a few percent of a planar step that is at its bound.)
+        let ready = self.behind.take(&self.mesh, report, before, &active);
+        let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
         let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
         while let Some(v) = rounds.next(&self.mesh, &active) {
             if relax::relax_node(&mut self.mesh, v, None) {

@@ -67,6 +67,61 @@ pub(crate) fn free_nodes_around(
     out
 }
 
+/// What waits behind the scalpels for relaxation: the nodes the incisions
+/// left, and the two copies of each node the incision split inserted (for
+/// [`slide_incision_node`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Behind {
+    nodes: Vec<VertexId>,
+    splits: Vec<[VertexId; 2]>,
+}
+
+/// What is ready behind the scalpels after a step ([`Behind::take`]).
+pub(crate) struct Ready {
+    /// The nodes whose free neighbours are to be relaxed.
+    pub(crate) seeds: Vec<VertexId>,
+    /// The incision splits whose nodes may slide along the incision.
+    pub(crate) splits: Vec<[VertexId; 2]>,
+}
+
+impl Behind {
+    /// Notes what the step left ([`note_behind`]) and takes what is ready:
+    /// the nodes no active node is next to any more ([`take_ready`]), and
+    /// the splits both of whose copies are.
+    pub(crate) fn take(
+        &mut self,
+        mesh: &SurfaceMesh,
+        report: &StepReport,
+        before: &[VertexId],
+        active: &[VertexId],
+    ) -> Ready {
+        note_behind(&mut self.nodes, report, before, active);
+        for e in &report.events {
+            if let CutEvent::IncisionSplit { nodes, .. } = e {
+                self.splits.push(*nodes);
+            }
+        }
+        let mut splits = Vec::new();
+        self.splits.retain(|copies| {
+            if !copies.iter().all(|&v| mesh.is_vertex_alive(v)) {
+                return false;
+            }
+            if copies.iter().any(|&v| near_active(mesh, v, active)) {
+                return true;
+            }
+            splits.push(*copies);
+            false
+        });
+        let seeds = take_ready(&mut self.nodes, mesh, active);
+        Ready { seeds, splits }
+    }
+}
+
+/// Whether `v` is an active node or next to one.
+fn near_active(mesh: &SurfaceMesh, v: VertexId, active: &[VertexId]) -> bool {
+    active.contains(&v) || mesh.neighbours(v).any(|n| active.contains(&n))
+}
+
 /// Adds to `behind` the nodes a step's incisions left: those its report
 /// names (entry fix-up, incision split, exit, annihilation and branch nodes)
 /// and the active nodes of `before` that are active no more.
@@ -92,24 +147,6 @@ pub(crate) fn note_behind(
     behind.dedup();
 }
 
-/// What both cutters do first after a step: note the nodes it left
-/// ([`note_behind`]), take those ready ([`take_ready`]) and give the free
-/// nodes around them, to be relaxed in [`Rounds`].
-pub(crate) fn nodes_to_relax(
-    behind: &mut Vec<VertexId>,
-    mesh: &SurfaceMesh,
-    report: &StepReport,
-    before: &[VertexId],
-    active: &[VertexId],
-) -> Vec<VertexId> {
-    note_behind(behind, report, before, active);
-    let ready = take_ready(behind, mesh, active);
-    if ready.is_empty() {
-        return Vec::new();
-    }
-    free_nodes_around(mesh, &ready, active)
-}
-
 /// Takes from `behind` the nodes no active node is next to any more (and
 /// drops those gone), leaving the others to wait.
 pub(crate) fn take_ready(
@@ -122,7 +159,7 @@ pub(crate) fn take_ready(
         if !mesh.is_vertex_alive(v) {
             return false;
         }
-        if active.contains(&v) || mesh.neighbours(v).any(|n| active.contains(&n)) {
+        if near_active(mesh, v, active) {
             return true;
         }
         ready.push(v);
@@ -368,6 +405,151 @@ pub(crate) fn relax_node(
     false
 }
 
+/// How far the incision may move where an incision node slides
+/// ([`slide_incision_node`]): the old node's distance from the new
+/// incision, as a fraction of the length scale.
+pub(crate) const SLIDE_CORNER: f64 = 0.05;
+
+/// The two boundary neighbours of `v` (the nodes before and after it along
+/// the cut), if it has exactly two.
+fn boundary_ends(mesh: &SurfaceMesh, v: VertexId) -> Option<[VertexId; 2]> {
+    let mut ends = mesh
+        .outgoing(v)
+        .filter(|&h| mesh.face(h).is_none() || mesh.face(h.twin()).is_none())
+        .map(|h| mesh.target(h));
+    match [ends.next(), ends.next(), ends.next()] {
+        [Some(a), Some(b), None] if a != b => Some([a, b]),
+        _ => None,
+    }
+}
+
+/// The texture coordinate at `along` of the way from `v` to its neighbour
+/// `e`, in a triangle on the edge between them.
+fn uv_along(mesh: &SurfaceMesh, v: VertexId, e: VertexId, along: f64) -> Option<DVec2> {
+    let h = mesh.find_halfedge(v, e)?;
+    let (at_v, at_e) = if mesh.face(h).is_some() {
+        (mesh.corner_uv(h), mesh.corner_uv(mesh.next(h)))
+    } else {
+        let t = h.twin();
+        mesh.face(t)?;
+        (mesh.corner_uv(mesh.next(t)), mesh.corner_uv(t))
+    };
+    Some(at_v.lerp(at_e, along))
+}
+
+/// An incision node slides along the incision (our addition, issue 11):
+/// `copies` are the two nodes an incision split inserted, one on each side
+/// of the cut (Figure 5.5: c1′ and c2′). Once the scalpel has passed, both
+/// move the same fraction of the way (a tenth, a fifth or three tenths)
+/// along their cut edges toward the node before them or the one after, to
+/// where the worse of their two stars is best, if that betters it. An
+/// incision node the surface's curvature or the path put close to the one
+/// before leaves a short cut edge, and the triangles on it have a small
+/// angle opposite it that relaxation of the free nodes cannot open; a slide
+/// lengthens the edge. The incision keeps to its path: the slide is refused
+/// where the old node would lie farther than `corner` from the new
+/// incision. On a curved surface each copy is put back on the surface before
+/// cutting and its triangles kept to it, as in [`relax_node`]. Returns the
+/// midpoint of the copies before and after.
+pub(crate) fn slide_incision_node(
+    mesh: &mut SurfaceMesh,
+    copies: [VertexId; 2],
+    frozen: &[VertexId],
+    corner: f64,
+    surface: Option<&dyn Surface>,
+) -> Option<(DVec3, DVec3)> {
+    let [u, w] = copies;
+    if u == w
+        || copies.iter().any(|&v| {
+            !mesh.is_vertex_alive(v)
+                || !mesh.is_boundary_vertex(v)
+                || mesh.is_seam_vertex(v)
+                || near_active(mesh, v, frozen)
+                || mesh.outgoing(v).any(|h| mesh.is_locked(h.edge()))
+        })
+    {
+        return None;
+    }
+    let (pu, pw) = (mesh.position(u), mesh.position(w));
+    let eu = boundary_ends(mesh, u)?;
+    let ew = boundary_ends(mesh, w)?;
+    // Each end of u with the end of w beside it.
+    let d = |a: VertexId, b: VertexId| (mesh.position(a) - mesh.position(b)).length();
+    let ew = if d(eu[0], ew[0]) + d(eu[1], ew[1]) <= d(eu[0], ew[1]) + d(eu[1], ew[0]) {
+        ew
+    } else {
+        [ew[1], ew[0]]
+    };
+    for k in 0..2 {
+        if d(eu[k], ew[k]) > 0.1 * d(u, eu[k]).min(d(w, ew[k])) {
+            return None;
+        }
+    }
+    let before = star_quality(mesh, u, pu).min(star_quality(mesh, w, pw));
+    if before >= GOOD_ENOUGH {
+        return None;
+    }
+    let mid = 0.5 * (pu + pw);
+    let ends = [0, 1].map(|k| 0.5 * (mesh.position(eu[k]) + mesh.position(ew[k])));
+    let at = |k: usize, along: f64| {
+        [
+            pu.lerp(mesh.position(eu[k]), along),
+            pw.lerp(mesh.position(ew[k]), along),
+        ]
+    };
+    let mut best: Option<(f64, usize, f64)> = None;
+    for k in 0..2 {
+        for along in [0.1, 0.2, 0.3] {
+            let x = mid.lerp(ends[k], along);
+            if crate::geom::point_segment_distance(mid, ends[1 - k], x).0 > corner {
+                break;
+            }
+            let [xu, xw] = at(k, along);
+            let q = star_quality(mesh, u, xu).min(star_quality(mesh, w, xw));
+            if q > before * (1.0 + 1e-9) && best.is_none_or(|(b, _, _)| q > b) {
+                best = Some((q, k, along));
+            }
+        }
+    }
+    let (_, k, along) = best?;
+    let [mut xu, mut xw] = at(k, along);
+    if let Some(s) = surface {
+        (xu, xw) = (s.onto(xu), s.onto(xw));
+    }
+    for (v, x) in [(u, xu), (w, xw)] {
+        if !x.is_finite() || !mesh.can_move_vertex(v, x) {
+            return None;
+        }
+    }
+    if star_quality(mesh, u, xu).min(star_quality(mesh, w, xw)) <= before * (1.0 + 1e-9) {
+        return None;
+    }
+    if let Some(s) = surface {
+        for (v, here, x) in [(u, pu, xu), (w, pw, xw)] {
+            if !s.keeps_to(mesh, v, x) && s.stray(mesh, v, x) > s.stray(mesh, v, here) {
+                return None;
+            }
+        }
+    }
+    let uvs = mesh.has_uvs().then(|| {
+        [
+            uv_along(mesh, u, eu[k], along),
+            uv_along(mesh, w, ew[k], along),
+        ]
+    });
+    mesh.set_position(u, xu);
+    mesh.set_position(w, xw);
+    if let Some([uv_u, uv_w]) = uvs {
+        if let Some(uv) = uv_u {
+            mesh.set_vertex_uv(u, uv);
+        }
+        if let Some(uv) = uv_w {
+            mesh.set_vertex_uv(w, uv);
+        }
+    }
+    Some((mid, 0.5 * (xu + xw)))
+}
+
 /// The farthest a node slides along one of its edges, as a fraction of the
 /// edge.
 const SLIDE_LIMIT: f64 = 0.3;
@@ -506,6 +688,93 @@ mod tests {
         assert!((p - here).length() <= SLIDE_LIMIT * longest + 1e-12);
         assert!(star_quality(&m, v, p) > before);
         m.validate().unwrap();
+    }
+
+    #[test]
+    fn an_incision_node_pushed_close_to_the_next_slides_back_along_the_cut() {
+        use crate::cut::{CutEvent, Cutter, DelaunayCutter};
+        // A straight cut across grid:6x6 between two rows of nodes.
+        let mut c = DelaunayCutter::new(grid(6, 6), crate::cut::CutParams::default());
+        let mut splits = Vec::new();
+        for k in 0..=70 {
+            let r = c.move_scalpel(glam::DVec2::new(-0.5 + 0.1 * k as f64, 2.5));
+            for e in r.events {
+                if let CutEvent::IncisionSplit { nodes, .. } = e {
+                    splits.push(nodes);
+                }
+            }
+        }
+        c.lift();
+        let mut m = c.mesh().clone();
+        m.validate().unwrap();
+        // A split whose copies each still have two boundary neighbours, both
+        // copies pushed 60% of the way to the next node along their side.
+        let (copies, ends) = splits
+            .iter()
+            .find_map(|&[u, w]| {
+                let (eu, ew) = (boundary_ends(&m, u)?, boundary_ends(&m, w)?);
+                let near = |a: VertexId, b: VertexId| (m.position(a) - m.position(b)).length();
+                let ew = if near(eu[0], ew[0]) < near(eu[0], ew[1]) {
+                    ew
+                } else {
+                    [ew[1], ew[0]]
+                };
+                Some(([u, w], [eu, ew]))
+            })
+            .expect("an incision node between two others");
+        let pushed = [0, 1].map(|i| {
+            let (v, e) = (copies[i], ends[i][1]);
+            m.position(v).lerp(m.position(e), 0.6)
+        });
+        for i in 0..2 {
+            assert!(m.can_move_vertex(copies[i], pushed[i]));
+            m.set_position(copies[i], pushed[i]);
+        }
+        m.validate().unwrap();
+        let worst = |m: &SurfaceMesh| {
+            copies
+                .iter()
+                .map(|&v| star_quality(m, v, m.position(v)))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let before = worst(&m);
+        let (from, to) = slide_incision_node(&mut m, copies, &[], 0.05, None).expect("a slide");
+        m.validate().unwrap();
+        assert!(worst(&m) > before, "{before} -> {}", worst(&m));
+        assert!((from - 0.5 * (pushed[0] + pushed[1])).length() < 1e-12);
+        assert!((to - 0.5 * (m.position(copies[0]) + m.position(copies[1]))).length() < 1e-12);
+        for i in 0..2 {
+            // Back toward the node before, along the cut (y stays 2.5 within
+            // the split's dilation), by the same fraction on both sides.
+            let (p, back) = (m.position(copies[i]), m.position(ends[i][0]));
+            let along = (pushed[i] - p).length() / (pushed[i] - back).length();
+            assert!((0.05..=0.31).contains(&along), "{along}");
+            assert!((p.y - 2.5).abs() < 1e-2 && p.z == 0.0, "{p}");
+            assert!(
+                (p - pushed[i])
+                    .normalize()
+                    .dot((back - pushed[i]).normalize())
+                    > 1.0 - 1e-9
+            );
+        }
+        // Where the old node would lie farther than the corner allows from
+        // the new incision, nothing moves: the cut bent at the node (both
+        // copies lifted off the line), the same slide allowed with a loose
+        // corner is refused with a tight one.
+        let mut bent = m.clone();
+        for v in copies {
+            let p = bent.position(v) + glam::DVec3::new(0.0, 0.2, 0.0);
+            assert!(bent.can_move_vertex(v, p));
+            bent.set_position(v, p);
+        }
+        assert!(slide_incision_node(&mut bent.clone(), copies, &[], 1.0, None).is_some());
+        let at = copies.map(|v| bent.position(v));
+        assert!(slide_incision_node(&mut bent, copies, &[], 1e-3, None).is_none());
+        assert_eq!(copies.map(|v| bent.position(v)), at);
+        // Nor next to an active node.
+        let frozen = [ends[0][0]];
+        let mut near = m.clone();
+        assert!(slide_incision_node(&mut near, copies, &frozen, 0.05, None).is_none());
     }
 
     #[test]

@@ -106,6 +106,10 @@ pub enum CutEvent {
     /// Relaxation behind the scalpel (our addition, issue 11): this many
     /// moves of free nodes near the incision, to better their triangles.
     Relaxed(usize),
+    /// Relaxation behind the scalpel (our addition, issue 11): this many
+    /// incision nodes slid along the incision to lengthen a short cut edge
+    /// (`cut::relax::slide_incision_node`).
+    Slid(usize),
     /// Step-size control split the move into this many sub-moves.
     SubMoves(usize),
     /// Nothing more could be done this step.

@@ -217,7 +217,7 @@ pub struct SurfaceCutter {
     reference: std::sync::Arc<ReferenceSurface>,
     /// Nodes the incisions left, whose surroundings are relaxed once no
     /// active node is next to them ([`crate::cut::relax`]).
-    behind: Vec<VertexId>,
+    behind: crate::cut::relax::Behind,
 }
 
 const OUTSIDE: SurfacePhase = SurfacePhase::Outside;
@@ -245,7 +245,7 @@ impl SurfaceCutter {
             cur: 0,
             sc: 0,
             index,
-            behind: Vec::new(),
+            behind: crate::cut::relax::Behind::default(),
         }
     }
 

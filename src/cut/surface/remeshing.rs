@@ -65,11 +65,34 @@ impl SurfaceCutter {
             return;
         }
         let active = self.active_nodes();
-        let nodes = relax::nodes_to_relax(&mut self.behind, &self.mesh, report, before, &active);
+        let ready = self.behind.take(&self.mesh, report, before, &active);
         let surface = OnReference {
             reference: std::sync::Arc::clone(&self.reference),
             limit: self.params.flip_deviation * self.h_mean,
         };
+        let mut slid = 0;
+        for copies in ready.splits {
+            let scale = self.scale_at(copies[0]);
+            let corner = relax::SLIDE_CORNER * scale;
+            if let Some((from, to)) =
+                relax::slide_incision_node(&mut self.mesh, copies, &active, corner, Some(&surface))
+            {
+                crate::cut::incision::node_moved(
+                    &mut self.incisions,
+                    from,
+                    to,
+                    self.params.split_dilation * self.h_mean * 2.0 + 1e-12 * scale,
+                );
+                slid += 1;
+                for v in copies {
+                    self.legalize_around(report, v);
+                }
+            }
+        }
+        if slid > 0 {
+            report.push(CutEvent::Slid(slid));
+        }
+        let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
         let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
         while let Some(v) = rounds.next(&self.mesh, &active) {
             if relax::relax_node(&mut self.mesh, v, Some(&surface)) {
