@@ -66,16 +66,16 @@ impl IncisionRecord {
 }
 
 /// An incision node moved from `from` to `to` (relaxation slid it along the
-/// incision): the realized point within `within` of `from`, the nearest, of
-/// any incision record, follows it.
+/// incision): the realized point within `within` of `from` follows it. The
+/// node is one of the latest, so the search starts from the newest incision
+/// and its newest points (a step does not grow with the incisions made).
 pub(crate) fn node_moved(records: &mut [IncisionRecord], from: DVec3, to: DVec3, within: f64) {
-    let nearest = records
+    let point = records
         .iter_mut()
-        .flat_map(|r| r.realized.iter_mut())
-        .map(|p| ((*p - from).length(), p))
-        .filter(|(d, _)| *d <= within)
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    if let Some((_, p)) = nearest {
+        .rev()
+        .flat_map(|r| r.realized.iter_mut().rev())
+        .find(|p| (**p - from).length() <= within);
+    if let Some(p) = point {
         *p = to;
     }
 }
@@ -94,5 +94,37 @@ pub(crate) fn slot<T>(
             states.push(new());
             states.len() - 1
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_moved_node_moves_its_realized_point_and_no_other() {
+        let owner = ScalpelId(0);
+        let mut records = vec![
+            IncisionRecord::starting(owner, DVec3::ZERO, DVec3::ZERO),
+            IncisionRecord::starting(owner, DVec3::X, DVec3::X),
+        ];
+        records[0].realized.push(DVec3::new(0.0, 1.0, 0.0));
+        records[1]
+            .realized
+            .extend([DVec3::new(1.0, 1.0, 0.0), DVec3::new(1.0, 2.0, 0.0)]);
+        let to = DVec3::new(1.05, 1.0, 0.0);
+        node_moved(&mut records, DVec3::new(1.0, 1.0 + 1e-4, 0.0), to, 1e-3);
+        assert_eq!(
+            records[1].realized,
+            vec![DVec3::X, to, DVec3::new(1.0, 2.0, 0.0)]
+        );
+        assert_eq!(
+            records[0].realized,
+            vec![DVec3::ZERO, DVec3::new(0.0, 1.0, 0.0)]
+        );
+        // Nothing within reach: nothing moves.
+        let before = records.clone();
+        node_moved(&mut records, DVec3::new(5.0, 5.0, 0.0), to, 1e-3);
+        assert_eq!(records, before);
     }
 }
