@@ -57,10 +57,10 @@ pub struct CutParams {
     /// shaped cuts on a coarse curved mesh, where the stricter one forbids
     /// most flips near the cut: on 40 random wavy strokes over `bell:22`
     /// (`examples/random_strokes.rs`) the mean smallest cut angle goes from
-    /// 11.8° to 17.9°, the mean largest from 143.2° to 122.2°, the strokes
-    /// within h̄/4 of their path from 90% to 95%, the mean growth from +24.3
-    /// to +16.8 triangles, and the largest distance from the surface before
-    /// cutting from 0.072 h̄ to 0.090 h̄.
+    /// 17.2° to 22.4°, the mean largest from 131.6° to 114.1°, the strokes
+    /// within h̄/4 of their path from 90% to 95%, the mean growth from +24.1
+    /// to +16.6 triangles, and the largest distance from the surface before
+    /// cutting from 0.063 h̄ to 0.088 h̄.
     #[serde(default = "default_flip_deviation")]
     pub flip_deviation: f64,
     /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however
@@ -71,7 +71,9 @@ pub struct CutParams {
     /// Relaxation behind the scalpel (our addition, issue 11; see
     /// `cut::relax`): rounds of moving the free nodes around the nodes an
     /// incision left, once the scalpel has passed them, to improve their
-    /// worst triangle. 0 turns it off, as in the paper.
+    /// worst triangle; on a surface, the incision split's nodes also slide
+    /// along the incision once (`cut::relax::slide_incision_node`). 0 turns
+    /// both off, as in the paper.
     #[serde(default = "default_relaxation")]
     pub relaxation: usize,
     /// Following the path (our addition, issue 11): in the plane, where the
@@ -89,8 +91,9 @@ pub struct CutParams {
     /// fraction of the length scale of a boundary node (but farther than the
     /// paper's snapping distance), that node slides along the boundary to
     /// the point instead of a node being inserted beside it, which would
-    /// leave a short boundary edge and a thin triangle on it. `None`, as in
-    /// the paper.
+    /// leave a short boundary edge and a thin triangle on it. An exit point
+    /// within `eps_exit` of a node that cannot slide (a corner, or a node of
+    /// an incision) exits through that node. `None`, as in the paper.
     #[serde(default = "default_boundary_slide")]
     pub boundary_slide: Option<f64>,
 }
