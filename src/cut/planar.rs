@@ -45,6 +45,79 @@ use glam::DVec2;
 /// ([`CutParams::bend_tolerance`]).
 const BEND_PROBES: usize = 24;
 
+/// A bound on how far the stored path strays from the incision's last
+/// straight piece, kept from step to step so the bend test need not measure
+/// while the path stays near it ([`DelaunayCutter::bend`]). The distance of
+/// a point from the segment from `c` to the active node changes by no more
+/// than the active node moves, so `bound` plus how far it has moved since
+/// `pa` still bounds the `len` points measured; the points added since are
+/// measured one by one.
+#[derive(Clone, Copy, Debug)]
+struct BendBound {
+    c: DVec2,
+    first: DVec2,
+    pa: DVec2,
+    len: usize,
+    bound: f64,
+}
+
+/// The longest path whose every point the bend test measures to renew its
+/// bound; past it the test measures its probes each step, as without one.
+const BEND_BOUND_POINTS: usize = 4 * BEND_PROBES;
+
+/// The distance of `p` from the segment from `c` to `pa`.
+fn from_chord(p: DVec2, c: DVec2, pa: DVec2) -> f64 {
+    geom::point_segment_distance_squared(p.extend(0.0), c.extend(0.0), pa.extend(0.0))
+        .0
+        .sqrt()
+}
+
+/// Whether `bound` (kept for this `path` from `c`) shows every point of the
+/// path within `tol` of the segment from `c` to the active node at `pa`;
+/// if so, the bound is brought up to date.
+fn within_bend_bound(
+    bound: &mut Option<BendBound>,
+    path: &[DVec2],
+    c: DVec2,
+    pa: DVec2,
+    tol: f64,
+) -> bool {
+    let Some(b) = *bound else { return false };
+    if b.c != c || path.first() != Some(&b.first) || b.len > path.len() {
+        return false;
+    }
+    let added = path[b.len..]
+        .iter()
+        .map(|&p| from_chord(p, c, pa))
+        .fold(0.0, f64::max);
+    let now = (b.bound + (pa - b.pa).length()).max(added);
+    if now > tol {
+        return false;
+    }
+    *bound = Some(BendBound {
+        pa,
+        len: path.len(),
+        bound: now,
+        ..b
+    });
+    true
+}
+
+/// A bound measured on every point of `path`, if it is short enough
+/// ([`BEND_BOUND_POINTS`]).
+fn new_bend_bound(path: &[DVec2], c: DVec2, pa: DVec2) -> Option<BendBound> {
+    (!path.is_empty() && path.len() <= BEND_BOUND_POINTS).then(|| BendBound {
+        c,
+        first: path[0],
+        pa,
+        len: path.len(),
+        bound: path
+            .iter()
+            .map(|&p| from_chord(p, c, pa))
+            .fold(0.0, f64::max),
+    })
+}
+
 /// Where the cutter is in its cycle.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Phase {
@@ -84,6 +157,8 @@ struct PlanarScalpel {
     forbidden_at: Option<DVec2>,
     /// The record of its incision in progress.
     record: Option<usize>,
+    /// What the bend test knows of the stored path.
+    bend_bound: Option<BendBound>,
 }
 
 const OUTSIDE: Phase = Phase::Outside;
@@ -259,6 +334,7 @@ impl DelaunayCutter {
                 forbidden: Vec::new(),
                 forbidden_at: None,
                 record: None,
+                bend_bound: None,
             },
         )
     }
@@ -467,11 +543,23 @@ impl DelaunayCutter {
         let pa = self.pos2(a);
         let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
         let (p1, p2) = (self.pos2(quad.o1), self.pos2(quad.o2));
+        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
+        let mut bound = self.scalpels[self.cur].bend_bound.take();
         let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
             return false;
         };
-        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
-        let bend = if legal { self.bend(path, c, a) } else { None };
+        let bend = if legal {
+            self.bend(path, c, a, &mut bound)
+        } else {
+            None
+        };
+        let path = {
+            self.scalpels[self.cur].bend_bound = bound;
+            let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
+                return false;
+            };
+            path
+        };
         if legal && bend.is_none() {
             return false;
         }
@@ -544,29 +632,43 @@ impl DelaunayCutter {
     /// index of the point of the stored `path` that strays most from the
     /// incision's last straight piece, from `c` to the active node `a`, when
     /// it strays more than the tolerance and lies `eps_edge` from both ends.
-    fn bend(&self, path: &[DVec2], c: DVec2, a: VertexId) -> Option<usize> {
+    fn bend(
+        &self,
+        path: &[DVec2],
+        c: DVec2,
+        a: VertexId,
+        bound: &mut Option<BendBound>,
+    ) -> Option<usize> {
         let tol = self.params.bend_tolerance? * self.scale_at(a);
         let eps = self.params.eps_edge * self.scale_at(a);
         let pa = self.pos2(a);
+        let inner = path.len().saturating_sub(2);
+        if inner == 0 {
+            *bound = None;
+            return None;
+        }
+        // Nothing strays farther than the bound: no bend, nothing measured
+        // but the points added since.
+        if within_bend_bound(bound, path, c, pa, tol) {
+            return None;
+        }
+        let (c3, pa3) = (c.extend(0.0), pa.extend(0.0));
+        let dist2 = |p: DVec2| geom::point_segment_distance_squared(p.extend(0.0), c3, pa3).0;
         // The path is sampled far more finely than the tolerance: at most
         // BEND_PROBES of its inner points are measured, evenly spread, so a
         // step costs the same however long the path since the last node.
-        let inner = path.len().saturating_sub(2);
-        if inner == 0 {
-            return None;
-        }
         let stride = inner.div_ceil(BEND_PROBES).max(1);
         // Compared squared: one square root, not one for each probe (the
         // probes were a tenth of the planar step).
-        let (c3, pa3) = (c.extend(0.0), pa.extend(0.0));
         let (mut far2, mut i) = (f64::NEG_INFINITY, 0);
         for k in (1..=inner).step_by(stride) {
-            let d2 = geom::point_segment_distance_squared(path[k].extend(0.0), c3, pa3).0;
+            let d2 = dist2(path[k]);
             // `>=`: the last of equally far probes, as before.
             if d2 >= far2 {
                 (far2, i) = (d2, k);
             }
         }
+        *bound = new_bend_bound(path, c, pa);
         let x = path[i];
         (far2.sqrt() > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
     }
@@ -833,5 +935,50 @@ impl Cutter for DelaunayCutter {
 
     fn enters(&mut self, from: DVec2, to: DVec2) -> bool {
         self.index.enters(&mut self.mesh, from, to)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bend_bound_never_hides_a_point_farther_than_the_tolerance() {
+        // A wandering path from c, the active node at its end and then a
+        // little beyond: whenever the bound says the path stays within the
+        // tolerance, every point of it does; when it cannot, a new one is
+        // measured, as the bend test does.
+        let mut rng = crate::mesh::generate::SplitMix64(7);
+        let tol = 0.25;
+        let (mut spared, mut renewed) = (0, 0);
+        for _ in 0..200 {
+            let c = DVec2::new(rng.next_f64(), rng.next_f64());
+            let mut path = vec![c];
+            let mut bound = None;
+            let heading = DVec2::from_angle(6.3 * rng.next_f64());
+            for _ in 0..120 {
+                let last = *path.last().unwrap();
+                let wobble = DVec2::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+                path.push(last + heading * 0.01 + wobble * 0.01);
+                let pa = *path.last().unwrap() + wobble * 0.003;
+                let far = path
+                    .iter()
+                    .map(|&p| from_chord(p, c, pa))
+                    .fold(0.0, f64::max);
+                if within_bend_bound(&mut bound, &path, c, pa, tol) {
+                    assert!(far <= tol, "{far}");
+                    assert!(bound.unwrap().bound >= far - 1e-12);
+                    spared += 1;
+                } else {
+                    bound = new_bend_bound(&path, c, pa);
+                    if let Some(b) = bound {
+                        assert!((b.bound - far).abs() < 1e-12);
+                    }
+                    renewed += 1;
+                }
+            }
+        }
+        // Both happen: the bound saves most steps, and does not hold forever.
+        assert!(spared > renewed && renewed > 200, "{spared} / {renewed}");
     }
 }
