@@ -604,14 +604,20 @@ mod tests {
     use super::*;
     use crate::mesh::generate::grid;
 
-    #[test]
-    fn a_node_pulled_aside_is_moved_back_to_improve_its_star() {
+    /// grid:4x4 with its middle node pulled to `to`.
+    fn grid_with_middle_at(to: DVec3) -> (SurfaceMesh, VertexId) {
         let mut m = grid(4, 4);
         let v = m
             .vertices()
             .find(|&v| m.position(v) == DVec3::new(2.0, 2.0, 0.0))
             .unwrap();
-        m.set_position(v, DVec3::new(2.7, 2.1, 0.0));
+        m.set_position(v, to);
+        (m, v)
+    }
+
+    #[test]
+    fn a_node_pulled_aside_is_moved_back_to_improve_its_star() {
+        let (mut m, v) = grid_with_middle_at(DVec3::new(2.7, 2.1, 0.0));
         let before = star_quality(&m, v, m.position(v));
         assert!(relax_node(&mut m, v, None));
         let after = star_quality(&m, v, m.position(v));
@@ -658,12 +664,7 @@ mod tests {
 
     #[test]
     fn a_node_the_straight_moves_may_not_take_slides_along_an_edge() {
-        let mut m = grid(4, 4);
-        let v = m
-            .vertices()
-            .find(|&v| m.position(v) == DVec3::new(2.0, 2.0, 0.0))
-            .unwrap();
-        m.set_position(v, DVec3::new(2.45, 2.2, 0.0));
+        let (mut m, v) = grid_with_middle_at(DVec3::new(2.45, 2.2, 0.0));
         let here = m.position(v);
         let surface = AlongEdgesOnly {
             from: here,
