@@ -652,6 +652,12 @@ impl DelaunayCutter {
         if within_bend_bound(bound, path, c, pa, tol) {
             return None;
         }
+        // A new bound, from every point (where the path is short enough):
+        // within the tolerance, no probe can be beyond it.
+        *bound = new_bend_bound(path, c, pa);
+        if bound.is_some_and(|b| b.bound <= tol) {
+            return None;
+        }
         let (c3, pa3) = (c.extend(0.0), pa.extend(0.0));
         let dist2 = |p: DVec2| geom::point_segment_distance_squared(p.extend(0.0), c3, pa3).0;
         // The path is sampled far more finely than the tolerance: at most
@@ -668,7 +674,6 @@ impl DelaunayCutter {
                 (far2, i) = (d2, k);
             }
         }
-        *bound = new_bend_bound(path, c, pa);
         let x = path[i];
         (far2.sqrt() > tol && (x - c).length() >= eps && (x - pa).length() >= eps).then_some(i)
     }
