@@ -544,21 +544,19 @@ impl DelaunayCutter {
         let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
         let (p1, p2) = (self.pos2(quad.o1), self.pos2(quad.o2));
         let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
-        let mut bound = self.scalpels[self.cur].bend_bound.take();
-        let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
-            return false;
-        };
         let bend = if legal {
-            self.bend(path, c, a, &mut bound)
+            let mut bound = self.scalpels[self.cur].bend_bound.take();
+            let found = match &self.scalpels[self.cur].phase {
+                Phase::Incising { path, .. } => self.bend(path, c, a, &mut bound),
+                _ => None,
+            };
+            self.scalpels[self.cur].bend_bound = bound;
+            found
         } else {
             None
         };
-        let path = {
-            self.scalpels[self.cur].bend_bound = bound;
-            let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
-                return false;
-            };
-            path
+        let Phase::Incising { path, .. } = &self.scalpels[self.cur].phase else {
+            return false;
         };
         if legal && bend.is_none() {
             return false;

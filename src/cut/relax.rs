@@ -459,7 +459,10 @@ pub(crate) fn slide_incision_node(
     surface: Option<&dyn Surface>,
 ) -> Option<(DVec3, DVec3)> {
     let [u, w] = copies;
+    // (Copies joined by an edge would share a triangle that the two stars,
+    // measured one at a time, do not see move whole.)
     if u == w
+        || mesh.neighbours(u).any(|n| n == w)
         || copies.iter().any(|&v| {
             !mesh.is_vertex_alive(v)
                 || !mesh.is_boundary_vertex(v)
