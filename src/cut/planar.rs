@@ -743,7 +743,8 @@ impl DelaunayCutter {
         // (In the plane the incision nodes stay where the incision split put
         // them: sliding them, as on a surface, changed only Figure 5.8's
         // smallest angle among the paper's figures here (22.6° to 26.4°),
-        // and cost a few percent of a planar step that is at its bound.)
+        // and cost a few percent of a planar step that is at its bound; its
+        // `Behind` keeps no splits.)
         let ready = self.behind.take(&self.mesh, report, before, &active);
         let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
         let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);

@@ -74,6 +74,9 @@ pub(crate) fn free_nodes_around(
 pub(crate) struct Behind {
     nodes: Vec<VertexId>,
     splits: Vec<[VertexId; 2]>,
+    /// Whether the splits are kept (by a cutter that slides incision nodes;
+    /// [`Behind::default`] keeps none).
+    keeps_splits: bool,
 }
 
 /// What is ready behind the scalpels after a step ([`Behind::take`]).
@@ -85,6 +88,14 @@ pub(crate) struct Ready {
 }
 
 impl Behind {
+    /// One that also keeps the incision splits, for [`slide_incision_node`].
+    pub(crate) fn keeping_splits() -> Self {
+        Self {
+            keeps_splits: true,
+            ..Self::default()
+        }
+    }
+
     /// Notes what the step left ([`note_behind`]) and takes what is ready:
     /// the nodes no active node is next to any more ([`take_ready`]), and
     /// the splits both of whose copies are.
@@ -96,9 +107,11 @@ impl Behind {
         active: &[VertexId],
     ) -> Ready {
         note_behind(&mut self.nodes, report, before, active);
-        for e in &report.events {
-            if let CutEvent::IncisionSplit { nodes, .. } = e {
-                self.splits.push(*nodes);
+        if self.keeps_splits {
+            for e in &report.events {
+                if let CutEvent::IncisionSplit { nodes, .. } = e {
+                    self.splits.push(*nodes);
+                }
             }
         }
         let mut splits = Vec::new();
