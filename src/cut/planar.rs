@@ -387,7 +387,10 @@ impl DelaunayCutter {
             if cur == p {
                 break;
             }
-            if !self.mesh.can_move_vertex(a, p.extend(0.0)) {
+            // Whether the whole move keeps the triangles around `a` as they
+            // are; if so, a first try that lands on `p` need not ask again.
+            let clear = self.mesh.can_move_vertex(a, p.extend(0.0));
+            if !clear {
                 self.clear_the_way(report, a, p);
             }
             let mut t = 1.0;
@@ -395,7 +398,7 @@ impl DelaunayCutter {
             let active = self.active_nodes();
             for _ in 0..13 {
                 let target = cur.lerp(p, t);
-                if self.mesh.can_move_vertex(a, target.extend(0.0))
+                if ((clear && target == p) || self.mesh.can_move_vertex(a, target.extend(0.0)))
                     && !restrictions::presses_on_restricted_edge(
                         &self.mesh,
                         a,

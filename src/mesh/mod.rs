@@ -293,12 +293,16 @@ impl SurfaceMesh {
     /// Whether moving `v` to `p` keeps every triangle around `v` oriented as it
     /// is now and non-degenerate.
     pub fn can_move_vertex(&self, v: VertexId, p: DVec3) -> bool {
+        // The corners' positions are looked up once per triangle, for its
+        // present orientation and for the moved one (this is in every scalpel
+        // step's inner loop).
         self.outgoing(v).all(|h| {
             let Some(f) = self.face(h) else { return true };
-            let [a, b, c] = self.face_vertices(f);
-            let reference = self.reference_normal(f);
-            let moved = |x: VertexId| if x == v { p } else { self.position(x) };
-            crate::geom::keeps_orientation(moved(a), moved(b), moved(c), reference)
+            let corners = self.face_vertices(f);
+            let now = corners.map(|x| self.position(x));
+            let reference = Self::orientation_of(now);
+            let [a, b, c] = std::array::from_fn(|i| if corners[i] == v { p } else { now[i] });
+            crate::geom::keeps_orientation(a, b, c, reference)
         })
     }
 
@@ -536,7 +540,11 @@ impl SurfaceMesh {
     /// (a rounded cross product can have the wrong sign on a nearly flat
     /// triangle), otherwise the unit normal.
     pub fn reference_normal(&self, f: FaceId) -> DVec3 {
-        let [a, b, c] = self.face_positions(f);
+        Self::orientation_of(self.face_positions(f))
+    }
+
+    /// [`SurfaceMesh::reference_normal`] of a triangle with corners `[a, b, c]`.
+    fn orientation_of([a, b, c]: [DVec3; 3]) -> DVec3 {
         if a.z == 0.0 && b.z == 0.0 && c.z == 0.0 {
             DVec3::new(
                 0.0,
