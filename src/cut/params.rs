@@ -71,9 +71,9 @@ pub struct CutParams {
     /// Relaxation behind the scalpel (our addition, issue 11; see
     /// `cut::relax`): rounds of moving the free nodes around the nodes an
     /// incision left, once the scalpel has passed them, to improve their
-    /// worst triangle; on a surface, the incision split's nodes also slide
-    /// along the incision once (`cut::relax::slide_incision_node`). 0 turns
-    /// both off, as in the paper.
+    /// worst triangle; the incision split's nodes also slide along the
+    /// incision once (`cut::relax::slide_incision_node`). 0 turns both off,
+    /// as in the paper.
     #[serde(default = "default_relaxation")]
     pub relaxation: usize,
     /// Following the path (our addition, issue 11): in the plane, where the

@@ -743,12 +743,28 @@ impl DelaunayCutter {
             return;
         }
         let active = self.active_nodes();
-        // (In the plane the incision nodes stay where the incision split put
-        // them: sliding them, as on a surface, changed only Figure 5.8's
-        // smallest angle among the paper's figures here (22.6° to 26.4°),
-        // and cost a few percent of a planar step that is at its bound; its
-        // `Behind` keeps no splits.)
         let ready = self.behind.take(&self.mesh, report, before, &active);
+        let gap = self.params.split_dilation * self.h_mean * 2.0;
+        let mut slid = 0;
+        for copies in ready.splits {
+            let scale = self.scale_at(copies[0]);
+            if relax::slide_split(
+                &mut self.mesh,
+                &mut self.incisions,
+                copies,
+                &active,
+                (scale, gap),
+                None,
+            ) {
+                slid += 1;
+                for v in copies {
+                    self.legalize_around(report, v);
+                }
+            }
+        }
+        if slid > 0 {
+            report.push(CutEvent::Slid(slid));
+        }
         let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
         let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
         while let Some(v) = rounds.next(&self.mesh, &active) {

@@ -74,9 +74,6 @@ pub(crate) fn free_nodes_around(
 pub(crate) struct Behind {
     nodes: Vec<VertexId>,
     splits: Vec<[VertexId; 2]>,
-    /// Whether the splits are kept (by a cutter that slides incision nodes;
-    /// [`Behind::default`] keeps none).
-    keeps_splits: bool,
 }
 
 /// What is ready behind the scalpels after a step ([`Behind::take`]).
@@ -88,14 +85,6 @@ pub(crate) struct Ready {
 }
 
 impl Behind {
-    /// One that also keeps the incision splits, for [`slide_incision_node`].
-    pub(crate) fn keeping_splits() -> Self {
-        Self {
-            keeps_splits: true,
-            ..Self::default()
-        }
-    }
-
     /// Notes what the step left ([`note_behind`]) and takes what is ready:
     /// the nodes no active node is next to any more ([`take_ready`]), and
     /// the splits both of whose copies are.
@@ -107,11 +96,9 @@ impl Behind {
         active: &[VertexId],
     ) -> Ready {
         note_behind(&mut self.nodes, report, before, active);
-        if self.keeps_splits {
-            for e in &report.events {
-                if let CutEvent::IncisionSplit { nodes, .. } = e {
-                    self.splits.push(*nodes);
-                }
+        for e in &report.events {
+            if let CutEvent::IncisionSplit { nodes, .. } = e {
+                self.splits.push(*nodes);
             }
         }
         let mut splits = Vec::new();
@@ -564,6 +551,29 @@ pub(crate) fn slide_incision_node(
         }
     }
     Some((mid, 0.5 * (xu + xw)))
+}
+
+/// [`slide_incision_node`] for the copies of one incision split, the corner
+/// check at [`SLIDE_CORNER`] of the local length `scale`; the incision's
+/// realized point follows the copies ([`node_moved`], within the split's
+/// gap `gap` of their midpoint). Returns whether they slid. The planar and
+/// the surface cutter both slide this way.
+///
+/// [`node_moved`]: crate::cut::incision::node_moved
+pub(crate) fn slide_split(
+    mesh: &mut SurfaceMesh,
+    incisions: &mut [crate::cut::IncisionRecord],
+    copies: [VertexId; 2],
+    active: &[VertexId],
+    (scale, gap): (f64, f64),
+    surface: Option<&dyn Surface>,
+) -> bool {
+    let corner = SLIDE_CORNER * scale;
+    let Some((from, to)) = slide_incision_node(mesh, copies, active, corner, surface) else {
+        return false;
+    };
+    crate::cut::incision::node_moved(incisions, from, to, gap + 1e-12 * scale);
+    true
 }
 
 /// The farthest a node slides along one of its edges, as a fraction of the

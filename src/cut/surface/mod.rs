@@ -245,7 +245,7 @@ impl SurfaceCutter {
             cur: 0,
             sc: 0,
             index,
-            behind: crate::cut::relax::Behind::keeping_splits(),
+            behind: crate::cut::relax::Behind::default(),
         }
     }
 

@@ -71,18 +71,17 @@ impl SurfaceCutter {
             limit: self.params.flip_deviation * self.h_mean,
         };
         let mut slid = 0;
+        let gap = self.params.split_dilation * self.h_mean * 2.0;
         for copies in ready.splits {
             let scale = self.scale_at(copies[0]);
-            let corner = relax::SLIDE_CORNER * scale;
-            if let Some((from, to)) =
-                relax::slide_incision_node(&mut self.mesh, copies, &active, corner, Some(&surface))
-            {
-                crate::cut::incision::node_moved(
-                    &mut self.incisions,
-                    from,
-                    to,
-                    self.params.split_dilation * self.h_mean * 2.0 + 1e-12 * scale,
-                );
+            if relax::slide_split(
+                &mut self.mesh,
+                &mut self.incisions,
+                copies,
+                &active,
+                (scale, gap),
+                Some(&surface),
+            ) {
                 slid += 1;
                 for v in copies {
                     self.legalize_around(report, v);
