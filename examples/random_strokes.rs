@@ -1,6 +1,7 @@
 //! Cut quality on strokes no test was tuned to: seeded random wavy strokes of
-//! a vertical blade across `bell:N`, each on a fresh bell, every step
-//! validated. Prints one JSON line: the mean smallest and largest angle of
+//! a vertical blade across `bell:N` (or, with `--grid N`, of a point scalpel
+//! across `grid:NxN` in the plane, the same strokes scaled to the grid), each
+//! on a fresh mesh, every step validated. Prints one JSON line: the mean smallest and largest angle of
 //! the triangles each cut made or changed away from the incisions' ends,
 //! the share of strokes meeting issue 11's targets, the mean Hausdorff
 //! distance between path and incision over h̄, the mean growth and the
@@ -9,19 +10,21 @@
 //! ```sh
 //! cargo run --release --example random_strokes -- --bell 22 --strokes 40
 //! cargo run --release --example random_strokes -- --bell 22 --flip-deviation 0.03
+//! cargo run --release --example random_strokes -- --grid 19
 //! ```
 //!
 //! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
 //! parameter (a fraction of h̄) on whichever method is asked for.
 
 use bevy_incision::cut::trajectory::Trajectory;
-use bevy_incision::cut::{CutParams, ReplayStats, SurfaceCutter, replay_blade};
-use bevy_incision::mesh::generate::{SplitMix64, bell};
+use bevy_incision::cut::{
+    CutParams, DelaunayCutter, ReplayStats, SurfaceCutter, replay, replay_blade,
+};
+use bevy_incision::mesh::generate::{SplitMix64, bell, grid};
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str =
-    "usage: random_strokes [--bell N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
 
 fn main() -> ExitCode {
     match run() {
@@ -35,14 +38,14 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
+    let mut planar = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
         match a.as_str() {
-            "--bell" => {
-                n = value("a size")?
-                    .parse()
-                    .map_err(|e| format!("--bell: {e}"))?
+            "--bell" | "--grid" => {
+                planar = a == "--grid";
+                n = value("a size")?.parse().map_err(|e| format!("{a}: {e}"))?
             }
             "--strokes" => {
                 strokes = value("a count")?
@@ -70,7 +73,7 @@ fn run() -> Result<(), String> {
         }
     }
     if n < 2 || strokes == 0 {
-        return Err("--bell needs at least 2 and --strokes at least 1".into());
+        return Err("--bell and --grid need at least 2, --strokes at least 1".into());
     }
     let mut params = if paper {
         CutParams::paper()
@@ -83,9 +86,19 @@ fn run() -> Result<(), String> {
     let mut rng = SplitMix64(seed);
     let mut rows: Vec<ReplayStats> = Vec::new();
     for k in 0..strokes {
-        let t = Trajectory::blades(vec![wavy_stroke(&mut rng)]);
-        let mut c = SurfaceCutter::new(bell(n), params);
-        let s = replay_blade(&mut c, &t, true, |_, _| {});
+        let stroke = wavy_stroke(&mut rng);
+        let s = if planar {
+            // [-1, 1]² onto the grid's [0, N]².
+            let points = stroke
+                .iter()
+                .map(|(head, _)| (head.truncate() + DVec2::ONE) * (n as f64 / 2.0))
+                .collect();
+            let mut c = DelaunayCutter::new(grid(n, n), params);
+            replay(&mut c, &Trajectory::points(vec![points]), true, |_, _| {})
+        } else {
+            let mut c = SurfaceCutter::new(bell(n), params);
+            replay_blade(&mut c, &Trajectory::blades(vec![stroke]), true, |_, _| {})
+        };
         if let Some(reason) = &s.invalid_reason {
             return Err(format!(
                 "stroke {k} (seed {seed}) left an invalid mesh: {reason}"
@@ -101,7 +114,12 @@ fn run() -> Result<(), String> {
     let share = |f: &dyn Fn(&ReplayStats) -> bool| rows.iter().filter(|r| f(r)).count() as f64 / m;
     let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
     println!(
-        "{{\"mesh\": \"bell:{n}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}}}",
+        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}}}",
+        if planar {
+            format!("grid:{n}x{n}")
+        } else {
+            format!("bell:{n}")
+        },
         if paper { "paper" } else { "ours" },
         params.flip_deviation,
         rows.len(),
