@@ -330,8 +330,12 @@ fn forbidden_edges_are_ignored_until_the_scalpel_is_far_from_the_exit() {
         assert!(!r.entered(), "entered through a forbidden edge");
         c.mesh().validate().unwrap();
     }
-    // Far away, the edges are eligible again.
+    // A move from near the exit to far away still ignores them (it starts
+    // in the wound); once a move starts and ends far away, the edges are
+    // eligible again.
     c.move_scalpel(v(6.0, 2.5));
+    assert!(!c.forbidden_edges().is_empty());
+    c.move_scalpel(v(6.1, 2.5));
     assert!(c.forbidden_edges().is_empty());
 }
 
@@ -650,4 +654,127 @@ fn the_replay_reports_the_angles_of_the_triangles_the_cut_made_or_changed() {
     let s = replay(&mut d, &outside, true, |_, _| {});
     assert_eq!(s.cut_angles_deg, None);
     assert!(s.json_fields().contains("\"cut_min_angle_deg\": null"));
+}
+
+/// A stroke of `random_strokes --grid N` (seed 7) that once failed, kept in
+/// `tests/data` as a trajectory, with what a replay of it saw at each step.
+fn replay_recorded(
+    n: usize,
+    name: &str,
+    params: CutParams,
+) -> (
+    DelaunayCutter,
+    bevy_incision::cut::ReplayStats,
+    Vec<StepReport>,
+) {
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mut c = DelaunayCutter::new(grid(n, n), params);
+    let mut reports = Vec::new();
+    let s = replay(&mut c, &t, true, |_, r| reports.push(r.clone()));
+    assert!(s.valid, "{s:?}");
+    (c, s, reports)
+}
+
+/// The first step with an event `f` accepts, if any.
+fn first_step(reports: &[StepReport], f: impl Fn(&CutEvent) -> bool) -> Option<usize> {
+    reports.iter().position(|r| r.has(&f))
+}
+
+#[test]
+fn a_dent_dragged_past_the_next_boundary_node_is_fixed_up_by_sliding_that_node() {
+    // The scalpel enters grid:19x19's right side between (19, 10) and
+    // (19, 11) and heads down and left, past (19, 10): the triangle on the
+    // dent's lower edge then has its third corner at (19, 9), on the side,
+    // and a node put in that edge at the entry point would make it flat. The
+    // node at (19, 10) slides up the side to the entry point instead
+    // (`remesh::fix_up_dent`). Before, the fix-up waited at every step; the
+    // dent dragged a 0.001° triangle until the node could go no farther, and
+    // the rest of the stroke cut nothing.
+    let (c, s, reports) = replay_recorded(19, "grid19_side_entry.json", CutParams::default());
+    let entered = first_step(&reports, |e| matches!(e, CutEvent::Entered { .. })).unwrap();
+    let fixed = first_step(&reports, |e| matches!(e, CutEvent::EntryFixUp { .. }))
+        .expect("the dent became an incision");
+    assert!(
+        fixed - entered <= 3,
+        "fixed up {} steps after entry",
+        fixed - entered
+    );
+    let Some(CutEvent::EntryFixUp { nodes }) = reports[fixed]
+        .events
+        .iter()
+        .find(|e| matches!(e, CutEvent::EntryFixUp { .. }))
+    else {
+        unreachable!()
+    };
+    // One of the two nodes is the grid's node that was at (19, 10).
+    assert!(nodes.iter().any(|n| n.index() < 20 * 20), "{nodes:?}");
+    assert!(c.incisions()[0].finished);
+    assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
+    let (lo, hi) = s.cut_angles_deg.unwrap();
+    assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
+    // In the paper's method the fix-up keeps waiting.
+    let mut paper = CutParams::paper();
+    paper.boundary_slide = None;
+    let (_, _, reports) = replay_recorded(19, "grid19_side_entry.json", paper);
+    assert!(first_step(&reports, |e| matches!(e, CutEvent::EntryFixUp { .. })).is_none());
+}
+
+#[test]
+fn a_move_away_from_a_predicted_exit_does_not_enter_the_wound_again() {
+    // On grid:40x40 the exit is predicted while the scalpel is still inside,
+    // just behind the left side; its next move, out of the mesh, crosses the
+    // line of the last cut edge 0.0013 before the exit node. The forbidden
+    // edges used to be cleared first (the move ends 2 eps_exit away), so it
+    // entered through the wound there and dragged that node 10 h̄ out of the
+    // mesh. They now stay for a move that starts near the exit.
+    let (c, s, reports) = replay_recorded(40, "grid40_exit_then_wound.json", CutParams::default());
+    let exit = first_step(&reports, |e| matches!(e, CutEvent::ExitPredicted { .. })).unwrap();
+    assert!(
+        first_step(&reports[exit + 1..], |e| matches!(
+            e,
+            CutEvent::Entered { .. }
+        ))
+        .is_none(),
+        "entered again after the exit"
+    );
+    let m = c.mesh();
+    for v in m.vertices() {
+        let p = m.position(v);
+        assert!(
+            (0.0..=40.0).contains(&p.x) && (0.0..=40.0).contains(&p.y),
+            "{p}"
+        );
+    }
+    assert!(s.max_surface_deviation_over_h < 1e-9, "{s:?}");
+}
+
+#[test]
+fn a_dent_the_scalpel_leaves_across_a_corner_is_undone() {
+    // Into grid:5x5 at (5, 0.08), snapped to the corner (5, 0), and out
+    // through the bottom side a little to the left: the corner node slides
+    // along the bottom and cannot follow the scalpel out. The dent is undone
+    // (the node goes back to the corner) and the scalpel is outside, free to
+    // enter again where it comes back. Before, the dent stayed for the rest
+    // of the stroke, the scalpel stuck in it, with a 0.002° triangle at the
+    // corner.
+    let (c, s, reports) = replay_recorded(5, "grid5_corner_dent.json", CutParams::default());
+    let undone = first_step(&reports, |e| matches!(e, CutEvent::DentUndone { .. }))
+        .expect("the dent was undone");
+    let m = c.mesh();
+    assert!(
+        m.vertices()
+            .any(|v| m.position(v) == glam::DVec3::new(5.0, 0.0, 0.0)),
+        "the corner is back"
+    );
+    assert!(
+        first_step(&reports[undone + 1..], |e| matches!(
+            e,
+            CutEvent::Entered { .. }
+        ))
+        .is_some(),
+        "it entered again"
+    );
+    assert!(s.min_angle_deg >= 20.0, "{s:?}");
 }

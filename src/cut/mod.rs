@@ -348,6 +348,21 @@ impl EntryIndex {
         out
     }
 
+    /// Whether `p` lies in a triangle of the planar `mesh`, its boundary
+    /// included, whichever way the triangle turns (applying the log first).
+    pub(crate) fn contains(&mut self, mesh: &mut SurfaceMesh, p: DVec2) -> bool {
+        self.sync(mesh);
+        let p3 = p.extend(0.0);
+        self.bvh.any(Aabb::around(&[p3]), |f| {
+            let f = FaceId(f);
+            mesh.is_face_alive(f) && {
+                let [a, b, c] = mesh.face_positions(f).map(|x| x.truncate());
+                let o = [orient2d(a, b, p), orient2d(b, c, p), orient2d(c, a, p)];
+                o.iter().all(|&x| x >= 0.0) || o.iter().all(|&x| x <= 0.0)
+            }
+        })
+    }
+
     /// Whether a scalpel moving from `q` to `p` enters `mesh` (applying the
     /// log first): what the cutters answer for [`Cutter::enters`].
     pub(crate) fn enters(&mut self, mesh: &mut SurfaceMesh, q: DVec2, p: DVec2) -> bool {

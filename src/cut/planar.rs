@@ -19,7 +19,8 @@
 //! is extrapolated; when it meets the boundary within `eps_exit` of the active
 //! node, a node is inserted there, the edge to it is dissected and the short
 //! edges left are contracted; the new boundary edges are **forbidden edges**,
-//! ignored for entry until the scalpel is `2 eps_exit` away. **Step-size
+//! ignored for entry until the scalpel is `2 eps_exit` away (at both ends of
+//! a move: one that starts in the wound still ignores them). **Step-size
 //! control**: a move that would invert a triangle is halved until it does not,
 //! remeshing after each sub-move. An incision that reaches an earlier one exits
 //! into it (the planar case of annihilation, §5.3.2); the scalpel then enters
@@ -427,6 +428,11 @@ impl DelaunayCutter {
                     if matches!(self.scalpels[self.cur].phase, Phase::Incising { .. }) {
                         continue;
                     }
+                    // Past another part of the boundary, out of the mesh
+                    // (across a corner): the dent is undone.
+                    if !self.index.contains(&mut self.mesh, p) && self.undo_dent(report, a, entry) {
+                        break;
+                    }
                 }
                 report.push(CutEvent::Refused(Refusal::StepLimited));
                 break;
@@ -525,7 +531,15 @@ impl DelaunayCutter {
     /// Figure 5.6: nodes are added at the entry point and the dent becomes an
     /// incision.
     fn entry_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: DVec2) {
-        if remesh::fix_up_dent(report, &mut self.mesh, a, entry.extend(0.0)).is_none() {
+        if remesh::fix_up_dent(
+            report,
+            &mut self.mesh,
+            a,
+            entry.extend(0.0),
+            self.params.boundary_slide.is_some(),
+        )
+        .is_none()
+        {
             return;
         }
         let here = self.pos2(a);
@@ -734,6 +748,23 @@ impl DelaunayCutter {
         }
     }
 
+    /// [`CutEvent::DentUndone`]: the dented node `a` goes back to its entry
+    /// point when no triangle inverts or becomes degenerate there, and the
+    /// scalpel is outside. Returns whether it did.
+    fn undo_dent(&mut self, report: &mut StepReport, a: VertexId, entry: DVec2) -> bool {
+        if !self.mesh.can_move_vertex(a, entry.extend(0.0)) {
+            return false;
+        }
+        self.mesh.set_position(a, entry.extend(0.0));
+        self.scalpels[self.cur].phase = Phase::Outside;
+        report.push(CutEvent::DentUndone { node: a });
+        let rec = self.record();
+        rec.finished = true;
+        report.push(CutEvent::Finished);
+        self.legalize_around(report, a);
+        true
+    }
+
     /// Relaxation behind the scalpel ([`relax`], our addition): the nodes
     /// this step's incisions left (and the active nodes it ended) wait until
     /// no active node is next to them; then the free nodes around them are
@@ -857,10 +888,16 @@ impl DelaunayCutter {
             report.active = self.cur_active();
             return report;
         };
+        // The forbidden edges are cleared once the scalpel is 2 eps_exit from
+        // the exit at both ends of a move: a move away from a predicted exit
+        // starts inside the wound, and may cross the line of a cut edge just
+        // before the exit as it leaves (it entered there, and dragged the
+        // node it entered at out of the mesh, before this).
         let clear = 2.0 * self.params.eps_exit * self.h_mean;
         let st = self.st_mut();
         if let Some(at) = st.forbidden_at
             && (p - at).length() > clear
+            && (q - at).length() > clear
         {
             st.forbidden.clear();
             st.forbidden_at = None;

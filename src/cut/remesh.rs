@@ -250,18 +250,82 @@ pub(crate) fn slide_boundary_node(
 /// both boundary edges of the active node `a`, and the dent becomes an
 /// incision. Returns the two nodes, or reports `FixUpDeferred` (the mesh as
 /// it was) when a split would invert a triangle.
+///
+/// Our addition: a boundary edge of the dent whose far end `c` has the entry
+/// point on the straight boundary beyond it cannot be split at `x` once the
+/// triangle on it has its third corner on that boundary too (the triangle
+/// `x c d` would be flat: a dent dragged along the boundary). There `c`
+/// itself slides along the boundary to `x` and is that edge's node
+/// ([`slide_dent_end`]); the boundary keeps its shape. Without it, a stroke
+/// entering the side of `grid:19x19` and turning along it deferred the
+/// fix-up at every step, and its dent dragged a 0.001° triangle until the
+/// node could move no more. It slides with `slide` (when
+/// [`CutParams::boundary_slide`] is on, not in the paper's method).
 pub(crate) fn fix_up_dent(
     report: &mut StepReport,
     mesh: &mut SurfaceMesh,
     a: VertexId,
     x: DVec3,
+    slide: bool,
 ) -> Option<[VertexId; 2]> {
     let bo = mesh.vertex_halfedge(a);
     let bi = mesh.prev(bo);
-    if mesh.can_split_edge(bi.edge(), x).is_err() || mesh.can_split_edge(bo.edge(), x).is_err() {
-        report.push(CutEvent::Refused(Refusal::FixUpDeferred));
-        return None;
+    let (split_in, split_out) = (
+        mesh.can_split_edge(bi.edge(), x).is_ok(),
+        mesh.can_split_edge(bo.edge(), x).is_ok(),
+    );
+    let nodes = match (split_in, split_out) {
+        (true, true) => split_both(mesh, a, x),
+        // The far end of a→c2 is c2, beyond it along the boundary c2→d.
+        (true, false) if slide => {
+            let c2 = mesh.target(bo);
+            let d = mesh.target(mesh.vertex_halfedge(c2));
+            (d != a)
+                .then(|| slide_dent_end(mesh, c2, d, x))
+                .flatten()
+                .and_then(|undo| {
+                    let bi = mesh.prev(mesh.vertex_halfedge(a));
+                    if mesh.can_split_edge(bi.edge(), x).is_err() {
+                        undo.apply(mesh);
+                        return None;
+                    }
+                    Some([mesh.split_edge(bi.edge(), x), c2])
+                })
+        }
+        // The far end of c1→a is c1, beyond it along the boundary d→c1.
+        (false, true) if slide => {
+            let c1 = mesh.origin(bi);
+            let d = mesh.origin(mesh.prev(bi));
+            (d != a)
+                .then(|| slide_dent_end(mesh, c1, d, x))
+                .flatten()
+                .and_then(|undo| {
+                    let bo = mesh.vertex_halfedge(a);
+                    if mesh.can_split_edge(bo.edge(), x).is_err() {
+                        undo.apply(mesh);
+                        return None;
+                    }
+                    Some([c1, mesh.split_edge(bo.edge(), x)])
+                })
+        }
+        _ => None,
+    };
+    match nodes {
+        Some(nodes) => {
+            report.push(CutEvent::EntryFixUp { nodes });
+            Some(nodes)
+        }
+        None => {
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            None
+        }
     }
+}
+
+/// Figure 5.6 as the paper draws it: both boundary edges of `a` split at `x`
+/// (the caller checked that each split alone keeps the triangles valid).
+fn split_both(mesh: &mut SurfaceMesh, a: VertexId, x: DVec3) -> Option<[VertexId; 2]> {
+    let bi = mesh.prev(mesh.vertex_halfedge(a));
     let c1 = mesh.origin(bi);
     let x1 = mesh.split_edge(bi.edge(), x);
     // When both boundary edges belong to one triangle, the first split
@@ -274,12 +338,64 @@ pub(crate) fn fix_up_dent(
         {
             mesh.collapse(h);
         }
-        report.push(CutEvent::Refused(Refusal::FixUpDeferred));
         return None;
     }
-    let x2 = mesh.split_edge(bo.edge(), x);
-    report.push(CutEvent::EntryFixUp { nodes: [x1, x2] });
-    Some([x1, x2])
+    Some([x1, mesh.split_edge(bo.edge(), x)])
+}
+
+/// How to put a node back where it was.
+struct Undo {
+    node: VertexId,
+    at: DVec3,
+    uv: Option<DVec2>,
+}
+
+impl Undo {
+    fn apply(self, mesh: &mut SurfaceMesh) {
+        mesh.set_position(self.node, self.at);
+        if let Some(uv) = self.uv {
+            mesh.set_vertex_uv(self.node, uv);
+        }
+    }
+}
+
+/// For [`fix_up_dent`]: boundary node `c`, an end of one of the dent's
+/// boundary edges, slides to the entry point `x` when `x` lies on the
+/// straight line from its other boundary neighbour `d` through `c`, beyond
+/// `c` (in the plane exactly; on a surface within about a degree), `c` is
+/// off any seam, has no locked edge, and no triangle of `c` inverts or
+/// becomes degenerate. Its texture coordinate goes on along `d c`.
+fn slide_dent_end(mesh: &mut SurfaceMesh, c: VertexId, d: VertexId, x: DVec3) -> Option<Undo> {
+    let (pc, pd) = (mesh.position(c), mesh.position(d));
+    let (u, w) = (pc - pd, x - pc);
+    let planar = [pc, pd, x].iter().all(|p| p.z == 0.0);
+    let in_line = if planar {
+        orient2d(pd.truncate(), pc.truncate(), x.truncate()) == 0.0
+    } else {
+        u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
+    };
+    if c == d
+        || !in_line
+        || u.dot(w) <= 0.0
+        || !mesh.is_boundary_vertex(c)
+        || mesh.is_seam_vertex(c)
+        || mesh.outgoing(c).any(|h| mesh.is_locked(h.edge()))
+        || !mesh.can_move_vertex(c, x)
+    {
+        return None;
+    }
+    let uv = mesh.has_uvs().then(|| mesh.vertex_uv(c));
+    let undo = Undo {
+        node: c,
+        at: pc,
+        uv,
+    };
+    if let Some(uc) = uv {
+        let t = w.length() / u.length().max(f64::MIN_POSITIVE);
+        mesh.set_vertex_uv(c, uc + (uc - mesh.vertex_uv(d)) * t);
+    }
+    mesh.set_position(c, x);
+    Some(undo)
 }
 
 // ----- the incision split (Figure 5.5) ----------------------------------------------

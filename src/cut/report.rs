@@ -29,6 +29,16 @@ pub enum CutEvent {
         /// The node that stays displaced.
         node: VertexId,
     },
+    /// The scalpel passed out of the mesh through another part of the
+    /// boundary before the entry fix-up, with the dented node unable to
+    /// follow (a stroke across a corner): the node went back to its entry
+    /// point, so the boundary is as it was, and the scalpel is outside
+    /// again. (Our addition: the paper leaves the dent only when the scalpel
+    /// is withdrawn.)
+    DentUndone {
+        /// The node that went back.
+        node: VertexId,
+    },
     /// Delaunay flips around the active node.
     Flips(usize),
     /// An internal node within `eps_edge` of the active node was removed

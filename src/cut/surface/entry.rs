@@ -475,7 +475,13 @@ impl SurfaceCutter {
     /// Figure 5.6: nodes are added at the entry point and the dent becomes an
     /// incision.
     pub(super) fn entry_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: PathPoint) {
-        let Some([x1, x2]) = remesh::fix_up_dent(report, &mut self.mesh, a, entry.at) else {
+        let Some([x1, x2]) = remesh::fix_up_dent(
+            report,
+            &mut self.mesh,
+            a,
+            entry.at,
+            self.params.boundary_slide.is_some(),
+        ) else {
             return;
         };
         self.mesh.set_vertex_uv(x1, entry.uv);

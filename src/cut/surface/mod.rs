@@ -112,7 +112,8 @@ struct ScalpelState {
     /// Its last position.
     blade: Option<Blade>,
     /// The forbidden edges of its exits, each exit's with where it was:
-    /// they are cleared once the blade is `2 eps_exit` from it.
+    /// they are cleared once the blade is `2 eps_exit` from it at both ends
+    /// of a move.
     exits: Vec<(DVec3, Vec<EdgeId>)>,
     /// All of them.
     forbidden: Vec<EdgeId>,
@@ -389,8 +390,12 @@ impl SurfaceCutter {
                 .any(|&k| self.active[k].phase.is_entering());
             return report;
         };
+        // An exit's forbidden edges go once the blade is 2 eps_exit from it at
+        // both ends of a move (as in the plane: a move away from a predicted
+        // exit starts inside the wound).
         let clear = 2.0 * self.params.eps_exit * self.h_mean;
-        self.scalpels[self.sc].keep_exits(|at| blade.distance_to(at) <= clear);
+        self.scalpels[self.sc]
+            .keep_exits(|at| blade.distance_to(at) <= clear || prev.distance_to(at) <= clear);
         report.dent = self
             .mine()
             .iter()
