@@ -25,8 +25,9 @@
 //! `geom::DEGENERATE_ANGLE_DEG`. A panic, an invalid mesh or a degenerate
 //! triangle prints the seed and the step and makes the run fail (exit code
 //! 1). The last line is JSON: steps, strokes, incisions, panics, invalid
-//! meshes, degenerate triangles, the smallest angle seen and the slowest
-//! step.
+//! meshes, degenerate triangles, the smallest angle seen (in all, and with
+//! each cutter and method: the subdivision baseline makes slivers by design)
+//! and the slowest step.
 
 use bevy::asset::AssetPlugin;
 use bevy::mesh::MeshPlugin;
@@ -53,6 +54,10 @@ struct Tally {
     invalid: u64,
     degenerate: u64,
     min_angle: f64,
+    /// The smallest angle seen with each cutter and method (`kind`).
+    min_angle_by: std::collections::BTreeMap<&'static str, (f64, String)>,
+    /// What is cutting in this round.
+    kind: &'static str,
     worst: Duration,
     failures: Vec<String>,
 }
@@ -69,6 +74,13 @@ impl Tally {
         }
         let a = metrics::smallest_angle_deg(mesh);
         self.min_angle = self.min_angle.min(a);
+        let by = self
+            .min_angle_by
+            .entry(self.kind)
+            .or_insert((f64::INFINITY, String::new()));
+        if a < by.0 {
+            *by = (a, what());
+        }
         if a < DEGENERATE_ANGLE_DEG {
             self.degenerate += 1;
             self.fail(format!("{}: a degenerate triangle ({a}°)", what()));
@@ -183,13 +195,15 @@ fn planar_round(rng: &mut SplitMix64, tally: &mut Tally, seed: u64, budget: u64)
         ThresholdScale::Local
     };
     let mut cutter: Box<dyn Cutter> = if r(rng) < 0.75 {
-        let params = if r(rng) < 0.2 {
-            CutParams::paper()
+        let (params, kind) = if r(rng) < 0.2 {
+            (CutParams::paper(), "planar delaunay paper")
         } else {
-            CutParams::default()
+            (CutParams::default(), "planar delaunay ours")
         };
+        tally.kind = kind;
         Box::new(DelaunayCutter::new(mesh, CutParams { scale, ..params }))
     } else {
+        tally.kind = "planar subdivision";
         Box::new(SubdivisionCutter::new(mesh))
     };
     drive(
@@ -320,13 +334,15 @@ fn blade_round(
         hi = hi.max(p);
     }
     let mut cutter: Box<dyn BladeCutter> = if r(rng) < 0.75 {
-        let params = if r(rng) < 0.2 {
-            CutParams::paper()
+        let (params, kind) = if r(rng) < 0.2 {
+            (CutParams::paper(), "surface delaunay paper")
         } else {
-            CutParams::default()
+            (CutParams::default(), "surface delaunay ours")
         };
+        tally.kind = kind;
         Box::new(SurfaceCutter::new(mesh, params))
     } else {
+        tally.kind = "surface subdivision";
         Box::new(SubdivisionCutter::new(mesh))
     };
     drive(
@@ -373,6 +389,7 @@ fn hostile_transform(rng: &mut SplitMix64, around: Vec3) -> Transform {
 
 /// One round of the plugin on a headless app.
 fn plugin_round(rng: &mut SplitMix64, tally: &mut Tally, seed: u64, budget: u64) {
+    tally.kind = "plugin";
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -497,6 +514,7 @@ fn main() {
     .expect("assets/spot loads");
     let mut tally = Tally {
         min_angle: f64::INFINITY,
+        kind: "",
         ..Tally::default()
     };
     let t0 = Instant::now();
@@ -531,8 +549,11 @@ fn main() {
         }
     }
     let _ = std::panic::take_hook();
+    for (k, (a, at)) in &tally.min_angle_by {
+        eprintln!("fuzz: {k}: smallest angle {a:.4}° at {at}");
+    }
     println!(
-        "{{\"steps\": {}, \"strokes\": {}, \"incisions\": {}, \"panics\": {}, \"invalid\": {}, \"degenerate\": {}, \"min_angle_deg\": {:.4}, \"worst_step_us\": {:.0}, \"seconds\": {:.1}, \"seed\": {seed}}}",
+        "{{\"steps\": {}, \"strokes\": {}, \"incisions\": {}, \"panics\": {}, \"invalid\": {}, \"degenerate\": {}, \"min_angle_deg\": {:.4}, \"min_angle_by_cutter_deg\": {{{}}}, \"worst_step_us\": {:.0}, \"seconds\": {:.1}, \"seed\": {seed}}}",
         tally.steps,
         tally.strokes,
         tally.incisions,
@@ -540,6 +561,12 @@ fn main() {
         tally.invalid,
         tally.degenerate,
         tally.min_angle,
+        tally
+            .min_angle_by
+            .iter()
+            .map(|(k, (a, _))| format!("\"{k}\": {a:.4}"))
+            .collect::<Vec<_>>()
+            .join(", "),
         tally.worst.as_secs_f64() * 1e6,
         t0.elapsed().as_secs_f64()
     );
