@@ -770,44 +770,7 @@ impl DelaunayCutter {
     /// no active node is next to them; then the free nodes around them are
     /// moved to better their triangles, each followed by Delaunay flips.
     fn relax_behind(&mut self, report: &mut StepReport, before: &[VertexId]) {
-        if self.params.relaxation == 0 {
-            return;
-        }
-        let active = self.active_nodes();
-        let ready = self.behind.take(&self.mesh, report, before, &active);
-        let gap = self.params.split_dilation * self.h_mean * 2.0;
-        let mut slid = 0;
-        for copies in ready.splits {
-            let scale = self.scale_at(copies[0]);
-            if relax::slide_split(
-                &mut self.mesh,
-                &mut self.incisions,
-                copies,
-                &active,
-                (scale, gap),
-                None,
-            ) {
-                slid += 1;
-                for v in copies {
-                    self.legalize_around(report, v);
-                }
-            }
-        }
-        if slid > 0 {
-            report.push(CutEvent::Slid(slid));
-        }
-        let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
-        let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
-        while let Some(v) = rounds.next(&self.mesh, &active) {
-            if relax::relax_node(&mut self.mesh, v, None) {
-                rounds.moved(&self.mesh, v);
-                self.legalize_around(report, v);
-            }
-        }
-        let moved = rounds.moved;
-        if moved > 0 {
-            report.push(CutEvent::Relaxed(moved));
-        }
+        relax::relax_behind(self, report, before, None);
     }
 
     /// Figure 5.13 in the plane ([`annihilation::annihilate`]): an incision
@@ -957,6 +920,29 @@ impl DelaunayCutter {
     /// Whether `scalpel` has an incision (or a dent) in progress.
     pub fn holds_contact_of(&self, scalpel: ScalpelId) -> bool {
         self.active_node_of(scalpel).is_some()
+    }
+}
+
+impl relax::Relaxing for DelaunayCutter {
+    fn relax_parts(&mut self) -> (&mut SurfaceMesh, &mut [IncisionRecord], &mut relax::Behind) {
+        (&mut self.mesh, &mut self.incisions, &mut self.behind)
+    }
+
+    fn relax_active(&self) -> Vec<VertexId> {
+        self.active_nodes()
+    }
+
+    fn relax_settings(&self) -> (usize, f64) {
+        let gap = self.params.split_dilation * self.h_mean * 2.0;
+        (self.params.relaxation, gap)
+    }
+
+    fn relax_scale_at(&self, v: VertexId) -> f64 {
+        self.scale_at(v)
+    }
+
+    fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {
+        self.legalize_around(report, v);
     }
 }
 

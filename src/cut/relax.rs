@@ -292,6 +292,77 @@ pub(crate) trait Surface {
     fn keeps_to(&self, mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> bool;
 }
 
+/// What [`relax_behind`] needs of a cutter: the planar and the surface
+/// cutter both relax behind their scalpels through it.
+pub(crate) trait Relaxing {
+    /// The mesh, the incision records and what waits behind the scalpels.
+    fn relax_parts(
+        &mut self,
+    ) -> (
+        &mut SurfaceMesh,
+        &mut [crate::cut::IncisionRecord],
+        &mut Behind,
+    );
+    /// The active nodes of every scalpel.
+    fn relax_active(&self) -> Vec<VertexId>;
+    /// The rounds of relaxation (`CutParams::relaxation`), and the gap
+    /// between an incision split's two copies.
+    fn relax_settings(&self) -> (usize, f64);
+    /// The local length scale at `v`.
+    fn relax_scale_at(&self, v: VertexId) -> f64;
+    /// The cutter's Delaunay flips around `v` after it moved.
+    fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId);
+}
+
+/// Relaxation behind the scalpel (our addition, issue 11), for both cutters:
+/// what the step left waits until no active node is next to it
+/// ([`Behind::take`]); then each incision split's copies may slide along the
+/// incision ([`slide_split`]), and the free nodes around the nodes the
+/// incisions left are moved to better their triangles ([`relax_node`]), each
+/// move followed by the cutter's flips. `surface` keeps the moves on a curved
+/// surface before cutting; `None` in the plane.
+pub(crate) fn relax_behind(
+    cutter: &mut impl Relaxing,
+    report: &mut StepReport,
+    before: &[VertexId],
+    surface: Option<&dyn Surface>,
+) {
+    let (rounds, gap) = cutter.relax_settings();
+    if rounds == 0 {
+        return;
+    }
+    let active = cutter.relax_active();
+    let ready = {
+        let (mesh, _, behind) = cutter.relax_parts();
+        behind.take(mesh, report, before, &active)
+    };
+    let mut slid = 0;
+    for copies in ready.splits {
+        let scale = cutter.relax_scale_at(copies[0]);
+        let (mesh, incisions, _) = cutter.relax_parts();
+        if slide_split(mesh, incisions, copies, &active, (scale, gap), surface) {
+            slid += 1;
+            for v in copies {
+                cutter.relax_legalize(report, v);
+            }
+        }
+    }
+    if slid > 0 {
+        report.push(CutEvent::Slid(slid));
+    }
+    let nodes = free_nodes_around(cutter.relax_parts().0, &ready.seeds, &active);
+    let mut queue = Rounds::new(nodes, rounds);
+    while let Some(v) = queue.next(cutter.relax_parts().0, &active) {
+        if relax_node(cutter.relax_parts().0, v, surface) {
+            queue.moved(cutter.relax_parts().0, v);
+            cutter.relax_legalize(report, v);
+        }
+    }
+    if queue.moved > 0 {
+        report.push(CutEvent::Relaxed(queue.moved));
+    }
+}
+
 /// A star whose worst triangle has at least this mean ratio is left alone
 /// (a right isosceles triangle has 0.87, one of 30°, 60° and 90° 0.75): it
 /// is good already, and the work goes to the stars that need it.

@@ -61,47 +61,11 @@ impl SurfaceCutter {
     /// left, the free nodes around them are moved to better their triangles,
     /// each put back on the surface before cutting and followed by flips.
     pub(super) fn relax_behind(&mut self, report: &mut StepReport, before: &[VertexId]) {
-        if self.params.relaxation == 0 {
-            return;
-        }
-        let active = self.active_nodes();
-        let ready = self.behind.take(&self.mesh, report, before, &active);
         let surface = OnReference {
             reference: std::sync::Arc::clone(&self.reference),
             limit: self.params.flip_deviation * self.h_mean,
         };
-        let mut slid = 0;
-        let gap = self.params.split_dilation * self.h_mean * 2.0;
-        for copies in ready.splits {
-            let scale = self.scale_at(copies[0]);
-            if relax::slide_split(
-                &mut self.mesh,
-                &mut self.incisions,
-                copies,
-                &active,
-                (scale, gap),
-                Some(&surface),
-            ) {
-                slid += 1;
-                for v in copies {
-                    self.legalize_around(report, v);
-                }
-            }
-        }
-        if slid > 0 {
-            report.push(CutEvent::Slid(slid));
-        }
-        let nodes = relax::free_nodes_around(&self.mesh, &ready.seeds, &active);
-        let mut rounds = relax::Rounds::new(nodes, self.params.relaxation);
-        while let Some(v) = rounds.next(&self.mesh, &active) {
-            if relax::relax_node(&mut self.mesh, v, Some(&surface)) {
-                rounds.moved(&self.mesh, v);
-                self.legalize_around(report, v);
-            }
-        }
-        if rounds.moved > 0 {
-            report.push(CutEvent::Relaxed(rounds.moved));
-        }
+        relax::relax_behind(self, report, before, Some(&surface));
     }
 
     /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
@@ -343,6 +307,35 @@ impl SurfaceCutter {
         let centre = sum / k;
         (self.mesh.position(n) - centre).dot(normal).abs()
             <= 2.0 * self.params.flip_deviation * self.h_mean
+    }
+}
+
+impl relax::Relaxing for SurfaceCutter {
+    fn relax_parts(
+        &mut self,
+    ) -> (
+        &mut crate::mesh::SurfaceMesh,
+        &mut [crate::cut::IncisionRecord],
+        &mut relax::Behind,
+    ) {
+        (&mut self.mesh, &mut self.incisions, &mut self.behind)
+    }
+
+    fn relax_active(&self) -> Vec<VertexId> {
+        self.active_nodes()
+    }
+
+    fn relax_settings(&self) -> (usize, f64) {
+        let gap = self.params.split_dilation * self.h_mean * 2.0;
+        (self.params.relaxation, gap)
+    }
+
+    fn relax_scale_at(&self, v: VertexId) -> f64 {
+        self.scale_at(v)
+    }
+
+    fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {
+        self.legalize_around(report, v);
     }
 }
 
