@@ -932,13 +932,8 @@ impl relax::Relaxing for DelaunayCutter {
         self.active_nodes()
     }
 
-    fn relax_settings(&self) -> (usize, f64) {
-        let gap = self.params.split_dilation * self.h_mean * 2.0;
-        (self.params.relaxation, gap)
-    }
-
-    fn relax_scale_at(&self, v: VertexId) -> f64 {
-        self.scale_at(v)
+    fn relax_params(&self) -> (&CutParams, f64) {
+        (&self.params, self.h_mean)
     }
 
     fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {

@@ -305,11 +305,8 @@ pub(crate) trait Relaxing {
     );
     /// The active nodes of every scalpel.
     fn relax_active(&self) -> Vec<VertexId>;
-    /// The rounds of relaxation (`CutParams::relaxation`), and the gap
-    /// between an incision split's two copies.
-    fn relax_settings(&self) -> (usize, f64);
-    /// The local length scale at `v`.
-    fn relax_scale_at(&self, v: VertexId) -> f64;
+    /// The cutter's parameters and its mean edge length h̄.
+    fn relax_params(&self) -> (&crate::cut::CutParams, f64);
     /// The cutter's Delaunay flips around `v` after it moved.
     fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId);
 }
@@ -327,10 +324,12 @@ pub(crate) fn relax_behind(
     before: &[VertexId],
     surface: Option<&dyn Surface>,
 ) {
-    let (rounds, gap) = cutter.relax_settings();
+    let (params, h_mean) = cutter.relax_params();
+    let (params, rounds) = (*params, params.relaxation);
     if rounds == 0 {
         return;
     }
+    let gap = params.split_dilation * h_mean * 2.0;
     let active = cutter.relax_active();
     let ready = {
         let (mesh, _, behind) = cutter.relax_parts();
@@ -338,8 +337,8 @@ pub(crate) fn relax_behind(
     };
     let mut slid = 0;
     for copies in ready.splits {
-        let scale = cutter.relax_scale_at(copies[0]);
         let (mesh, incisions, _) = cutter.relax_parts();
+        let scale = crate::cut::remesh::scale_at(mesh, &params, h_mean, copies[0]);
         if slide_split(mesh, incisions, copies, &active, (scale, gap), surface) {
             slid += 1;
             for v in copies {

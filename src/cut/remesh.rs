@@ -280,33 +280,14 @@ pub(crate) fn fix_up_dent(
         (true, false) if slide => {
             let c2 = mesh.target(bo);
             let d = mesh.target(mesh.vertex_halfedge(c2));
-            (d != a)
-                .then(|| slide_dent_end(mesh, c2, d, x))
-                .flatten()
-                .and_then(|undo| {
-                    let bi = mesh.prev(mesh.vertex_halfedge(a));
-                    if mesh.can_split_edge(bi.edge(), x).is_err() {
-                        undo.apply(mesh);
-                        return None;
-                    }
-                    Some([mesh.split_edge(bi.edge(), x), c2])
-                })
+            slide_and_split(mesh, a, x, [c2, d], |m| m.prev(m.vertex_halfedge(a)))
+                .map(|x1| [x1, c2])
         }
         // The far end of c1→a is c1, beyond it along the boundary d→c1.
         (false, true) if slide => {
             let c1 = mesh.origin(bi);
             let d = mesh.origin(mesh.prev(bi));
-            (d != a)
-                .then(|| slide_dent_end(mesh, c1, d, x))
-                .flatten()
-                .and_then(|undo| {
-                    let bo = mesh.vertex_halfedge(a);
-                    if mesh.can_split_edge(bo.edge(), x).is_err() {
-                        undo.apply(mesh);
-                        return None;
-                    }
-                    Some([c1, mesh.split_edge(bo.edge(), x)])
-                })
+            slide_and_split(mesh, a, x, [c1, d], |m| m.vertex_halfedge(a)).map(|x2| [c1, x2])
         }
         _ => None,
     };
@@ -341,6 +322,30 @@ fn split_both(mesh: &mut SurfaceMesh, a: VertexId, x: DVec3) -> Option<[VertexId
         return None;
     }
     Some([x1, mesh.split_edge(bo.edge(), x)])
+}
+
+/// For [`fix_up_dent`]: `end`, the far end of the dent's edge that cannot
+/// take a node at `x`, slides to `x` along the boundary from `beyond`
+/// ([`slide_dent_end`]), and the dent's other edge (`other` of the mesh
+/// after the slide) is split at `x`. Returns that split's node, or `None`
+/// with the mesh as it was.
+fn slide_and_split(
+    mesh: &mut SurfaceMesh,
+    a: VertexId,
+    x: DVec3,
+    [end, beyond]: [VertexId; 2],
+    other: impl Fn(&SurfaceMesh) -> HalfEdgeId,
+) -> Option<VertexId> {
+    if beyond == a {
+        return None;
+    }
+    let undo = slide_dent_end(mesh, end, beyond, x)?;
+    let h = other(mesh);
+    if mesh.can_split_edge(h.edge(), x).is_err() {
+        undo.apply(mesh);
+        return None;
+    }
+    Some(mesh.split_edge(h.edge(), x))
 }
 
 /// How to put a node back where it was.

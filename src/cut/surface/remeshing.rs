@@ -6,7 +6,7 @@ use super::chart::vertex_normal;
 use super::{PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::report::{CutEvent, StepReport};
 use crate::cut::restrictions;
-use crate::cut::{relax, remesh};
+use crate::cut::{CutParams, relax, remesh};
 use crate::mesh::VertexId;
 use crate::mesh::delaunay::legalize;
 use glam::DVec3;
@@ -325,13 +325,8 @@ impl relax::Relaxing for SurfaceCutter {
         self.active_nodes()
     }
 
-    fn relax_settings(&self) -> (usize, f64) {
-        let gap = self.params.split_dilation * self.h_mean * 2.0;
-        (self.params.relaxation, gap)
-    }
-
-    fn relax_scale_at(&self, v: VertexId) -> f64 {
-        self.scale_at(v)
+    fn relax_params(&self) -> (&CutParams, f64) {
+        (&self.params, self.h_mean)
     }
 
     fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {
