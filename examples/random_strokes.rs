@@ -1,16 +1,22 @@
 //! Cut quality on strokes no test was tuned to: seeded random wavy strokes of
 //! a vertical blade across `bell:N` (or, with `--grid N`, of a point scalpel
-//! across `grid:NxN` in the plane, the same strokes scaled to the grid), each
-//! on a fresh mesh, every step validated. Prints one JSON line: the mean smallest and largest angle of
+//! across `grid:NxN` in the plane, the same strokes scaled to the grid; with
+//! `--random N`, across `random:N:SEED`, a non-uniform planar mesh of the
+//! unit square, a new one for each stroke), each on a fresh mesh, every step
+//! validated. Prints one JSON line: the mean smallest and largest angle of
 //! the triangles each cut made or changed away from the incisions' ends,
 //! the share of strokes meeting issue 11's targets, the mean Hausdorff
-//! distance between path and incision over h̄, the mean growth and the
-//! largest distance from the surface before cutting over h̄.
+//! distance between path and incision over h̄, the mean growth, the
+//! largest distance from the surface before cutting over h̄, and the mean
+//! smallest angle of the meshes before the cut with the share of strokes
+//! whose cut keeps every angle at least that (issue 11's rule for Spot; what
+//! matters on a non-uniform mesh).
 //!
 //! ```sh
 //! cargo run --release --example random_strokes -- --bell 22 --strokes 40
 //! cargo run --release --example random_strokes -- --bell 22 --flip-deviation 0.03
 //! cargo run --release --example random_strokes -- --grid 19
+//! cargo run --release --example random_strokes -- --random 400
 //! ```
 //!
 //! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
@@ -20,11 +26,12 @@ use bevy_incision::cut::trajectory::Trajectory;
 use bevy_incision::cut::{
     CutParams, DelaunayCutter, ReplayStats, SurfaceCutter, replay, replay_blade,
 };
-use bevy_incision::mesh::generate::{SplitMix64, bell, grid};
+use bevy_incision::mesh::generate::{SplitMix64, bell, grid, random};
+use bevy_incision::mesh::metrics;
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: random_strokes [--bell N | --grid N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
 
 fn main() -> ExitCode {
     match run() {
@@ -38,13 +45,14 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
-    let mut planar = false;
+    let (mut planar, mut random_mesh) = (false, false);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
         match a.as_str() {
-            "--bell" | "--grid" => {
-                planar = a == "--grid";
+            "--bell" | "--grid" | "--random" => {
+                planar = a != "--bell";
+                random_mesh = a == "--random";
                 n = value("a size")?.parse().map_err(|e| format!("{a}: {e}"))?
             }
             "--strokes" => {
@@ -73,7 +81,7 @@ fn run() -> Result<(), String> {
         }
     }
     if n < 2 || strokes == 0 {
-        return Err("--bell and --grid need at least 2, --strokes at least 1".into());
+        return Err("--bell, --grid and --random need at least 2, --strokes at least 1".into());
     }
     let mut params = if paper {
         CutParams::paper()
@@ -85,18 +93,30 @@ fn run() -> Result<(), String> {
     }
     let mut rng = SplitMix64(seed);
     let mut rows: Vec<ReplayStats> = Vec::new();
+    // Each cut mesh's own smallest angle before the cut.
+    let mut own: Vec<f64> = Vec::new();
     for k in 0..strokes {
         let stroke = wavy_stroke(&mut rng);
+        let own_min;
         let s = if planar {
-            // [-1, 1]² onto the grid's [0, N]².
+            // [-1, 1]² onto the grid's [0, N]² (the random mesh's [0, 1]²).
+            let side = if random_mesh { 1.0 } else { n as f64 };
             let points = stroke
                 .iter()
-                .map(|(head, _)| (head.truncate() + DVec2::ONE) * (n as f64 / 2.0))
+                .map(|(head, _)| (head.truncate() + DVec2::ONE) * (side / 2.0))
                 .collect();
-            let mut c = DelaunayCutter::new(grid(n, n), params);
+            let mesh = if random_mesh {
+                random(n, seed.wrapping_mul(1_000_003).wrapping_add(k as u64))
+            } else {
+                grid(n, n)
+            };
+            own_min = metrics::smallest_angle_deg(&mesh);
+            let mut c = DelaunayCutter::new(mesh, params);
             replay(&mut c, &Trajectory::points(vec![points]), true, |_, _| {})
         } else {
-            let mut c = SurfaceCutter::new(bell(n), params);
+            let mesh = bell(n);
+            own_min = metrics::smallest_angle_deg(&mesh);
+            let mut c = SurfaceCutter::new(mesh, params);
             replay_blade(&mut c, &Trajectory::blades(vec![stroke]), true, |_, _| {})
         };
         if let Some(reason) = &s.invalid_reason {
@@ -106,6 +126,7 @@ fn run() -> Result<(), String> {
         }
         if s.cut_angles_away_deg.is_some() {
             rows.push(s);
+            own.push(own_min);
         }
     }
     let m = rows.len().max(1) as f64;
@@ -114,8 +135,10 @@ fn run() -> Result<(), String> {
     let share = |f: &dyn Fn(&ReplayStats) -> bool| rows.iter().filter(|r| f(r)).count() as f64 / m;
     let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
     println!(
-        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}}}",
-        if planar {
+        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}}}",
+        if random_mesh {
+            format!("random:{n}")
+        } else if planar {
             format!("grid:{n}x{n}")
         } else {
             format!("bell:{n}")
@@ -134,6 +157,12 @@ fn run() -> Result<(), String> {
         rows.iter()
             .map(|r| r.max_surface_deviation_over_h)
             .fold(0.0, f64::max),
+        own.iter().sum::<f64>() / m,
+        rows.iter()
+            .zip(&own)
+            .filter(|(r, own)| r.cut_angles_deg.is_some_and(|(lo, _)| lo >= **own))
+            .count() as f64
+            / m,
     );
     Ok(())
 }
