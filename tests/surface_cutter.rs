@@ -556,3 +556,39 @@ fn regression_an_entry_fix_up_at_a_node_in_one_triangle_rechecks_its_second_spli
     let mut c = SurfaceCutter::new(generate::folded_sheet(24, 8), CutParams::default());
     play(&mut c, &wandering_strokes(190));
 }
+
+#[test]
+fn a_dent_the_blade_leaves_across_a_corner_is_undone_not_dragged_out_of_the_mesh() {
+    // A stroke of `random_strokes --bell 22` with the blade leaning 60°
+    // (tests/data): near its end the blade enters the bell's top side next
+    // to the corner (-1, 1), snapped to a node there, and leaves across the
+    // left side. The dented node used to follow the blade in the tangent
+    // plane beyond the boundary, to 6 h̄ outside the mesh; now the dent is
+    // undone and the node goes back to where it entered.
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/bell22_blade_across_corner.json"
+    );
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mut c = SurfaceCutter::new(generate::bell(22), CutParams::default());
+    let mut undone = 0;
+    let s = replay_blade(&mut c, &t, true, |_, r| {
+        undone += r
+            .events
+            .iter()
+            .filter(|e| matches!(e, CutEvent::DentUndone { .. }))
+            .count();
+    });
+    assert!(s.valid, "{s:?}");
+    assert!(undone >= 1, "{s:?}");
+    let m = c.mesh();
+    for v in m.vertices() {
+        let p = m.position(v);
+        assert!(
+            p.x.abs() <= 1.0 + 1e-9 && p.y.abs() <= 1.0 + 1e-9,
+            "{p} outside the bell"
+        );
+    }
+    assert!(s.max_surface_deviation_over_h <= 0.1, "{s:?}");
+}

@@ -45,6 +45,16 @@ impl SurfaceCutter {
                 self.end_contact(report);
                 return;
             }
+            // Or out across another part of the boundary (a corner), once the
+            // node has left the entry point: the dent is undone, as in the
+            // plane, rather than dragged along outside the mesh (on `bell:22`
+            // a blade leaning 60° took a corner node 6 h̄ out).
+            if self.mesh.position(a) != entry.at {
+                if !self.undo_dent(report, a, entry) {
+                    self.end_contact(report);
+                }
+                return;
+            }
         }
         let cur = self.mesh.position(a);
         let dir = target.at - cur;
@@ -58,6 +68,23 @@ impl SurfaceCutter {
         if let Some(a) = self.cur_active() {
             self.remesh(report, a, dir);
         }
+    }
+
+    /// [`CutEvent::DentUndone`]: the dented node `a` goes back to the entry
+    /// point when no triangle inverts or becomes degenerate there, and the
+    /// incision ends. Returns whether it did.
+    fn undo_dent(&mut self, report: &mut StepReport, a: VertexId, entry: PathPoint) -> bool {
+        if !self.mesh.can_move_vertex(a, entry.at) {
+            return false;
+        }
+        self.mesh.set_position(a, entry.at);
+        self.mesh.set_vertex_uv(a, entry.uv);
+        self.inc_mut().phase = SurfacePhase::Outside;
+        report.push(CutEvent::DentUndone { node: a });
+        self.record().finished = true;
+        report.push(CutEvent::Finished);
+        self.legalize_around(report, a);
+        true
     }
 
     /// §5.3.1: where `blade` meets the active triangles (the faces at `a`),
