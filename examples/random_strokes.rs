@@ -17,10 +17,13 @@
 //! cargo run --release --example random_strokes -- --bell 22 --flip-deviation 0.03
 //! cargo run --release --example random_strokes -- --grid 19
 //! cargo run --release --example random_strokes -- --random 400
+//! cargo run --release --example random_strokes -- --bell 22 --lean 60
 //! ```
 //!
 //! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
-//! parameter (a fraction of h̄) on whichever method is asked for.
+//! parameter (a fraction of h̄) on whichever method is asked for; `--lean
+//! DEG` leans the blade across its stroke by that much from upright (on the
+//! bell; the plane's strokes are the blade's head's path).
 
 use bevy_incision::cut::trajectory::Trajectory;
 use bevy_incision::cut::{
@@ -31,7 +34,7 @@ use bevy_incision::mesh::metrics;
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG]";
 
 fn main() -> ExitCode {
     match run() {
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
 fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
     let (mut planar, mut random_mesh) = (false, false);
+    let mut lean = 0.0f64;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
@@ -66,6 +70,15 @@ fn run() -> Result<(), String> {
                     .map_err(|e| format!("--seed: {e}"))?
             }
             "--paper" => paper = true,
+            "--lean" => {
+                let d: f64 = value("degrees")?
+                    .parse()
+                    .map_err(|e| format!("--lean: {e}"))?;
+                if !(d.is_finite() && d.abs() < 90.0) {
+                    return Err(format!("--lean {d}: expected degrees between -90 and 90"));
+                }
+                lean = d;
+            }
             "--flip-deviation" => {
                 let f: f64 = value("a fraction of h")?
                     .parse()
@@ -96,7 +109,7 @@ fn run() -> Result<(), String> {
     // Each cut mesh's own smallest angle before the cut.
     let mut own: Vec<f64> = Vec::new();
     for k in 0..strokes {
-        let stroke = wavy_stroke(&mut rng);
+        let stroke = wavy_stroke(&mut rng, lean);
         let own_min;
         let s = if planar {
             // [-1, 1]² onto the grid's [0, N]² (the random mesh's [0, 1]²).
@@ -167,10 +180,11 @@ fn run() -> Result<(), String> {
     Ok(())
 }
 
-/// A stroke of a vertical blade across the bell ([-1, 1]²): a random
-/// direction and offset from the centre, waving about its line with a
-/// random amplitude (up to an eighth of the bell) and wavelength.
-fn wavy_stroke(rng: &mut SplitMix64) -> Vec<(DVec3, DVec3)> {
+/// A stroke of a blade across the bell ([-1, 1]²), upright or leaning `lean`
+/// degrees across the stroke: a random direction and offset from the
+/// centre, waving about its line with a random amplitude (up to an eighth
+/// of the bell) and wavelength.
+fn wavy_stroke(rng: &mut SplitMix64, lean: f64) -> Vec<(DVec3, DVec3)> {
     let angle = rng.next_f64() * std::f64::consts::TAU;
     let offset = (rng.next_f64() - 0.5) * 1.2;
     let amplitude = rng.next_f64() * 0.25;
@@ -181,7 +195,12 @@ fn wavy_stroke(rng: &mut SplitMix64) -> Vec<(DVec3, DVec3)> {
         .map(|i| {
             let s = -1.6 + 3.2 * i as f64 / 150.0;
             let p = d * s + across * (offset + amplitude * (waves * s * 3.0).sin());
-            (DVec3::new(p.x, p.y, 2.0), DVec3::new(p.x, p.y, -0.5))
+            // Leaning across the stroke by `lean` degrees from upright.
+            let l = across * lean.to_radians().tan() * 1.25;
+            (
+                DVec3::new(p.x + l.x, p.y + l.y, 2.0),
+                DVec3::new(p.x - l.x, p.y - l.y, -0.5),
+            )
         })
         .collect()
 }
