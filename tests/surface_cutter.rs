@@ -592,3 +592,36 @@ fn a_dent_the_blade_leaves_across_a_corner_is_undone_not_dragged_out_of_the_mesh
     }
     assert!(s.max_surface_deviation_over_h <= 0.1, "{s:?}");
 }
+
+#[test]
+fn a_puncture_by_a_blade_nearly_in_the_tangent_plane_starts_its_incision_at_the_entry() {
+    // A stroke of `random_strokes --bell 22 --lean 60` (tests/data): where
+    // the blade's tip goes through the flank, the blade lies nearly in the
+    // tangent plane, and its meeting with the surface runs ahead fast. The
+    // active node used to leave the entry point's star in one sub-move, and
+    // the fix-up's node went to the nearest point of the star: the incision
+    // started 1 h̄ after the entry. The node is now held within 2 eps_entry
+    // of the entry until the fix-up.
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/bell22_leaning_puncture.json"
+    );
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let bell = generate::bell(22);
+    let h = metrics::mean_edge_length(&bell);
+    let mut c = SurfaceCutter::new(bell, CutParams::default());
+    let s = replay_blade(&mut c, &t, true, |_, _| {});
+    assert!(s.valid, "{s:?}");
+    let mut punctures = 0;
+    for r in c.incisions().iter().filter(|r| r.realized.len() > 1) {
+        let start = r.scalpel[0];
+        let d = metrics::point_polyline_distance(start, &r.realized) / h;
+        assert!(
+            d <= 0.25,
+            "the incision starts {d} h from where the blade met the surface"
+        );
+        punctures += usize::from(start.x > 0.5);
+    }
+    assert!(punctures >= 1, "the puncture on the far flank was cut");
+}

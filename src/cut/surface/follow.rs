@@ -58,15 +58,49 @@ impl SurfaceCutter {
         }
         let cur = self.mesh.position(a);
         let dir = target.at - cur;
+        let met = target.at;
+        let target = self.held_near_puncture(a, target);
         self.drive(report, a, target);
         if self.inc().phase != SurfacePhase::Outside {
             let rec = self.record();
-            if rec.scalpel.last() != Some(&target.at) {
-                rec.scalpel.push(target.at);
+            if rec.scalpel.last() != Some(&met) {
+                rec.scalpel.push(met);
             }
         }
         if let Some(a) = self.cur_active() {
             self.remesh(report, a, dir);
+        }
+    }
+
+    /// Our addition (with `bend_tolerance`, following the path): before the
+    /// puncture fix-up, the active node goes no farther than 2 `eps_entry`
+    /// from the entry point in one sub-move, so that the fix-up, due at
+    /// `eps_entry`, finds the entry point in the node's star and puts its
+    /// node there. A blade nearly in the tangent plane moves its meeting with
+    /// the surface fast: a blade leaning 60° over `bell:22` had its node in
+    /// the nearest point of the star instead, and the incision started 1 h̄
+    /// after the entry.
+    fn held_near_puncture(&self, a: VertexId, target: Target) -> Target {
+        let SurfacePhase::Puncture {
+            entry,
+            entry_node: None,
+            ..
+        } = &self.inc().phase
+        else {
+            return target;
+        };
+        let reach = 2.0 * self.params.eps_entry * self.scale_at(a);
+        let d = (target.at - entry.at).length();
+        if self.params.bend_tolerance.is_none() || target.face.is_none() || d <= reach {
+            return target;
+        }
+        let toward = entry.at + (target.at - entry.at) * (reach / d);
+        match self.locate_in_star(a, toward) {
+            Some((f, w, at)) => Target {
+                at,
+                face: Some((f, w)),
+            },
+            None => target,
         }
     }
 
