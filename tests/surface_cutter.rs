@@ -557,6 +557,26 @@ fn regression_an_entry_fix_up_at_a_node_in_one_triangle_rechecks_its_second_spli
     play(&mut c, &wandering_strokes(190));
 }
 
+/// A blade stroke of `random_strokes --bell 22` that once failed, kept in
+/// `tests/data`, replayed on a fresh `bell:22` with every step validated,
+/// with what each step reported.
+fn replay_recorded_on_bell22(
+    name: &str,
+) -> (
+    SurfaceCutter,
+    bevy_incision::cut::ReplayStats,
+    Vec<StepReport>,
+) {
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mut c = SurfaceCutter::new(generate::bell(22), CutParams::default());
+    let mut reports = Vec::new();
+    let s = replay_blade(&mut c, &t, true, |_, r| reports.push(r.clone()));
+    assert!(s.valid, "{s:?}");
+    (c, s, reports)
+}
+
 #[test]
 fn a_dent_the_blade_leaves_across_a_corner_is_undone_not_dragged_out_of_the_mesh() {
     // A stroke of `random_strokes --bell 22` with the blade leaning 60°
@@ -565,22 +585,11 @@ fn a_dent_the_blade_leaves_across_a_corner_is_undone_not_dragged_out_of_the_mesh
     // left side. The dented node used to follow the blade in the tangent
     // plane beyond the boundary, to 6 h̄ outside the mesh; now the dent is
     // undone and the node goes back to where it entered.
-    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/bell22_blade_across_corner.json"
-    );
-    let t = Trajectory::load(path).expect("a regression trajectory");
-    let mut c = SurfaceCutter::new(generate::bell(22), CutParams::default());
-    let mut undone = 0;
-    let s = replay_blade(&mut c, &t, true, |_, r| {
-        undone += r
-            .events
-            .iter()
-            .filter(|e| matches!(e, CutEvent::DentUndone { .. }))
-            .count();
-    });
-    assert!(s.valid, "{s:?}");
+    let (c, s, reports) = replay_recorded_on_bell22("bell22_blade_across_corner.json");
+    let undone = reports
+        .iter()
+        .filter(|r| r.has(|e| matches!(e, CutEvent::DentUndone { .. })))
+        .count();
     assert!(undone >= 1, "{s:?}");
     let m = c.mesh();
     for v in m.vertices() {
@@ -602,17 +611,8 @@ fn a_puncture_by_a_blade_nearly_in_the_tangent_plane_starts_its_incision_at_the_
     // the fix-up's node went to the nearest point of the star: the incision
     // started 1 h̄ after the entry. The node is now held within 2 eps_entry
     // of the entry until the fix-up.
-    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/bell22_leaning_puncture.json"
-    );
-    let t = Trajectory::load(path).expect("a regression trajectory");
-    let bell = generate::bell(22);
-    let h = metrics::mean_edge_length(&bell);
-    let mut c = SurfaceCutter::new(bell, CutParams::default());
-    let s = replay_blade(&mut c, &t, true, |_, _| {});
-    assert!(s.valid, "{s:?}");
+    let (c, _, _) = replay_recorded_on_bell22("bell22_leaning_puncture.json");
+    let h = metrics::mean_edge_length(&generate::bell(22));
     let mut punctures = 0;
     for r in c.incisions().iter().filter(|r| r.realized.len() > 1) {
         let start = r.scalpel[0];
