@@ -923,23 +923,7 @@ impl DelaunayCutter {
     }
 }
 
-impl relax::Relaxing for DelaunayCutter {
-    fn relax_parts(&mut self) -> (&mut SurfaceMesh, &mut [IncisionRecord], &mut relax::Behind) {
-        (&mut self.mesh, &mut self.incisions, &mut self.behind)
-    }
-
-    fn relax_active(&self) -> Vec<VertexId> {
-        self.active_nodes()
-    }
-
-    fn relax_params(&self) -> (&CutParams, f64) {
-        (&self.params, self.h_mean)
-    }
-
-    fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {
-        self.legalize_around(report, v);
-    }
-}
+relax::impl_relaxing!(DelaunayCutter);
 
 impl Cutter for DelaunayCutter {
     fn move_scalpel(&mut self, p: DVec2) -> StepReport {

@@ -311,6 +311,42 @@ pub(crate) trait Relaxing {
     fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId);
 }
 
+/// [`Relaxing`] for a cutter with the fields `mesh`, `incisions`, `behind`,
+/// `params` and `h_mean` and the methods `active_nodes` and
+/// `legalize_around` (the planar and the surface cutter).
+macro_rules! impl_relaxing {
+    ($cutter:ty) => {
+        impl $crate::cut::relax::Relaxing for $cutter {
+            fn relax_parts(
+                &mut self,
+            ) -> (
+                &mut $crate::mesh::SurfaceMesh,
+                &mut [$crate::cut::IncisionRecord],
+                &mut $crate::cut::relax::Behind,
+            ) {
+                (&mut self.mesh, &mut self.incisions, &mut self.behind)
+            }
+
+            fn relax_active(&self) -> Vec<$crate::mesh::VertexId> {
+                self.active_nodes()
+            }
+
+            fn relax_params(&self) -> (&$crate::cut::CutParams, f64) {
+                (&self.params, self.h_mean)
+            }
+
+            fn relax_legalize(
+                &mut self,
+                report: &mut $crate::cut::report::StepReport,
+                v: $crate::mesh::VertexId,
+            ) {
+                self.legalize_around(report, v);
+            }
+        }
+    };
+}
+pub(crate) use impl_relaxing;
+
 /// Relaxation behind the scalpel (our addition, issue 11), for both cutters:
 /// what the step left waits until no active node is next to it
 /// ([`Behind::take`]); then each incision split's copies may slide along the

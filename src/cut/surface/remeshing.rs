@@ -6,7 +6,7 @@ use super::chart::vertex_normal;
 use super::{PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::report::{CutEvent, StepReport};
 use crate::cut::restrictions;
-use crate::cut::{CutParams, relax, remesh};
+use crate::cut::{relax, remesh};
 use crate::mesh::VertexId;
 use crate::mesh::delaunay::legalize;
 use glam::DVec3;
@@ -310,29 +310,7 @@ impl SurfaceCutter {
     }
 }
 
-impl relax::Relaxing for SurfaceCutter {
-    fn relax_parts(
-        &mut self,
-    ) -> (
-        &mut crate::mesh::SurfaceMesh,
-        &mut [crate::cut::IncisionRecord],
-        &mut relax::Behind,
-    ) {
-        (&mut self.mesh, &mut self.incisions, &mut self.behind)
-    }
-
-    fn relax_active(&self) -> Vec<VertexId> {
-        self.active_nodes()
-    }
-
-    fn relax_params(&self) -> (&CutParams, f64) {
-        (&self.params, self.h_mean)
-    }
-
-    fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId) {
-        self.legalize_around(report, v);
-    }
-}
+relax::impl_relaxing!(SurfaceCutter);
 
 /// The reference surface as relaxation sees it: a moved node goes back onto
 /// it, and its triangles stay within `flip_deviation` of it (the limit flips
