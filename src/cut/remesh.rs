@@ -192,6 +192,19 @@ pub(crate) fn enter_boundary(
 /// there ([`slide_boundary_node`]): the sine of the angle it turns by.
 const STRAIGHT_BOUNDARY_SIN: f64 = 0.02;
 
+/// Whether the boundary from `a` through `b` to `c` goes straight on at `b`:
+/// exactly, in the plane (`planar`: in line, by `orient2d`); on a surface,
+/// turning by less than [`STRAIGHT_BOUNDARY_SIN`] (about a degree), so that
+/// a node slid along it barely moves the boundary.
+fn goes_straight(planar: bool, a: DVec3, b: DVec3, c: DVec3) -> bool {
+    if planar {
+        orient2d(a.truncate(), b.truncate(), c.truncate()) == 0.0
+    } else {
+        let (u, w) = (b - a, c - b);
+        u.dot(w) > 0.0 && u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
+    }
+}
+
 /// Sliding a boundary node ([`CutParams::boundary_slide`], our addition):
 /// the end of boundary half-edge `h` nearest `x` (a point on it), when it is
 /// within `limit` of `x`, lies on a straight stretch of the boundary (in the
@@ -225,15 +238,7 @@ pub(crate) fn slide_boundary_node(
     let (next, prev) = (mesh.target(out), mesh.origin(mesh.prev(out)));
     let (a, b) = (mesh.position(prev), mesh.position(next));
     let planar = [a, b, pn, x].iter().all(|p| p.z == 0.0);
-    // Straight: exactly, in the plane; on a surface, turning by less than
-    // STRAIGHT_BOUNDARY_SIN (about a degree), so the boundary barely moves.
-    let straight = if planar {
-        orient2d(a.truncate(), pn.truncate(), b.truncate()) == 0.0
-    } else {
-        let (u, w) = (pn - a, b - pn);
-        u.dot(w) > 0.0 && u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
-    };
-    if !straight
+    if !goes_straight(planar, a, pn, b)
         || mesh.outgoing(n).any(|s| mesh.is_locked(s.edge()))
         || !mesh.can_move_vertex(n, x)
     {
@@ -374,13 +379,8 @@ fn slide_dent_end(mesh: &mut SurfaceMesh, c: VertexId, d: VertexId, x: DVec3) ->
     let (pc, pd) = (mesh.position(c), mesh.position(d));
     let (u, w) = (pc - pd, x - pc);
     let planar = [pc, pd, x].iter().all(|p| p.z == 0.0);
-    let in_line = if planar {
-        orient2d(pd.truncate(), pc.truncate(), x.truncate()) == 0.0
-    } else {
-        u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
-    };
     if c == d
-        || !in_line
+        || !goes_straight(planar, pd, pc, x)
         || u.dot(w) <= 0.0
         || !mesh.is_boundary_vertex(c)
         || mesh.is_seam_vertex(c)
