@@ -59,6 +59,8 @@ struct Tally {
     /// What is cutting in this round.
     kind: &'static str,
     worst: Duration,
+    /// The slowest step with each cutter and method, and where it was.
+    worst_by: std::collections::BTreeMap<&'static str, (Duration, String)>,
     failures: Vec<String>,
 }
 
@@ -67,6 +69,10 @@ impl Tally {
     fn check(&mut self, mesh: &SurfaceMesh, took: Duration, what: &dyn Fn() -> String) {
         self.steps += 1;
         self.worst = self.worst.max(took);
+        let slowest = self.worst_by.entry(self.kind).or_default();
+        if took > slowest.0 {
+            *slowest = (took, what());
+        }
         if let Err(e) = mesh.validate() {
             self.invalid += 1;
             self.fail(format!("{}: invalid mesh: {e}", what()));
@@ -551,6 +557,12 @@ fn main() {
     let _ = std::panic::take_hook();
     for (k, (a, at)) in &tally.min_angle_by {
         eprintln!("fuzz: {k}: smallest angle {a:.4}° at {at}");
+    }
+    for (k, (took, at)) in &tally.worst_by {
+        eprintln!(
+            "fuzz: {k}: slowest step {:.0} µs at {at}",
+            took.as_secs_f64() * 1e6
+        );
     }
     println!(
         "{{\"steps\": {}, \"strokes\": {}, \"incisions\": {}, \"panics\": {}, \"invalid\": {}, \"degenerate\": {}, \"min_angle_deg\": {:.4}, \"min_angle_by_cutter_deg\": {{{}}}, \"worst_step_us\": {:.0}, \"seconds\": {:.1}, \"seed\": {seed}}}",

@@ -659,13 +659,19 @@ fn main() -> ExitCode {
         replay_blade(&mut tilted_paper, &bell_tilted_stroke(), true, |_, _| {});
     paper_line("bell_tilted", "bell:14", "delaunay", &tilted_paper_stats);
     line("bell_tilted", "bell:14", "delaunay", &tilted_stats);
+    let mut tilted_sub = SubdivisionCutter::new(bell(14));
+    let tilted_sub_stats = replay_blade(&mut tilted_sub, &bell_tilted_stroke(), true, |_, _| {});
+    line("bell_tilted", "bell:14", "subdivision", &tilted_sub_stats);
 
     let mut spot_paper = SurfaceCutter::new(spot.clone(), CutParams::paper());
     let spot_paper_stats = replay_blade(&mut spot_paper, &spot_traj, true, |_, _| {});
     paper_line("skin", "assets/spot", "delaunay", &spot_paper_stats);
-    let mut spot_cutter = SurfaceCutter::new(spot, CutParams::default());
+    let mut spot_cutter = SurfaceCutter::new(spot.clone(), CutParams::default());
     let spot_stats = replay_blade(&mut spot_cutter, &spot_traj, true, |_, _| {});
     line("skin", "assets/spot", "delaunay", &spot_stats);
+    let mut spot_sub = SubdivisionCutter::new(spot);
+    let spot_sub_stats = replay_blade(&mut spot_sub, &spot_traj, true, |_, _| {});
+    line("skin", "assets/spot", "subdivision", &spot_sub_stats);
 
     // §5.3.2: one blade through both legs of a fold; two scalpels at once;
     // Figures 5.12, 5.13, 5.14 and 5.18.
@@ -725,10 +731,14 @@ fn main() -> ExitCode {
         let mut p = SurfaceCutter::new(mesh.clone(), CutParams::paper());
         let paper_stats = replay_blade(&mut p, &t, true, |_, _| {});
         paper_line(name, spec, "delaunay", &paper_stats);
+        let mesh_for_sub = mesh.clone();
         let mut c = SurfaceCutter::new(mesh, CutParams::default());
         let stats = replay_blade(&mut c, &t, true, |_, _| {});
         line(name, spec, "delaunay", &stats);
-        several_valid &= stats.valid && paper_stats.valid;
+        let mut b = SubdivisionCutter::new(mesh_for_sub);
+        let sub_stats = replay_blade(&mut b, &t, true, |_, _| {});
+        line(name, spec, "subdivision", &sub_stats);
+        several_valid &= stats.valid && paper_stats.valid && sub_stats.valid;
         let overlays = match projection {
             Projection::Top => t
                 .polylines()
@@ -770,8 +780,10 @@ fn main() -> ExitCode {
         && stats_paper.valid
         && tilted_stats.valid
         && tilted_paper_stats.valid
+        && tilted_sub_stats.valid
         && spot_paper_stats.valid
         && spot_stats.valid
+        && spot_sub_stats.valid
         && several_valid;
     if all_valid {
         ExitCode::SUCCESS

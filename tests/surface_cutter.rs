@@ -515,6 +515,92 @@ fn the_subdivision_baseline_ends_its_cut_when_the_blade_is_pulled_out() {
     assert!(sub.cut_tip().is_none());
 }
 
+#[test]
+fn the_subdivision_baseline_cuts_both_flanks_a_tilted_blade_meets() {
+    // The blade tilted across the crest meets the bell twice (§5.3.2): the
+    // lower flank, entered through the boundary, and the upper flank, where
+    // the blade's middle first touches the surface near the crest (an exposed
+    // edge, the third case of Figure 5.12). The baseline used to cut only the
+    // crossing it entered first, so it cut less than the scalpel did.
+    let mut sub = SubdivisionCutter::new(bell());
+    let events = play_subdivision(&mut sub, &[tilted_across_the_ridge(130)]);
+    let cuts: Vec<&Vec<DVec3>> = sub
+        .incisions()
+        .iter()
+        .map(|r| &r.realized)
+        .filter(|r| r.len() >= 8)
+        .collect();
+    assert!(cuts.iter().any(|r| r.iter().all(|p| p.y < 0.0)), "{cuts:?}");
+    assert!(cuts.iter().any(|r| r.iter().all(|p| p.y > 0.1)), "{cuts:?}");
+    assert!(events.contains(&CutEvent::Withdrawn), "{events:?}");
+    assert!(sub.incisions().iter().all(|r| r.finished));
+    // The cut nodes lie on the bell's edges.
+    let dev =
+        metrics::max_surface_deviation(&bell(), sub.mesh()) / metrics::mean_edge_length(&bell());
+    assert!(dev < 1e-9, "{dev}");
+}
+
+#[test]
+fn the_subdivision_baseline_cuts_a_closed_surface_where_the_tip_goes_in() {
+    use bevy_incision::cut::replay_blade;
+    use bevy_incision::cut::trajectory::Trajectory;
+    // Spot has no boundary. On the scripted cut the tip goes in, is dragged
+    // over Spot's side and pulled out: a puncture, whose first cut edge opens
+    // with the second, and a slit. (The baseline used to enter through the
+    // boundary only, and left Spot whole.)
+    let original = spot();
+    let t = Trajectory::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/trajectories/spot_cut.json"
+    ))
+    .unwrap();
+    let mut sub = SubdivisionCutter::new(original.clone());
+    let mut events = Vec::new();
+    let s = replay_blade(&mut sub, &t, true, |_, r| events.extend(r.events.clone()));
+    assert!(s.valid, "{s:?}");
+    let count = |f: fn(&CutEvent) -> bool| events.iter().filter(|e| f(e)).count();
+    assert_eq!(count(|e| matches!(e, CutEvent::Entered { .. })), 1);
+    assert!(
+        count(|e| matches!(e, CutEvent::TriangleSliced)) >= 10,
+        "{events:?}"
+    );
+    assert_eq!(count(|e| matches!(e, CutEvent::Withdrawn)), 1);
+    assert_eq!(sub.mesh().boundary_loops().len(), 1, "the slit");
+    assert!(sub.incisions()[0].finished);
+    let dev = metrics::max_surface_deviation(&original, sub.mesh())
+        / metrics::mean_edge_length(&original);
+    assert!(dev < 1e-9, "{dev}");
+}
+
+#[test]
+fn the_subdivision_baseline_branches_where_the_blade_strikes_the_apex_of_a_fold() {
+    // Figure 5.14: a vertical blade swept into the apex of the fold strikes
+    // an exposed edge and goes on through both legs; a cut starts at the
+    // apex into each of the edge's triangles, and the two reach the legs'
+    // ends, cutting the sheet in two.
+    let original = generate::folded_sheet(48, 16);
+    let mut sub = SubdivisionCutter::new(original);
+    let stroke: Vec<Blade> = (0..=170)
+        .map(|i| {
+            let x = 1.5 - 0.01 * i as f64;
+            Blade::new(DVec3::new(x, 0.5, 1.0), DVec3::new(x, 0.5, -0.25))
+        })
+        .collect();
+    play_subdivision(&mut sub, &[stroke]);
+    let cuts: Vec<&Vec<DVec3>> = sub
+        .incisions()
+        .iter()
+        .map(|r| &r.realized)
+        .filter(|r| r.len() >= 10)
+        .collect();
+    assert_eq!(cuts.len(), 2, "{:?}", sub.incisions());
+    assert!(
+        cuts.iter()
+            .all(|r| r.iter().all(|p| (p.y - 0.5).abs() < 1e-9))
+    );
+    assert_eq!(sub.mesh().boundary_loops().len(), 2);
+}
+
 /// The blade strokes of the fuzzing that found
 /// `regression_an_entry_fix_up_at_a_node_in_one_triangle_rechecks_its_second_split`:
 /// three wandering strokes of a blade of random tilt and length.

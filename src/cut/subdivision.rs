@@ -12,20 +12,26 @@
 //! On a curved surface the scalpel is a line segment ([`Blade`],
 //! [`SubdivisionCutter::move_blade`]), and the crossings are where the
 //! blade's sweep between two samples crosses the triangles' edges (Equation
-//! 5.1, [`sweep_edge`]), taken in the order of the sweep. The baseline
-//! enters through the boundary only (a closed surface is not cut by it), and
-//! its cut ends at the last crossing when the blade is pulled out.
+//! 5.1, [`sweep_edge`]), taken in the order of the sweep. A cut starts where
+//! the sweep crosses the boundary inward, or where the blade's tip goes
+//! through a triangle (a puncture: a node is put at the point, and the first
+//! cut edge is opened once a second makes it a path from the puncture); it
+//! ends at the last crossing when the blade is pulled out.
 //!
-//! Several scalpels may cut at once, each with its own cut (`move_blade_of`,
-//! [`Cutter::move_scalpel_of`]); a cut that reaches another's ends there, as
-//! it would at the boundary.
+//! A blade may meet the surface in several places at once (over a crest,
+//! across both legs of a fold), and each of those crossings is cut, as the
+//! Delaunay cutter cuts an incision at each (§5.3.2): the baseline cuts what
+//! the scalpel cuts. Several scalpels may cut at once, each with its own cuts
+//! (`move_blade_of`, [`Cutter::move_scalpel_of`]); a cut that reaches
+//! another's ends there, as it would at the boundary.
 
 use super::report::{CutEvent, Refusal, StepReport};
+use super::surface::strikes_exposed_edge;
 use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
 use crate::geom::sweep::sweep_edge;
 use crate::geom::{orient2d, segment_triangle_intersection};
 use crate::mesh::metrics;
-use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh, VertexId};
+use crate::mesh::{DissectRefusal, EdgeId, FaceId, HalfEdgeId, SurfaceMesh, VertexId};
 use glam::{DVec2, DVec3};
 
 /// What the baseline keeps of one scalpel: several may cut at once, each
@@ -35,10 +41,57 @@ struct SubScalpel {
     id: ScalpelId,
     scalpel: Option<DVec2>,
     blade: Option<Blade>,
-    /// The last crossing node of its cut in progress (on the boundary).
+    /// The last crossing node of the cut being walked (for a point scalpel,
+    /// its one cut in progress).
     last: Option<VertexId>,
-    /// The record of its cut in progress.
+    /// The record of the cut being walked.
     record: Option<usize>,
+    /// The cut edges of the cut being walked not yet opened: a cut from a
+    /// puncture is opened once it is a path of two edges.
+    pending: Vec<EdgeId>,
+    /// Until its first crossing, the corner of the triangles the cut being
+    /// walked goes into (one of the two cuts from a struck edge).
+    side: Option<VertexId>,
+    /// A line scalpel's other cuts in progress, one for each place the blade
+    /// meets the surface; the cut being walked is parked here between moves.
+    cuts: Vec<SubCut>,
+}
+
+/// One cut in progress of a line scalpel, parked while another is walked.
+#[derive(Clone, Debug)]
+struct SubCut {
+    last: VertexId,
+    record: usize,
+    pending: Vec<EdgeId>,
+    side: Option<VertexId>,
+}
+
+/// Where the sweep of a blade meets the mesh and a cut may start.
+#[derive(Clone, Copy, Debug)]
+enum SubContact {
+    /// The sweep crosses boundary half-edge `h` inward at `at`.
+    Boundary { h: HalfEdgeId, at: DVec3 },
+    /// The tip goes through triangle `face` at `at` (barycentric `w`), so
+    /// that the blade reaches through the surface there.
+    Tip {
+        face: FaceId,
+        at: DVec3,
+        w: [f64; 3],
+    },
+    /// The middle of the blade strikes interior half-edge `h` at `at` where
+    /// both its triangles lie ahead (a ridge met from outside, the third case
+    /// of Figure 5.12): two crossings start there, one into each triangle.
+    Edge { h: HalfEdgeId, at: DVec3 },
+}
+
+impl SubContact {
+    fn at(&self) -> DVec3 {
+        match *self {
+            SubContact::Boundary { at, .. }
+            | SubContact::Tip { at, .. }
+            | SubContact::Edge { at, .. } => at,
+        }
+    }
 }
 
 /// The subdivision cutter, for planar meshes and point scalpels or any
@@ -51,6 +104,11 @@ pub struct SubdivisionCutter {
     cur: usize,
     incisions: Vec<IncisionRecord>,
     index: EntryIndex,
+    /// The nodes cuts started at, went through or ended at in the move being
+    /// made: a contact at one of them is that cut's, not a new one.
+    met: Vec<VertexId>,
+    /// The mesh's mean edge length before cutting.
+    h_mean: f64,
 }
 
 impl SubdivisionCutter {
@@ -58,7 +116,8 @@ impl SubdivisionCutter {
     /// scalpels).
     pub fn new(mut mesh: SurfaceMesh) -> Self {
         mesh.reserve(2048, 6144, 4096);
-        let margin = 0.1 * metrics::mean_edge_length(&mesh);
+        let h_mean = metrics::mean_edge_length(&mesh);
+        let margin = 0.1 * h_mean;
         let index = EntryIndex::new(&mut mesh, margin);
         let mut c = Self {
             mesh,
@@ -66,6 +125,8 @@ impl SubdivisionCutter {
             cur: 0,
             incisions: Vec::new(),
             index,
+            met: Vec::new(),
+            h_mean,
         };
         c.cur = c.slot(ScalpelId::DEFAULT);
         c
@@ -81,7 +142,7 @@ impl SubdivisionCutter {
         self.scalpels
             .iter()
             .find(|s| s.id == scalpel)
-            .and_then(|s| s.last)
+            .and_then(|s| s.last.or(s.cuts.first().map(|c| c.last)))
     }
 
     fn slot(&mut self, id: ScalpelId) -> usize {
@@ -94,6 +155,9 @@ impl SubdivisionCutter {
                 blade: None,
                 last: None,
                 record: None,
+                pending: Vec::new(),
+                side: None,
+                cuts: Vec::new(),
             },
         )
     }
@@ -272,8 +336,17 @@ impl SubdivisionCutter {
     }
 }
 
+/// At most this many cuts start in one move of one blade (a bound on the
+/// search for contacts; a blade meets a surface in a few places).
+const MAX_STARTS: usize = 64;
+
+/// A contact this early in a move is where the blade already was at the end
+/// of the one before (on a node or edge a crossing was put on then), not a
+/// new one.
+const START_OF_MOVE: f64 = 1e-9;
+
 impl SubdivisionCutter {
-    /// Moves the default line scalpel to `blade` (on any surface): the cut
+    /// Moves the default line scalpel to `blade` (on any surface): each cut
     /// follows the crossings of the blade's sweep with the triangles' edges.
     pub fn move_blade(&mut self, blade: Blade) -> StepReport {
         self.move_blade_of(ScalpelId::DEFAULT, blade)
@@ -291,101 +364,256 @@ impl SubdivisionCutter {
         let Some(prev) = self.scalpels[self.cur].blade.replace(blade) else {
             return report;
         };
-        let mut t = 0.0;
-        if self.scalpels[self.cur].last.is_none() {
-            match self.blade_entry(&mut report, prev, blade, &[]) {
-                Some(time) => t = time,
-                None => return report,
-            }
+        self.met.clear();
+        // Each cut in progress follows its crossing through the move ...
+        for cut in std::mem::take(&mut self.scalpels[self.cur].cuts) {
+            self.unpark(cut);
+            self.blade_walk(&mut report, prev, blade, 0.0);
+            self.park();
         }
-        self.blade_walk(&mut report, prev, blade, t);
-        report.active = self.scalpels[self.cur].last;
+        // ... and a cut starts wherever else the sweep meets the mesh.
+        self.start_cuts(&mut report, prev, blade);
+        report.active = self.cut_tip_of(scalpel);
         self.index.sync_if_long(&mut self.mesh);
         report
     }
 
-    /// Lifts the default line scalpel: the cut in progress ends.
+    /// Lifts the default line scalpel: its cuts in progress end.
     pub fn lift_blade(&mut self) -> StepReport {
         self.lift_blade_of(ScalpelId::DEFAULT)
     }
 
-    /// Lifts line scalpel `scalpel`: its cut in progress ends.
+    /// Lifts line scalpel `scalpel`: its cuts in progress end.
     pub fn lift_blade_of(&mut self, scalpel: ScalpelId) -> StepReport {
         self.cur = self.slot(scalpel);
         let mut report = StepReport::default();
-        if let Some(x) = self.scalpels[self.cur].last {
-            let at = self.mesh.position(x);
+        self.park();
+        for cut in std::mem::take(&mut self.scalpels[self.cur].cuts) {
+            let at = self.mesh.position(cut.last);
+            self.unpark(cut);
             self.finish3(&mut report, at);
+            self.park();
         }
         self.scalpels[self.cur].blade = None;
         report
     }
 
-    /// Whether a blade moving from `from` to `to` enters through the
-    /// boundary (the cut is not changed).
+    /// Whether a blade moving from `from` to `to` meets the mesh where no cut
+    /// is in progress (the cut is not changed).
     pub fn blade_enters(&mut self, from: Blade, to: Blade) -> bool {
         self.index.sync(&mut self.mesh);
-        self.first_boundary_crossing(from, to, &[]).is_some()
+        let owners = self.cut_nodes();
+        self.contacts(from, to)
+            .iter()
+            .any(|(c, time)| *time > START_OF_MOVE && !self.is_a_cuts(c, &owners))
     }
 
-    /// The earliest crossing of the sweep from `from` to `to` with a
-    /// boundary edge, inward: the boundary half-edge, the point and the time.
-    fn first_boundary_crossing(
-        &self,
-        from: Blade,
-        to: Blade,
-        skip: &[VertexId],
-    ) -> Option<(HalfEdgeId, DVec3, f64)> {
+    /// Makes the cut being walked a parked one (if it is still in progress).
+    fn park(&mut self) {
+        let s = &mut self.scalpels[self.cur];
+        let pending = std::mem::take(&mut s.pending);
+        let side = s.side.take();
+        if let (Some(last), Some(record)) = (s.last.take(), s.record) {
+            s.cuts.push(SubCut {
+                last,
+                record,
+                pending,
+                side,
+            });
+        }
+        s.record = None;
+    }
+
+    /// Makes parked `cut` the cut being walked.
+    fn unpark(&mut self, cut: SubCut) {
+        let s = &mut self.scalpels[self.cur];
+        s.last = Some(cut.last);
+        s.record = Some(cut.record);
+        s.pending = cut.pending;
+        s.side = cut.side;
+    }
+
+    /// The nodes that own a contact: the last node of every cut in progress,
+    /// and every node cuts started at, went through or ended at in this move.
+    fn cut_nodes(&self) -> Vec<VertexId> {
+        let mut nodes = self.met.clone();
+        for s in &self.scalpels {
+            nodes.extend(s.last);
+            nodes.extend(s.cuts.iter().map(|c| c.last));
+        }
+        nodes
+    }
+
+    /// Whether `contact` is where a cut of `owners` meets the mesh (its edge
+    /// or triangle is at one of them): the blade leaving through its tip, or
+    /// an entry already made. A crossing through a node of theirs that an
+    /// incision duplicated (the copy on the wound's other side) is theirs
+    /// too: it is the cut leaving the mesh there. (So a cut that reaches an
+    /// earlier one exactly at a node of it does not go on beyond it.)
+    fn is_a_cuts(&self, contact: &SubContact, owners: &[VertexId]) -> bool {
+        let m = &self.mesh;
+        let at = |v: VertexId| (m.position(v) - contact.at()).length() <= 1e-9 * self.h_mean;
+        let owned = |v: VertexId| owners.contains(&v) || (at(v) && owners.iter().any(|&o| at(o)));
+        match *contact {
+            SubContact::Boundary { h, .. } | SubContact::Edge { h, .. } => {
+                owned(m.origin(h)) || owned(m.target(h))
+            }
+            SubContact::Tip { face, .. } => m.face_vertices(face).into_iter().any(owned),
+        }
+    }
+
+    /// Every place where the sweep from `from` to `to` meets the mesh so that
+    /// a cut may start, with its time in the move: each boundary edge it
+    /// crosses inward (the first such crossing), each triangle the tip goes
+    /// through (not the tip pulled back out), and each exposed edge the
+    /// blade's middle strikes.
+    fn contacts(&self, from: Blade, to: Blade) -> Vec<(SubContact, f64)> {
         let sweep = [from.head, from.tip, to.head, to.tip];
         let mut faces: Vec<FaceId> = Vec::new();
         self.index
             .bvh()
             .query_hull(&sweep, |f| faces.push(FaceId(f)));
         let m = &self.mesh;
-        let mut best: Option<(HalfEdgeId, DVec3, f64)> = None;
+        let mut found = Vec::new();
         for f in faces {
             if !m.is_face_alive(f) {
                 continue;
             }
+            let normal = m.face_normal(f);
+            let [pa, pb, pc] = m.face_positions(f);
+            if let Some(hit) = segment_triangle_intersection(from.tip, to.tip, pa, pb, pc) {
+                // The blade reaches through the triangle's plane from the
+                // tip on, after the tip went through (not the tip pulled back
+                // out of it): the blade from the head to the tip goes toward
+                // the side the tip went to.
+                let head = from.head.lerp(to.head, hit.t);
+                let tip = from.tip.lerp(to.tip, hit.t);
+                if normal.dot(to.tip - from.tip) * normal.dot(tip - head) > 0.0 {
+                    let [wa, wb, wc] = hit.barycentric;
+                    let at = pa * wa + pb * wb + pc * wc;
+                    let w = hit.barycentric;
+                    found.push((SubContact::Tip { face: f, at, w }, hit.t));
+                }
+            }
             for g in m.face_halfedges(f) {
                 let h = g.twin();
-                if m.face(h).is_some() || skip.contains(&m.origin(g)) || skip.contains(&m.target(g))
-                {
+                if m.face(h).is_some() {
+                    // Each interior edge once, from the face of its first half-edge.
+                    if g == g.edge().halfedge()
+                        && let Some((at, time)) = strikes_exposed_edge(m, from, to, g)
+                    {
+                        found.push((SubContact::Edge { h: g, at }, time));
+                    }
                     continue;
                 }
                 let (a, b) = (m.position(m.origin(g)), m.position(m.target(g)));
-                let inward = m.face_normal(f).cross(b - a);
+                let inward = normal.cross(b - a);
                 for hit in sweep_edge(from.head, from.tip, to.head, to.tip, a, b).hits() {
                     let v = (to.head - from.head) * hit.lambda
                         + (to.tip - from.tip) * (1.0 - hit.lambda);
-                    if v.dot(inward) > 0.0 && best.is_none_or(|(.., bt)| hit.time() < bt) {
-                        best = Some((h, a * hit.mu + b * (1.0 - hit.mu), hit.time()));
+                    if v.dot(inward) > 0.0 {
+                        let at = a * hit.mu + b * (1.0 - hit.mu);
+                        found.push((SubContact::Boundary { h, at }, hit.time()));
+                        break;
                     }
                 }
             }
         }
-        best
+        found
     }
 
-    fn blade_entry(
-        &mut self,
-        report: &mut StepReport,
-        from: Blade,
-        to: Blade,
-        skip: &[VertexId],
-    ) -> Option<f64> {
+    /// Starts a cut at each contact of the sweep from `from` to `to` that no
+    /// cut owns, earliest first, and walks it to the end of the move.
+    fn start_cuts(&mut self, report: &mut StepReport, from: Blade, to: Blade) {
         self.index.sync(&mut self.mesh);
-        let (h, x, time) = self.first_boundary_crossing(from, to, skip)?;
-        let node = self.node_on_edge3(h, x);
+        let mut found = self.contacts(from, to);
+        found.retain(|&(_, time)| time > START_OF_MOVE);
+        found.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut started = 0;
+        for (contact, time) in found {
+            // A cut started before may have split the contact's edge or
+            // triangle (it went through there, so the contact is its own) or
+            // reached it.
+            if started == MAX_STARTS
+                || !self.contact_alive(contact)
+                || self.is_a_cuts(&contact, &self.cut_nodes())
+            {
+                continue;
+            }
+            // A struck edge starts a cut into each of its triangles, the
+            // others one cut.
+            let sides: Vec<Option<VertexId>> = match contact {
+                SubContact::Edge { h, .. } => vec![
+                    Some(self.mesh.origin(self.mesh.prev(h))),
+                    Some(self.mesh.origin(self.mesh.prev(h.twin()))),
+                ],
+                _ => vec![None],
+            };
+            let Some(node) = self.start_node(contact) else {
+                continue;
+            };
+            started += 1;
+            for side in sides {
+                self.start_cut(report, node, contact.at());
+                self.scalpels[self.cur].side = side;
+                self.blade_walk(report, from, to, time);
+                self.park();
+            }
+        }
+    }
+
+    /// Whether the edge or triangle `contact` names is still there as it was
+    /// found (a boundary edge on the boundary, an interior edge inside).
+    fn contact_alive(&self, contact: SubContact) -> bool {
+        let m = &self.mesh;
+        match contact {
+            SubContact::Boundary { h, .. } => m.is_halfedge_alive(h) && m.face(h).is_none(),
+            SubContact::Tip { face, .. } => m.is_face_alive(face),
+            SubContact::Edge { h, .. } => {
+                m.is_halfedge_alive(h) && m.face(h).is_some() && m.face(h.twin()).is_some()
+            }
+        }
+    }
+
+    /// The node a cut starts from at `contact`: at the point (on the boundary
+    /// or struck edge; in the triangle, or on its edge or at its corner where
+    /// the tip's point is on one), unless that is a node of a cut in progress.
+    fn start_node(&mut self, contact: SubContact) -> Option<VertexId> {
+        let node = match contact {
+            SubContact::Boundary { h, at } | SubContact::Edge { h, at } => {
+                self.node_on_edge3(h, at)
+            }
+            SubContact::Tip { face, at, w } => {
+                if w.iter().all(|&c| c > 1e-9) && self.mesh.can_insert_in_face(face, at).is_ok() {
+                    self.mesh.insert_in_face(face, at)
+                } else {
+                    // On (or next to) an edge: the node goes on the edge
+                    // opposite the smallest weight, or at one of its ends.
+                    let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+                    let h = self.mesh.face_halfedges(face)[(k + 1) % 3];
+                    self.node_on_edge3(h, at)
+                }
+            }
+        };
+        let taken = self
+            .scalpels
+            .iter()
+            .any(|s| s.last == Some(node) || s.cuts.iter().any(|c| c.last == node));
+        (!taken).then_some(node)
+    }
+
+    /// Starts a cut of the scalpel being moved at `node`, the blade meeting
+    /// the mesh at `x`.
+    fn start_cut(&mut self, report: &mut StepReport, node: VertexId, x: DVec3) {
         let at = self.mesh.position(node);
         report.push(CutEvent::Entered {
             node,
             at: x,
             snapped: at != x,
         });
+        self.met.push(node);
         self.scalpels[self.cur].last = Some(node);
         self.start_record(at, x);
-        Some(time)
     }
 
     /// [`SubdivisionCutter::node_on_edge`] in 3D.
@@ -409,16 +637,23 @@ impl SubdivisionCutter {
     }
 
     /// Walks the cut from the last crossing node along the sweep from `from`
-    /// to `to`, from time `t` on.
+    /// to `to`, from time `t` on (its first crossing in a triangle with
+    /// corner `side`, if one is set).
     fn blade_walk(&mut self, report: &mut StepReport, from: Blade, to: Blade, mut t: f64) {
+        self.met.extend(self.scalpels[self.cur].last);
         for _ in 0..4 * self.mesh.face_count() + 16 {
             let Some(x) = self.scalpels[self.cur].last else {
                 return;
             };
             // The edge across a triangle at x that the sweep crosses next.
             let mut next: Option<(f64, HalfEdgeId, DVec3)> = None;
+            let side = self.scalpels[self.cur].side;
             for h in self.mesh.outgoing(x) {
-                if self.mesh.face(h).is_none() {
+                if self.mesh.face(h).is_none()
+                    || side.is_some_and(|o| {
+                        self.mesh.target(h) != o && self.mesh.target(self.mesh.next(h)) != o
+                    })
+                {
                     continue;
                 }
                 let l = self.mesh.next(h);
@@ -432,15 +667,23 @@ impl SubdivisionCutter {
             }
             let Some((time, l, y)) = next else {
                 // No further crossing in this move: the blade is still in a
-                // triangle at x (wait for it to leave), or it was pulled out.
-                if !self.blade_meets_star(x, to) {
+                // triangle at x (wait for it to leave), or it was pulled out
+                // (its tip left the surface by x, or it is off it).
+                if self.tip_leaves_star(x, from, to, t) || !self.blade_meets_star(x, to) {
                     report.push(CutEvent::Withdrawn);
                     let at = self.mesh.position(x);
                     self.finish3(report, at);
                 }
                 return;
             };
+            if self.scalpels[self.cur].pending.contains(&l.edge()) {
+                // Back across its own unopened start: the cut ends here.
+                let at = self.mesh.position(x);
+                self.finish3(report, at);
+                return;
+            }
             t = time;
+            self.scalpels[self.cur].side = None;
             let n = self.node_on_edge3(l, y);
             let reached_boundary = self.mesh.is_boundary_vertex(n);
             if n == x {
@@ -457,39 +700,82 @@ impl SubdivisionCutter {
                 .expect("bevy_incision bug: no incision record while a cut is in progress");
             rec.realized.push(crossing);
             rec.scalpel.push(y);
-            if self.mesh.can_dissect(xn.edge()).is_ok() {
-                let d = self.mesh.dissect(xn.edge());
-                report.push(CutEvent::Dissected {
-                    edges: d.edges.iter().flatten().copied().collect(),
-                });
-            }
+            self.open(report, xn.edge());
+            self.met.push(n);
             if reached_boundary {
+                // On into the mesh beyond an earlier cut: a contact there
+                // starts a cut of its own (SubdivisionCutter::start_cuts).
                 self.finish3(report, crossing);
-                // On into the mesh beyond an earlier cut.
-                let rest = from.lerp(to, t);
-                if let Some(t2) = self.blade_entry(report, rest, to, &[n]) {
-                    t += (1.0 - t) * t2;
-                    continue;
-                }
                 return;
             }
             self.scalpels[self.cur].last = Some(n);
         }
     }
 
-    fn blade_meets_star(&self, x: VertexId, blade: Blade) -> bool {
+    /// Opens cut edge `e` of the cut being walked, with its unopened edges
+    /// before it: a cut from a puncture waits for its second edge (one edge
+    /// between two interior nodes would be a closed slit); an edge that
+    /// cannot be opened otherwise (on the boundary) stays closed.
+    fn open(&mut self, report: &mut StepReport, e: EdgeId) {
+        let mut path = std::mem::take(&mut self.scalpels[self.cur].pending);
+        path.push(e);
+        match self.mesh.can_dissect_path(&path) {
+            Ok(()) => {
+                let d = self.mesh.dissect_path(&path);
+                report.push(CutEvent::Dissected {
+                    edges: d.edges.iter().flatten().copied().collect(),
+                });
+            }
+            Err(DissectRefusal::ClosedSlit) => self.scalpels[self.cur].pending = path,
+            Err(_) => {
+                path.pop();
+                self.scalpels[self.cur].pending = path;
+            }
+        }
+    }
+
+    /// The triangles at `x` and at its neighbours.
+    fn star_faces(&self, x: VertexId) -> Vec<FaceId> {
         let mut faces: Vec<FaceId> = self.mesh.vertex_faces(x).collect();
         for n in self.mesh.neighbours(x) {
             faces.extend(self.mesh.vertex_faces(n));
         }
-        faces.into_iter().any(|f| {
+        faces
+    }
+
+    /// Whether `blade` meets a triangle at `x` or at a neighbour of it (or
+    /// goes through `x` itself, within rounding: a blade pushed along its
+    /// length through a puncture).
+    fn blade_meets_star(&self, x: VertexId, blade: Blade) -> bool {
+        if blade.distance_to(self.mesh.position(x)) <= 1e-9 * self.h_mean {
+            return true;
+        }
+        self.star_faces(x).into_iter().any(|f| {
             let [a, b, c] = self.mesh.face_positions(f);
             segment_triangle_intersection(blade.head, blade.tip, a, b, c).is_some()
         })
     }
 
+    /// Whether the blade's tip, moving from `from` to `to`, leaves the
+    /// surface through a triangle at `x` or at a neighbour after time `t`:
+    /// the blade's meeting with that triangle ends at its tip (the contrary
+    /// of a tip's contact, SubdivisionCutter::contacts).
+    fn tip_leaves_star(&self, x: VertexId, from: Blade, to: Blade, t: f64) -> bool {
+        self.star_faces(x).into_iter().any(|f| {
+            let [a, b, c] = self.mesh.face_positions(f);
+            segment_triangle_intersection(from.tip, to.tip, a, b, c).is_some_and(|hit| {
+                let normal = self.mesh.face_normal(f);
+                let head = from.head.lerp(to.head, hit.t);
+                let tip = from.tip.lerp(to.tip, hit.t);
+                hit.t >= t && normal.dot(to.tip - from.tip) * normal.dot(tip - head) < 0.0
+            })
+        })
+    }
+
     fn finish3(&mut self, report: &mut StepReport, at: DVec3) {
-        if self.scalpels[self.cur].last.take().is_some() {
+        if let Some(x) = self.scalpels[self.cur].last.take() {
+            self.met.push(x);
+            self.scalpels[self.cur].pending.clear();
             if let Some(rec) = self.record() {
                 if rec.realized.last() != Some(&at) {
                     rec.realized.push(at);

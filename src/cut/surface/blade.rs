@@ -2,7 +2,8 @@
 //! 5.11).
 
 use crate::geom;
-use crate::mesh::{SurfaceMesh, VertexId};
+use crate::geom::sweep::{SweepOutcome, sweep_edge};
+use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -74,4 +75,50 @@ pub(super) fn d_max(mesh: &SurfaceMesh, a: VertexId, blade: Blade) -> f64 {
         best = best.min(dist);
     }
     best
+}
+
+/// A sweep crossing this close to an end of the blade (as a fraction of its
+/// length) is the end's contact, not the middle's.
+const TIP_END: f64 = 1e-6;
+
+/// The third case of Figure 5.12: where and when the middle of the blade,
+/// moving from `from` to `to`, strikes interior half-edge `g` of `mesh`
+/// while it is exposed to it. Seen along the blade, the edge is a line and
+/// each of its triangles a half-plane: the edge is exposed when both lie on
+/// the same side and the blade crosses into that side (it meets neither
+/// triangle before and both after). A crossing at the tip is the tip's
+/// contact. Both the Delaunay surface cutter and the subdivision baseline
+/// start their cuts here.
+pub(crate) fn strikes_exposed_edge(
+    mesh: &SurfaceMesh,
+    from: Blade,
+    to: Blade,
+    g: HalfEdgeId,
+) -> Option<(DVec3, f64)> {
+    let (a, b) = (mesh.position(mesh.origin(g)), mesh.position(mesh.target(g)));
+    let o1 = mesh.position(mesh.origin(mesh.prev(g)));
+    let o2 = mesh.position(mesh.origin(mesh.prev(g.twin())));
+    let SweepOutcome::Hits(hits) = sweep_edge(from.head, from.tip, to.head, to.tip, a, b) else {
+        return None;
+    };
+    for hit in hits {
+        if hit.lambda <= TIP_END || hit.lambda >= 1.0 - TIP_END {
+            continue;
+        }
+        let time = hit.time();
+        let head = from.head.lerp(to.head, time);
+        let tip = from.tip.lerp(to.tip, time);
+        let axis = (head - tip).cross(b - a);
+        let scale = (head - tip).length() * (b - a).length();
+        if axis.length() <= 1e-9 * scale {
+            continue; // the blade along the edge: no side to speak of
+        }
+        let (s1, s2) = (axis.dot(o1 - a), axis.dot(o2 - a));
+        let v = (to.head - from.head) * hit.lambda + (to.tip - from.tip) * (1.0 - hit.lambda);
+        let s = axis.dot(v);
+        if s1 * s2 > 0.0 && s * s1 > 0.0 {
+            return Some((a * hit.mu + b * (1.0 - hit.mu), time));
+        }
+    }
+    None
 }

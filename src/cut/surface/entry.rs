@@ -15,6 +15,7 @@ use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
 use super::Blade;
+use super::blade::strikes_exposed_edge;
 
 /// How the blade first touches the mesh during a move.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,10 +64,6 @@ impl Contact {
 /// incision already cuts it.
 const ELSEWHERE: f64 = 2.0;
 
-/// A sweep crossing this close to an end of the blade (as a fraction of its
-/// length) is the end's contact, not the middle's.
-const TIP_END: f64 = 1e-6;
-
 impl SurfaceCutter {
     /// The first contact of the blade's sweep from `from` to `to` with the
     /// mesh, and its time in the move (0 at `from`, 1 at `to`). Ties go to the
@@ -113,7 +110,7 @@ impl SurfaceCutter {
                 if mesh.face(h).is_some() {
                     // Each interior edge once, from the face of its first half-edge.
                     if g == g.edge().halfedge()
-                        && let Some((at, time)) = self.strikes_exposed_edge(from, to, g)
+                        && let Some((at, time)) = strikes_exposed_edge(mesh, from, to, g)
                     {
                         found(Contact::Edge { h: g, at }, time);
                     }
@@ -140,43 +137,6 @@ impl SurfaceCutter {
                 }
             }
         }
-    }
-
-    /// The third case of Figure 5.12: where and when the middle of the blade,
-    /// moving from `from` to `to`, strikes interior half-edge `g` while it is
-    /// exposed to it. Seen along the blade, the edge is a line and each of its
-    /// triangles a half-plane: the edge is exposed when both lie on the same
-    /// side and the blade crosses into that side (it meets neither triangle
-    /// before and both after). A crossing at the tip is the tip's contact.
-    fn strikes_exposed_edge(&self, from: Blade, to: Blade, g: HalfEdgeId) -> Option<(DVec3, f64)> {
-        let mesh = &self.mesh;
-        let (a, b) = (mesh.position(mesh.origin(g)), mesh.position(mesh.target(g)));
-        let o1 = mesh.position(mesh.origin(mesh.prev(g)));
-        let o2 = mesh.position(mesh.origin(mesh.prev(g.twin())));
-        let SweepOutcome::Hits(hits) = sweep_edge(from.head, from.tip, to.head, to.tip, a, b)
-        else {
-            return None;
-        };
-        for hit in hits {
-            if hit.lambda <= TIP_END || hit.lambda >= 1.0 - TIP_END {
-                continue;
-            }
-            let time = hit.time();
-            let head = from.head.lerp(to.head, time);
-            let tip = from.tip.lerp(to.tip, time);
-            let axis = (head - tip).cross(b - a);
-            let scale = (head - tip).length() * (b - a).length();
-            if axis.length() <= 1e-9 * scale {
-                continue; // the blade along the edge: no side to speak of
-            }
-            let (s1, s2) = (axis.dot(o1 - a), axis.dot(o2 - a));
-            let v = (to.head - from.head) * hit.lambda + (to.tip - from.tip) * (1.0 - hit.lambda);
-            let s = axis.dot(v);
-            if s1 * s2 > 0.0 && s * s1 > 0.0 {
-                return Some((a * hit.mu + b * (1.0 - hit.mu), time));
-            }
-        }
-        None
     }
 
     /// Whether `p` is within [`ELSEWHERE`] h̄ of an active node, or of an
