@@ -458,18 +458,20 @@ fn figure_5_19_meets_every_target_of_issue_11() {
 
 #[test]
 fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
-    use bevy_incision::cut::replay_blade;
+    use bevy_incision::cut::{BladeCutter, replay_blade};
     // A blade 15° from the horizontal dragged along the bell's crest cuts
     // two incisions, the upper one a little off the crest's row of nodes,
     // with cut edges the bell's curvature keeps short. Sliding their nodes
     // along the incision (cut::relax::slide_incision_node) and the free
     // nodes along their edges keeps every triangle at 20° to 130° (before
-    // both: 16.7° and 133.1°). (Its growth is the paper's method's at most,
-    // but not a fifth of subdivision's, which cuts only one of the two
-    // flanks.)
+    // both: 16.7° and 133.1°). Its growth is the paper's method's at most,
+    // and a third of subdivision's (which cuts both flanks too), not the
+    // fifth issue 11 asks: the crest's splits (README).
     let t = trajectory("bell_tilted.json");
     let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
     let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+    let mut sub = SubdivisionCutter::new(bell(14));
+    let b = replay_blade(&mut sub as &mut dyn BladeCutter, &t, true, |_, _| {});
     let a = replay_blade(&mut paper, &t, true, |_, _| {});
     let mut slid = 0;
     let s = replay_blade(&mut ours, &t, true, |_, r| {
@@ -486,6 +488,7 @@ fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
     let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
     assert!(grown(&s) <= grown(&a), "{s:?} / {a:?}");
+    assert!(b.valid && 3 * grown(&s) <= grown(&b), "{s:?} / {b:?}");
 }
 
 #[test]
