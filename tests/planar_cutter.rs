@@ -778,3 +778,49 @@ fn a_dent_the_scalpel_leaves_across_a_corner_is_undone() {
     );
     assert!(s.min_angle_deg >= 20.0, "{s:?}");
 }
+
+#[test]
+fn point_scalpels_head_on_meet_midway_between_their_active_nodes() {
+    // Figure 5.13 in the plane: two scalpels head-on along y = 9.3 on
+    // grid:19x19. Their active nodes stop apart, with an edge between them
+    // that may not be flipped; a node is put where the moving one's
+    // extrapolated movement crosses it, and the incisions end there. That
+    // node lay next to the other active node, beyond its scalpel's end (a
+    // 5° triangle, each incision 0.62 h̄ from its path); ours moves it
+    // toward the midpoint of the active nodes first, as far as keeps every
+    // angle at it 20° or more (annihilation's MEETING_FLOOR_DEG).
+    use bevy_incision::cut::ScalpelId;
+    let mesh = grid(19, 19);
+    let h = metrics::mean_edge_length(&mesh);
+    let mut c = DelaunayCutter::new(mesh, CutParams::default());
+    let mut met = Vec::new();
+    for i in 0..=104 {
+        let s = 0.1 * i as f64;
+        for (id, x) in [(ScalpelId(1), -1.0 + s), (ScalpelId(2), 20.0 - s)] {
+            let r = c.move_scalpel_of(id, v(x, 9.3));
+            common::valid(c.mesh());
+            met.extend(r.events.into_iter().filter_map(|e| match e {
+                CutEvent::Annihilated { at, .. } => Some(at),
+                _ => None,
+            }));
+        }
+    }
+    assert_eq!(met.len(), 1, "{met:?}");
+    let recs = c.incisions();
+    assert_eq!(recs.len(), 2);
+    // The scalpels had not met yet; the incisions end between the ends of
+    // their paths, not beyond either.
+    let (e1, e2) = (
+        *recs[0].scalpel.last().unwrap(),
+        *recs[1].scalpel.last().unwrap(),
+    );
+    let (lo, hi) = (e1.x.min(e2.x), e1.x.max(e2.x));
+    assert!(lo <= met[0].x && met[0].x <= hi, "{met:?}, {e1:?}, {e2:?}");
+    for r in recs {
+        assert!(r.finished && *r.realized.last().unwrap() == met[0]);
+        let off = metrics::hausdorff_polylines(&r.realized, &r.scalpel) / h;
+        assert!(off <= 0.4, "{off} h from its path");
+    }
+    let least = metrics::smallest_angle_deg(c.mesh());
+    assert!(least >= 20.0, "{least}");
+}

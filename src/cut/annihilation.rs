@@ -21,6 +21,7 @@
 //! move away from the nodes between them), are left alone.
 
 use super::CutParams;
+use super::relax;
 use super::remesh::{self, Chart};
 use super::report::{CutEvent, StepReport};
 use super::segment_crossing;
@@ -30,6 +31,11 @@ use glam::{DVec2, DVec3};
 /// Another incision is met when its active node lies within this cosine of
 /// the direction the active node moves in (60°): head-on, or converging.
 const MEETING: f64 = 0.5;
+
+/// The meeting node moves toward the midpoint of the active nodes it joins
+/// no farther than keeps every angle at it at least this (degrees, issue
+/// 11's bound), or no smaller than it has.
+const MEETING_FLOOR_DEG: f64 = 20.0;
 
 /// What an annihilation did to the mesh.
 #[derive(Clone, Debug)]
@@ -47,8 +53,9 @@ pub(crate) struct Annihilation {
 /// Figure 5.13 for incision `moving` (the caller's number for it, and its
 /// active node `a`), which just moved by `dir`, among the incisions `others`
 /// past their entry fix-up (numbers and active nodes); `chart` is the 2D
-/// frame at `a`. Reports `Annihilated` and `Dissected`; the caller ends the
-/// incisions in [`Annihilation::ended`].
+/// frame at `a`; `surface` the surface before cutting (`None` in the plane).
+/// Reports `Annihilated` and `Dissected`; the caller ends the incisions in
+/// [`Annihilation::ended`].
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn annihilate(
     report: &mut StepReport,
@@ -59,6 +66,7 @@ pub(crate) fn annihilate(
     dir: DVec3,
     chart: &impl Chart,
     others: &[(usize, VertexId)],
+    surface: Option<&dyn relax::Surface>,
 ) -> Option<Annihilation> {
     let a = moving.1;
     let pa = mesh.position(a);
@@ -121,6 +129,17 @@ pub(crate) fn annihilate(
     if met.is_empty() || mesh.can_dissect_path(&path).is_err() {
         return None;
     }
+    // Ours (issue 11): the incisions meet midway between their active nodes,
+    // not wherever the node that separated them is or was put (up to
+    // eps_edge from one and next to the other: a 5° triangle there on Figure
+    // 5.13 in the plane, and 0.54 h̄ from one path on a leaning blade).
+    if params.bend_tolerance.is_some() {
+        let mid =
+            (pa + met.iter().map(|&b| mesh.position(b)).sum::<DVec3>()) / (1 + met.len()) as f64;
+        let least = MEETING_FLOOR_DEG.min(relax::star_min_angle_deg(mesh, r, mesh.position(r)));
+        relax::move_toward(mesh, r, mid, least, surface);
+    }
+    let pr = mesh.position(r);
     let opened = mesh.dissect_path(&path);
     report.push(CutEvent::Annihilated {
         node: r,

@@ -799,6 +799,7 @@ impl DelaunayCutter {
             dir.extend(0.0),
             &Plane,
             &others,
+            None,
         ) else {
             return false;
         };

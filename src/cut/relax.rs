@@ -242,6 +242,7 @@ pub(crate) fn is_free(mesh: &SurfaceMesh, v: VertexId, frozen: &[VertexId]) -> b
 
 /// A 2D frame at a node: its tangent plane (the plane itself in a planar
 /// mesh).
+#[derive(Clone, Copy)]
 struct Frame {
     o: DVec3,
     u: DVec3,
@@ -419,26 +420,13 @@ pub(crate) fn relax_node(
         return false;
     }
     let frame = Frame::at(mesh, v);
-    // The star, in the frame: each face with its two other corners (in order).
-    let star: Vec<(crate::mesh::FaceId, [VertexId; 2])> = mesh
-        .outgoing(v)
-        .filter_map(|h| {
-            let f = mesh.face(h)?;
-            Some((f, [mesh.target(h), mesh.target(mesh.next(h))]))
-        })
-        .collect();
-    if star.len() < 3 {
+    let star = Star::of(mesh, v, frame, planar);
+    if star.faces.len() < 3 {
         return false;
     }
-    let p2 = |x: VertexId| {
-        if planar {
-            (mesh.position(x) - frame.o).truncate()
-        } else {
-            frame.p2(mesh.position(x))
-        }
-    };
+    let p2 = |x: VertexId| star.p2(mesh, x);
     let (mut area, mut odt, mut centroid) = (0.0, DVec2::ZERO, DVec2::ZERO);
-    for &(_, [b, c]) in &star {
+    for &(_, [b, c]) in &star.faces {
         let (pb, pc) = (p2(b), p2(c));
         centroid += pb;
         let a = 0.5 * pb.perp_dot(pc);
@@ -449,26 +437,16 @@ pub(crate) fn relax_node(
             area += a;
         }
     }
-    centroid /= star.len() as f64;
+    centroid /= star.faces.len() as f64;
     let toward = if area > 0.0 { odt / area } else { centroid };
     let candidates = candidates(
         toward,
-        (!planar).then(|| star.iter().map(|&(_, [b, _])| p2(b))),
+        (!planar).then(|| star.faces.iter().map(|&(_, [b, _])| p2(b))),
     );
     let mut stray_before: Option<f64> = None;
     for c in candidates {
         // The star triangle the candidate lies in, and where that is in 3D.
-        let Some((f, w)) = star.iter().find_map(|&(f, [b, cc])| {
-            let (pb, pc) = (p2(b), p2(cc));
-            let d = pb.perp_dot(pc);
-            if d <= 0.0 {
-                return None;
-            }
-            let wb = c.perp_dot(pc) / d;
-            let wc = pb.perp_dot(c) / d;
-            let wa = 1.0 - wb - wc;
-            (wa >= 0.0 && wb >= 0.0 && wc >= 0.0).then_some((f, [wa, wb, wc]))
-        }) else {
+        let Some((f, w)) = star.locate(mesh, c) else {
             continue;
         };
         let target = match surface {
@@ -498,14 +476,133 @@ pub(crate) fn relax_node(
         {
             continue;
         }
-        let uv = mesh.has_uvs().then(|| {
-            let [ha, hb, hc] = star_halfedges(mesh, f, v);
-            mesh.corner_uv(ha) * w[0] + mesh.corner_uv(hb) * w[1] + mesh.corner_uv(hc) * w[2]
-        });
-        mesh.set_position(v, target);
-        if let Some(uv) = uv {
-            mesh.set_vertex_uv(v, uv);
+        place(mesh, v, target, f, w);
+        return true;
+    }
+    false
+}
+
+/// The triangles at a node `v`, seen in a 2D frame at it.
+struct Star {
+    frame: Frame,
+    planar: bool,
+    /// Each face with its two other corners (in order).
+    faces: Vec<(crate::mesh::FaceId, [VertexId; 2])>,
+}
+
+impl Star {
+    fn of(mesh: &SurfaceMesh, v: VertexId, frame: Frame, planar: bool) -> Self {
+        let faces = mesh
+            .outgoing(v)
+            .filter_map(|h| {
+                let f = mesh.face(h)?;
+                Some((f, [mesh.target(h), mesh.target(mesh.next(h))]))
+            })
+            .collect();
+        Self {
+            frame,
+            planar,
+            faces,
         }
+    }
+
+    /// Node `x` in the frame (in the plane, its own coordinates about `v`).
+    fn p2(&self, mesh: &SurfaceMesh, x: VertexId) -> DVec2 {
+        self.at(mesh.position(x))
+    }
+
+    fn at(&self, p: DVec3) -> DVec2 {
+        if self.planar {
+            (p - self.frame.o).truncate()
+        } else {
+            self.frame.p2(p)
+        }
+    }
+
+    /// The triangle that point `c` of the frame lies in, and its barycentric
+    /// weights there (`v`'s first).
+    fn locate(&self, mesh: &SurfaceMesh, c: DVec2) -> Option<(crate::mesh::FaceId, [f64; 3])> {
+        self.faces.iter().find_map(|&(f, [b, cc])| {
+            let (pb, pc) = (self.p2(mesh, b), self.p2(mesh, cc));
+            let d = pb.perp_dot(pc);
+            if d <= 0.0 {
+                return None;
+            }
+            let wb = c.perp_dot(pc) / d;
+            let wc = pb.perp_dot(c) / d;
+            let wa = 1.0 - wb - wc;
+            (wa >= 0.0 && wb >= 0.0 && wc >= 0.0).then_some((f, [wa, wb, wc]))
+        })
+    }
+}
+
+/// Moves `v` to `target`, in its star's triangle `f` at weights `w`: its
+/// texture coordinate is interpolated there.
+fn place(mesh: &mut SurfaceMesh, v: VertexId, target: DVec3, f: crate::mesh::FaceId, w: [f64; 3]) {
+    let uv = mesh.has_uvs().then(|| {
+        let [ha, hb, hc] = star_halfedges(mesh, f, v);
+        mesh.corner_uv(ha) * w[0] + mesh.corner_uv(hb) * w[1] + mesh.corner_uv(hc) * w[2]
+    });
+    mesh.set_position(v, target);
+    if let Some(uv) = uv {
+        mesh.set_vertex_uv(v, uv);
+    }
+}
+
+/// The smallest angle (degrees) of the triangles at `v`, with `v` at `p`.
+pub(crate) fn star_min_angle_deg(mesh: &SurfaceMesh, v: VertexId, p: DVec3) -> f64 {
+    mesh.vertex_faces(v)
+        .map(|f| {
+            let [a, b, c] = mesh
+                .face_vertices(f)
+                .map(|x| if x == v { p } else { mesh.position(x) });
+            crate::geom::triangle_angles(a, b, c)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min)
+                .to_degrees()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Moves the free node `v` toward `want` (our addition, issue 11: where the
+/// incisions it joins would meet), as far as it goes of the whole way, three
+/// quarters, half or a quarter: within its star, no angle there falling below
+/// `least` degrees, and on a curved surface put back on `surface` and its
+/// triangles kept to it, as in [`relax_node`]. Returns whether it moved.
+pub(crate) fn move_toward(
+    mesh: &mut SurfaceMesh,
+    v: VertexId,
+    want: DVec3,
+    least: f64,
+    surface: Option<&dyn Surface>,
+) -> bool {
+    let planar = surface.is_none();
+    let here = mesh.position(v);
+    let star = Star::of(mesh, v, Frame::at(mesh, v), planar);
+    if star.faces.len() < 3 {
+        return false;
+    }
+    let goal = star.at(want);
+    for part in [1.0, 0.75, 0.5, 0.25] {
+        let Some((f, w)) = star.locate(mesh, goal * part) else {
+            continue;
+        };
+        let [_, b, c] = star_corners(mesh, f, v);
+        let lifted = here * w[0] + mesh.position(b) * w[1] + mesh.position(c) * w[2];
+        let target = match surface {
+            None => lifted.truncate().extend(0.0),
+            Some(s) => s.onto(lifted),
+        };
+        if !target.is_finite()
+            || !mesh.can_move_vertex(v, target)
+            || star_min_angle_deg(mesh, v, target) < least
+            || surface.is_some_and(|s| {
+                !s.keeps_to(mesh, v, target) && s.stray(mesh, v, target) > s.stray(mesh, v, here)
+            })
+        {
+            continue;
+        }
+        place(mesh, v, target, f, w);
         return true;
     }
     false

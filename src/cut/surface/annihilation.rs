@@ -34,6 +34,7 @@ impl SurfaceCutter {
             return false;
         }
         let chart = TangentChart::at(&self.mesh, a);
+        let surface = self.on_reference();
         let Some(met) = annihilation::annihilate(
             report,
             &mut self.mesh,
@@ -43,6 +44,7 @@ impl SurfaceCutter {
             dir,
             &chart,
             &others,
+            Some(&surface),
         ) else {
             return false;
         };

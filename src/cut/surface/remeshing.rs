@@ -61,11 +61,16 @@ impl SurfaceCutter {
     /// left, the free nodes around them are moved to better their triangles,
     /// each put back on the surface before cutting and followed by flips.
     pub(super) fn relax_behind(&mut self, report: &mut StepReport, before: &[VertexId]) {
-        let surface = OnReference {
+        let surface = self.on_reference();
+        relax::relax_behind(self, report, before, Some(&surface));
+    }
+
+    /// The surface before cutting, as a moved node keeps to it.
+    pub(super) fn on_reference(&self) -> OnReference {
+        OnReference {
             reference: std::sync::Arc::clone(&self.reference),
             limit: self.params.flip_deviation * self.h_mean,
-        };
-        relax::relax_behind(self, report, before, Some(&surface));
+        }
     }
 
     /// Delaunay flips around `a` (on the unfolded pairs of triangles), none
@@ -315,7 +320,7 @@ relax::impl_relaxing!(SurfaceCutter);
 /// The reference surface as relaxation sees it: a moved node goes back onto
 /// it, and its triangles stay within `flip_deviation` of it (the limit flips
 /// keep), or no farther than they were.
-struct OnReference {
+pub(super) struct OnReference {
     reference: std::sync::Arc<crate::mesh::reference::ReferenceSurface>,
     limit: f64,
 }
