@@ -26,7 +26,7 @@
 //! another's ends there, as it would at the boundary.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::surface::strikes_exposed_edge;
+use super::surface::{Contact, strikes_exposed_edge};
 use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
 use crate::geom::sweep::sweep_edge;
 use crate::geom::{orient2d, segment_triangle_intersection};
@@ -64,34 +64,6 @@ struct SubCut {
     record: usize,
     pending: Vec<EdgeId>,
     side: Option<VertexId>,
-}
-
-/// Where the sweep of a blade meets the mesh and a cut may start.
-#[derive(Clone, Copy, Debug)]
-enum SubContact {
-    /// The sweep crosses boundary half-edge `h` inward at `at`.
-    Boundary { h: HalfEdgeId, at: DVec3 },
-    /// The tip goes through triangle `face` at `at` (barycentric `w`), so
-    /// that the blade reaches through the surface there.
-    Tip {
-        face: FaceId,
-        at: DVec3,
-        w: [f64; 3],
-    },
-    /// The middle of the blade strikes interior half-edge `h` at `at` where
-    /// both its triangles lie ahead (a ridge met from outside, the third case
-    /// of Figure 5.12): two crossings start there, one into each triangle.
-    Edge { h: HalfEdgeId, at: DVec3 },
-}
-
-impl SubContact {
-    fn at(&self) -> DVec3 {
-        match *self {
-            SubContact::Boundary { at, .. }
-            | SubContact::Tip { at, .. }
-            | SubContact::Edge { at, .. } => at,
-        }
-    }
 }
 
 /// The subdivision cutter, for planar meshes and point scalpels or any
@@ -450,15 +422,15 @@ impl SubdivisionCutter {
     /// incision duplicated (the copy on the wound's other side) is theirs
     /// too: it is the cut leaving the mesh there. (So a cut that reaches an
     /// earlier one exactly at a node of it does not go on beyond it.)
-    fn is_a_cuts(&self, contact: &SubContact, owners: &[VertexId]) -> bool {
+    fn is_a_cuts(&self, contact: &Contact, owners: &[VertexId]) -> bool {
         let m = &self.mesh;
         let at = |v: VertexId| (m.position(v) - contact.at()).length() <= 1e-9 * self.h_mean;
         let owned = |v: VertexId| owners.contains(&v) || (at(v) && owners.iter().any(|&o| at(o)));
         match *contact {
-            SubContact::Boundary { h, .. } | SubContact::Edge { h, .. } => {
+            Contact::Boundary { h, .. } | Contact::Edge { h, .. } => {
                 owned(m.origin(h)) || owned(m.target(h))
             }
-            SubContact::Tip { face, .. } => m.face_vertices(face).into_iter().any(owned),
+            Contact::Tip { face, .. } => m.face_vertices(face).into_iter().any(owned),
         }
     }
 
@@ -467,7 +439,7 @@ impl SubdivisionCutter {
     /// crosses inward (the first such crossing), each triangle the tip goes
     /// through (not the tip pulled back out), and each exposed edge the
     /// blade's middle strikes.
-    fn contacts(&self, from: Blade, to: Blade) -> Vec<(SubContact, f64)> {
+    fn contacts(&self, from: Blade, to: Blade) -> Vec<(Contact, f64)> {
         let sweep = [from.head, from.tip, to.head, to.tip];
         let mut faces: Vec<FaceId> = Vec::new();
         self.index
@@ -492,7 +464,7 @@ impl SubdivisionCutter {
                     let [wa, wb, wc] = hit.barycentric;
                     let at = pa * wa + pb * wb + pc * wc;
                     let w = hit.barycentric;
-                    found.push((SubContact::Tip { face: f, at, w }, hit.t));
+                    found.push((Contact::Tip { face: f, at, w }, hit.t));
                 }
             }
             for g in m.face_halfedges(f) {
@@ -502,7 +474,7 @@ impl SubdivisionCutter {
                     if g == g.edge().halfedge()
                         && let Some((at, time)) = strikes_exposed_edge(m, from, to, g)
                     {
-                        found.push((SubContact::Edge { h: g, at }, time));
+                        found.push((Contact::Edge { h: g, at }, time));
                     }
                     continue;
                 }
@@ -513,7 +485,7 @@ impl SubdivisionCutter {
                         + (to.tip - from.tip) * (1.0 - hit.lambda);
                     if v.dot(inward) > 0.0 {
                         let at = a * hit.mu + b * (1.0 - hit.mu);
-                        found.push((SubContact::Boundary { h, at }, hit.time()));
+                        found.push((Contact::Boundary { h, at }, hit.time()));
                         break;
                     }
                 }
@@ -543,7 +515,7 @@ impl SubdivisionCutter {
             // A struck edge starts a cut into each of its triangles, the
             // others one cut.
             let sides: Vec<Option<VertexId>> = match contact {
-                SubContact::Edge { h, .. } => vec![
+                Contact::Edge { h, .. } => vec![
                     Some(self.mesh.origin(self.mesh.prev(h))),
                     Some(self.mesh.origin(self.mesh.prev(h.twin()))),
                 ],
@@ -564,12 +536,12 @@ impl SubdivisionCutter {
 
     /// Whether the edge or triangle `contact` names is still there as it was
     /// found (a boundary edge on the boundary, an interior edge inside).
-    fn contact_alive(&self, contact: SubContact) -> bool {
+    fn contact_alive(&self, contact: Contact) -> bool {
         let m = &self.mesh;
         match contact {
-            SubContact::Boundary { h, .. } => m.is_halfedge_alive(h) && m.face(h).is_none(),
-            SubContact::Tip { face, .. } => m.is_face_alive(face),
-            SubContact::Edge { h, .. } => {
+            Contact::Boundary { h, .. } => m.is_halfedge_alive(h) && m.face(h).is_none(),
+            Contact::Tip { face, .. } => m.is_face_alive(face),
+            Contact::Edge { h, .. } => {
                 m.is_halfedge_alive(h) && m.face(h).is_some() && m.face(h.twin()).is_some()
             }
         }
@@ -578,12 +550,10 @@ impl SubdivisionCutter {
     /// The node a cut starts from at `contact`: at the point (on the boundary
     /// or struck edge; in the triangle, or on its edge or at its corner where
     /// the tip's point is on one), unless that is a node of a cut in progress.
-    fn start_node(&mut self, contact: SubContact) -> Option<VertexId> {
+    fn start_node(&mut self, contact: Contact) -> Option<VertexId> {
         let node = match contact {
-            SubContact::Boundary { h, at } | SubContact::Edge { h, at } => {
-                self.node_on_edge3(h, at)
-            }
-            SubContact::Tip { face, at, w } => {
+            Contact::Boundary { h, at } | Contact::Edge { h, at } => self.node_on_edge3(h, at),
+            Contact::Tip { face, at, w } => {
                 if w.iter().all(|&c| c > 1e-9) && self.mesh.can_insert_in_face(face, at).is_ok() {
                     self.mesh.insert_in_face(face, at)
                 } else {

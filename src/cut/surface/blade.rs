@@ -3,7 +3,7 @@
 
 use crate::geom;
 use crate::geom::sweep::{SweepOutcome, sweep_edge};
-use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
+use crate::mesh::{FaceId, HalfEdgeId, SurfaceMesh, VertexId};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -121,4 +121,33 @@ pub(crate) fn strikes_exposed_edge(
         }
     }
     None
+}
+
+/// How the blade touches the mesh during a move, where an incision (or the
+/// subdivision baseline's cut) may start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Contact {
+    /// The sweep crosses boundary half-edge `h` (its face is `None`) at `at`.
+    Boundary { h: HalfEdgeId, at: DVec3 },
+    /// The tip pierces face `face` at `at` (barycentric `w`).
+    Tip {
+        face: FaceId,
+        at: DVec3,
+        w: [f64; 3],
+    },
+    /// The middle of the blade strikes interior half-edge `h` at `at`, an
+    /// *exposed* edge: both of its triangles lie ahead of the blade there (a
+    /// ridge or the apex of a fold met from outside), so the blade meets
+    /// neither before and both after (the third case of Figure 5.12,
+    /// [`strikes_exposed_edge`]).
+    Edge { h: HalfEdgeId, at: DVec3 },
+}
+
+impl Contact {
+    /// Where it touches.
+    pub(crate) fn at(&self) -> DVec3 {
+        match *self {
+            Contact::Boundary { at, .. } | Contact::Tip { at, .. } | Contact::Edge { at, .. } => at,
+        }
+    }
 }

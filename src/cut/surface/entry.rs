@@ -15,33 +15,9 @@ use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
 use super::Blade;
-use super::blade::strikes_exposed_edge;
-
-/// How the blade first touches the mesh during a move.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum Contact {
-    /// The sweep crosses boundary half-edge `h` (its face is `None`) at `at`.
-    Boundary { h: HalfEdgeId, at: DVec3 },
-    /// The tip pierces face `face` at `at` (barycentric `w`).
-    Tip {
-        face: FaceId,
-        at: DVec3,
-        w: [f64; 3],
-    },
-    /// The middle of the blade strikes interior half-edge `h` at `at`, an
-    /// *exposed* edge: both of its triangles lie ahead of the blade there (a
-    /// ridge or the apex of a fold met from outside), so the blade meets
-    /// neither before and both after (the third case of Figure 5.12).
-    Edge { h: HalfEdgeId, at: DVec3 },
-}
+use super::blade::{Contact, strikes_exposed_edge};
 
 impl Contact {
-    fn at(&self) -> DVec3 {
-        match *self {
-            Contact::Boundary { at, .. } | Contact::Tip { at, .. } | Contact::Edge { at, .. } => at,
-        }
-    }
-
     /// The order of contacts at the same time: a boundary edge, the tip, an
     /// exposed edge.
     fn rank(&self) -> u8 {
