@@ -415,11 +415,29 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
         );
     }
 
-    // Spot's scripted cut: no angle below Spot's own smallest before it.
+    // Spot's scripted cut: no angle below Spot's own smallest before it, and
+    // the growth at most the paper's method's and a fifth of subdivision's
+    // (which cuts closed Spot since it starts cuts where the tip goes in).
     let spot = spot();
     let before = metrics::quality(&spot).min_angle_deg;
+    let t = trajectory("spot_cut.json");
+    let mut paper = SurfaceCutter::new(spot.clone(), CutParams::paper());
+    let mut sub = SubdivisionCutter::new(spot.clone());
     let mut c = SurfaceCutter::new(spot, CutParams::default());
-    let s = replay_blade(&mut c, &trajectory("spot_cut.json"), true, |_, _| {});
+    let a = replay_blade(&mut paper, &t, true, |_, _| {});
+    let b = replay_blade(
+        &mut sub as &mut dyn bevy_incision::cut::BladeCutter,
+        &t,
+        true,
+        |_, _| {},
+    );
+    let s = replay_blade(&mut c, &t, true, |_, _| {});
+    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    assert!(b.valid && grown(&b) > 0, "{b:?}");
+    assert!(
+        grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
+        "{s:?} / {a:?} / {b:?}"
+    );
     let (lo, hi) = s.cut_angles_away_deg.unwrap();
     assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
     assert!(
