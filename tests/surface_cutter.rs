@@ -711,3 +711,25 @@ fn a_puncture_by_a_blade_nearly_in_the_tangent_plane_starts_its_incision_at_the_
     }
     assert!(punctures >= 1, "the puncture on the far flank was cut");
 }
+
+#[test]
+fn incisions_a_grazing_blade_ends_by_annihilation_keep_to_the_surface() {
+    // A stroke of `random_strokes --bell 22 --lean 75` (tests/data): the
+    // blade, nearly horizontal, grazes the bell's top, and two of its
+    // incisions annihilate. The active node had been dragged far in one
+    // sub-move, and the annihilation left the cut edge behind it, over 2 h̄
+    // long, with its middle 0.16 h̄ under the surface before cutting; that
+    // edge now takes its incision split first.
+    let (_, s, reports) = replay_recorded_on_bell22("bell22_grazing_annihilation.json");
+    let annihilated = reports
+        .iter()
+        .flat_map(|r| &r.events)
+        .filter(|e| matches!(e, CutEvent::Annihilated { .. }))
+        .count();
+    assert!(annihilated >= 1, "the incisions meet");
+    assert!(
+        s.max_surface_deviation_over_h <= 0.1,
+        "{} h from the surface",
+        s.max_surface_deviation_over_h
+    );
+}

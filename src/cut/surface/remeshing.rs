@@ -16,10 +16,47 @@ impl SurfaceCutter {
     /// The remeshing after a sub-move of active node `a` by `dir`: flips,
     /// removal of close nodes, the entry fix-up when due, incision splits and
     /// exit prediction.
+    /// Up to four incision splits behind active node `a` (Figure 5.5), each
+    /// followed by flips.
+    fn incision_splits(&mut self, report: &mut StepReport, a: VertexId) {
+        for _ in 0..4 {
+            if !self.incision_split(report, a) {
+                break;
+            }
+            self.legalize_around(report, a);
+        }
+    }
+
+    /// Whether the chord of the cut edges behind active node `a` (from the
+    /// middle of their far ends to `a`) strays from the surface before
+    /// cutting by more than `flip_deviation` at its middle.
+    fn cut_edges_sag(&self, a: VertexId) -> bool {
+        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
+            return false;
+        };
+        let m = &self.mesh;
+        let back = (m.position(quad.c1) + m.position(quad.c2)) * 0.5;
+        let mid = back.lerp(m.position(a), 0.5);
+        !self
+            .reference
+            .within(mid, self.params.flip_deviation * self.h_mean)
+    }
+
     pub(super) fn remesh(&mut self, report: &mut StepReport, a: VertexId, dir: DVec3) {
         self.legalize_around(report, a);
         self.remove_close_nodes(report, a);
         let Some(a) = self.cur_active() else { return };
+        // Our addition (with bend_tolerance): an incision about to end in an
+        // annihilation first takes the splits its cut edges need if their
+        // chord strays from the surface (a grazing blade drags the active
+        // node far in one sub-move); the annihilation would leave them as
+        // they are, 0.16 h̄ off the bell on a blade leaning 75°.
+        if self.params.bend_tolerance.is_some()
+            && matches!(self.inc().phase, SurfacePhase::Incising { .. })
+            && self.cut_edges_sag(a)
+        {
+            self.incision_splits(report, a);
+        }
         if self.annihilate(report, a, dir) {
             return;
         }
@@ -44,12 +81,7 @@ impl SurfaceCutter {
             _ => {}
         }
         if matches!(self.inc().phase, SurfacePhase::Incising { .. }) {
-            for _ in 0..4 {
-                if !self.incision_split(report, a) {
-                    break;
-                }
-                self.legalize_around(report, a);
-            }
+            self.incision_splits(report, a);
             self.predict_exit(report, a, dir);
         } else if matches!(self.inc().phase, SurfacePhase::Dent { .. }) {
             self.predict_exit(report, a, dir);
