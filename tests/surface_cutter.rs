@@ -534,6 +534,16 @@ fn the_subdivision_baseline_cuts_both_flanks_a_tilted_blade_meets() {
     assert!(cuts.iter().any(|r| r.iter().all(|p| p.y > 0.1)), "{cuts:?}");
     assert!(events.contains(&CutEvent::Withdrawn), "{events:?}");
     assert!(sub.incisions().iter().all(|r| r.finished));
+    // Of the two crossings that start where the blade's middle first touches
+    // the upper flank, one leaves through the tip in that move: it cut
+    // nothing, and leaves no record.
+    assert!(
+        sub.incisions()
+            .iter()
+            .all(|r| r.realized.iter().any(|p| *p != r.realized[0])),
+        "{:?}",
+        sub.incisions()
+    );
     // The cut nodes lie on the bell's edges.
     let dev =
         metrics::max_surface_deviation(&bell(), sub.mesh()) / metrics::mean_edge_length(&bell());

@@ -526,9 +526,23 @@ impl SubdivisionCutter {
             };
             started += 1;
             for side in sides {
+                let mark = report.events.len();
                 self.start_cut(report, node, contact.at());
                 self.scalpels[self.cur].side = side;
                 self.blade_walk(report, from, to, time);
+                // A cut that ended in the move it started in, before it
+                // sliced a triangle (a crossing that left through the tip at
+                // once: one of the two from a struck edge), cut nothing: its
+                // record and its events go.
+                if self.scalpels[self.cur].last.is_none()
+                    && !report.events[mark..]
+                        .iter()
+                        .any(|e| matches!(e, CutEvent::TriangleSliced))
+                {
+                    self.incisions.pop();
+                    self.scalpels[self.cur].record = None;
+                    report.events.truncate(mark);
+                }
                 self.park();
             }
         }
