@@ -13,9 +13,6 @@ use glam::DVec3;
 use restrictions::separates_active;
 
 impl SurfaceCutter {
-    /// The remeshing after a sub-move of active node `a` by `dir`: flips,
-    /// removal of close nodes, the entry fix-up when due, incision splits and
-    /// exit prediction.
     /// Up to four incision splits behind active node `a` (Figure 5.5), each
     /// followed by flips.
     fn incision_splits(&mut self, report: &mut StepReport, a: VertexId) {
@@ -42,15 +39,19 @@ impl SurfaceCutter {
             .within(mid, self.params.flip_deviation * self.h_mean)
     }
 
+    /// The remeshing after a sub-move of active node `a` by `dir`: flips,
+    /// removal of close nodes, the entry fix-up when due, incision splits and
+    /// exit prediction.
     pub(super) fn remesh(&mut self, report: &mut StepReport, a: VertexId, dir: DVec3) {
         self.legalize_around(report, a);
         self.remove_close_nodes(report, a);
         let Some(a) = self.cur_active() else { return };
-        // Our addition (with bend_tolerance): an incision about to end in an
-        // annihilation first takes the splits its cut edges need if their
-        // chord strays from the surface (a grazing blade drags the active
-        // node far in one sub-move); the annihilation would leave them as
-        // they are, 0.16 h̄ off the bell on a blade leaning 75°.
+        // Our addition (with bend_tolerance): where the chord of the cut
+        // edges strays from the surface (a grazing blade drags the active
+        // node far in one sub-move), the incision splits come before the
+        // annihilation test, so that an incision ending there does not keep
+        // those edges as they are (0.16 h̄ off the bell on a blade leaning
+        // 75°).
         if self.params.bend_tolerance.is_some()
             && matches!(self.inc().phase, SurfacePhase::Incising { .. })
             && self.cut_edges_sag(a)
