@@ -26,7 +26,7 @@
 //! another's ends there, as it would at the boundary.
 
 use super::report::{CutEvent, Refusal, StepReport};
-use super::surface::{Contact, strikes_exposed_edge};
+use super::surface::{Contact, strikes_exposed_edge, tip_goes_through};
 use super::{Blade, Cutter, EntryIndex, IncisionRecord, ScalpelId, line_crossing};
 use crate::geom::sweep::sweep_edge;
 use crate::geom::{orient2d, segment_triangle_intersection};
@@ -454,13 +454,8 @@ impl SubdivisionCutter {
             let normal = m.face_normal(f);
             let [pa, pb, pc] = m.face_positions(f);
             if let Some(hit) = segment_triangle_intersection(from.tip, to.tip, pa, pb, pc) {
-                // The blade reaches through the triangle's plane from the
-                // tip on, after the tip went through (not the tip pulled back
-                // out of it): the blade from the head to the tip goes toward
-                // the side the tip went to.
-                let head = from.head.lerp(to.head, hit.t);
-                let tip = from.tip.lerp(to.tip, hit.t);
-                if normal.dot(to.tip - from.tip) * normal.dot(tip - head) > 0.0 {
+                // Not the tip pulled back out of it.
+                if tip_goes_through(normal, from, to, hit.t) > 0.0 {
                     let [wa, wb, wc] = hit.barycentric;
                     let at = pa * wa + pb * wb + pc * wc;
                     let w = hit.barycentric;
@@ -507,7 +502,7 @@ impl SubdivisionCutter {
             // triangle (it went through there, so the contact is its own) or
             // reached it.
             if started == MAX_STARTS
-                || !self.contact_alive(contact)
+                || !contact.is_alive(&self.mesh)
                 || self.is_a_cuts(&contact, &self.cut_nodes())
             {
                 continue;
@@ -544,19 +539,6 @@ impl SubdivisionCutter {
                     report.events.truncate(mark);
                 }
                 self.park();
-            }
-        }
-    }
-
-    /// Whether the edge or triangle `contact` names is still there as it was
-    /// found (a boundary edge on the boundary, an interior edge inside).
-    fn contact_alive(&self, contact: Contact) -> bool {
-        let m = &self.mesh;
-        match contact {
-            Contact::Boundary { h, .. } => m.is_halfedge_alive(h) && m.face(h).is_none(),
-            Contact::Tip { face, .. } => m.is_face_alive(face),
-            Contact::Edge { h, .. } => {
-                m.is_halfedge_alive(h) && m.face(h).is_some() && m.face(h.twin()).is_some()
             }
         }
     }
@@ -748,10 +730,7 @@ impl SubdivisionCutter {
         self.star_faces(x).into_iter().any(|f| {
             let [a, b, c] = self.mesh.face_positions(f);
             segment_triangle_intersection(from.tip, to.tip, a, b, c).is_some_and(|hit| {
-                let normal = self.mesh.face_normal(f);
-                let head = from.head.lerp(to.head, hit.t);
-                let tip = from.tip.lerp(to.tip, hit.t);
-                hit.t >= t && normal.dot(to.tip - from.tip) * normal.dot(tip - head) < 0.0
+                hit.t >= t && tip_goes_through(self.mesh.face_normal(f), from, to, hit.t) < 0.0
             })
         })
     }

@@ -150,4 +150,27 @@ impl Contact {
             Contact::Boundary { at, .. } | Contact::Tip { at, .. } | Contact::Edge { at, .. } => at,
         }
     }
+
+    /// Whether the element it names is still as it was found in `mesh` (an
+    /// earlier entry in the same step may have split it): a boundary edge
+    /// on the boundary, the triangle, an interior edge inside.
+    pub(crate) fn is_alive(&self, mesh: &SurfaceMesh) -> bool {
+        match *self {
+            Contact::Boundary { h, .. } => mesh.is_halfedge_alive(h) && mesh.face(h).is_none(),
+            Contact::Tip { face, .. } => mesh.is_face_alive(face),
+            Contact::Edge { h, .. } => {
+                mesh.is_halfedge_alive(h) && mesh.face(h).is_some() && mesh.face(h.twin()).is_some()
+            }
+        }
+    }
+}
+
+/// For the tip going through a triangle of normal `normal` at time `t` of
+/// the move from `from` to `to`: positive when the blade then reaches
+/// through the triangle's plane from the tip on (the blade from head to tip
+/// goes toward the side the tip went to), negative when the tip is pulled
+/// back out of it.
+pub(crate) fn tip_goes_through(normal: DVec3, from: Blade, to: Blade, t: f64) -> f64 {
+    let blade = from.lerp(to, t);
+    normal.dot(to.tip - from.tip) * normal.dot(blade.tip - blade.head)
 }

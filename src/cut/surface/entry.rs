@@ -168,7 +168,7 @@ impl SurfaceCutter {
             if !when(time) {
                 break;
             }
-            if self.near_an_incision(contact.at(), also) || !self.contact_alive(contact) {
+            if self.near_an_incision(contact.at(), also) || !contact.is_alive(&self.mesh) {
                 continue;
             }
             self.enter(report, contact);
@@ -222,22 +222,6 @@ impl SurfaceCutter {
         hits.sort_by(|a, b| a.0.total_cmp(&b.0));
         let contacts: Vec<(Contact, f64)> = hits.into_iter().map(|(t, c)| (c, t)).collect();
         self.enter_each(report, &contacts, &[], |_| true);
-    }
-
-    /// Whether the element a contact names still exists (an earlier entry in
-    /// the same step may have split it).
-    fn contact_alive(&self, contact: Contact) -> bool {
-        match contact {
-            Contact::Boundary { h, .. } => {
-                self.mesh.is_halfedge_alive(h) && self.mesh.face(h).is_none()
-            }
-            Contact::Tip { face, .. } => self.mesh.is_face_alive(face),
-            Contact::Edge { h, .. } => {
-                self.mesh.is_halfedge_alive(h)
-                    && self.mesh.face(h).is_some()
-                    && self.mesh.face(h.twin()).is_some()
-            }
-        }
     }
 
     /// Starts an incision at `contact`, unless its edge or triangle is active

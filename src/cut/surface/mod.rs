@@ -13,7 +13,7 @@ mod split;
 
 pub use crate::cut::restrictions::active_nodes_touch;
 pub use blade::Blade;
-pub(crate) use blade::{Contact, strikes_exposed_edge};
+pub(crate) use blade::{Contact, strikes_exposed_edge, tip_goes_through};
 
 use super::incision::{IncisionId, IncisionRecord, ScalpelId};
 use super::report::{CutEvent, Refusal, StepReport};

@@ -52,8 +52,16 @@ impl SurfaceCutter {
         // annihilation test, so that an incision ending there does not keep
         // those edges as they are (0.16 h̄ off the bell on a blade leaning
         // 75°).
+        // (Only with another incision to meet: alone, it takes the same
+        // splits below, and the step asks the surface nothing more.)
         if self.params.bend_tolerance.is_some()
             && matches!(self.inc().phase, SurfacePhase::Incising { .. })
+            && self
+                .active
+                .iter()
+                .filter(|i| matches!(i.phase, SurfacePhase::Incising { .. }))
+                .count()
+                > 1
             && self.cut_edges_sag(a)
         {
             self.incision_splits(report, a);
