@@ -271,13 +271,18 @@ impl ReferenceSurface {
 
     /// Whether flipping `e` keeps the mesh near the surface: the new
     /// diagonal's midpoint is within `limit` of it, or no farther than the
-    /// old diagonal's.
+    /// old diagonal's, or the flip hardly moves the mesh at all (the two
+    /// diagonals pass within a tenth of `limit` of each other: the quad is
+    /// flat, as when one of its triangles has gone flat with a corner on the
+    /// edge, and both pairs of triangles cover the same surface).
     pub fn flip_keeps_shape(&self, mesh: &SurfaceMesh, e: EdgeId, limit: f64) -> bool {
         let Some([a, b, c, d]) = mesh.edge_quad(e) else {
             return true;
         };
         let new = (c + d) * 0.5;
-        self.within(new, limit) || self.distance(new) <= self.distance((a + b) * 0.5)
+        self.within(new, limit)
+            || self.distance(new) <= self.distance((a + b) * 0.5)
+            || crate::geom::closest_points_segments(a, b, c, d).distance <= 0.1 * limit
     }
 }
 
@@ -400,6 +405,34 @@ mod tests {
         let inside = s.nearest((a + b + c) / 3.0);
         assert_eq!(inside.triangles().collect::<Vec<_>>(), vec![3]);
         assert_eq!(inside.more.capacity(), 0);
+    }
+
+    /// A quad with one triangle gone flat (its corner c all but on the
+    /// edge a–b), tilted away from the surface: the new diagonal's middle
+    /// lies far off the surface, the old one's on it, yet the two pairs of
+    /// triangles cover the same surface, so the flip keeps its shape. Lift
+    /// c off the edge and the flip is refused again.
+    #[test]
+    fn a_flip_in_a_quad_gone_flat_keeps_the_shape() {
+        use crate::mesh::SurfaceMesh;
+        let reference = ReferenceSurface::new(&crate::mesh::generate::grid(4, 4), 1.0);
+        let quad = |c: DVec3| {
+            let soup = crate::mesh::build::TriangleSoup {
+                positions: vec![
+                    DVec3::new(1.0, 2.0, 0.0),
+                    DVec3::new(3.0, 2.0, 0.0),
+                    c,
+                    DVec3::new(2.0, 1.0, 0.5),
+                ],
+                triangles: vec![[0, 1, 2], [1, 0, 3]],
+                corner_uvs: None,
+            };
+            let mesh = SurfaceMesh::from_soup(&soup, Default::default()).unwrap();
+            let e = mesh.edges().find(|&e| !mesh.is_boundary_edge(e)).unwrap();
+            reference.flip_keeps_shape(&mesh, e, 0.1)
+        };
+        assert!(quad(DVec3::new(2.0, 2.001, 0.0)));
+        assert!(!quad(DVec3::new(2.0, 2.3, 0.0)));
     }
 
     /// Points near and far, in an order that jumps about (so the recent
