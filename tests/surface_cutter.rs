@@ -723,35 +723,45 @@ fn a_puncture_by_a_blade_nearly_in_the_tangent_plane_starts_its_incision_at_the_
 }
 
 #[test]
-fn a_triangle_gone_flat_at_the_active_node_is_flipped_and_the_cut_goes_on_to_the_boundary() {
-    // Stroke 6 of `random_strokes --bell 14` and `--bell 22` (seed 7, an
-    // upright blade; tests/data): on the flank the active node came into
-    // line with two nodes beyond it, and the triangle of the three went
-    // flat (179.8°). Flipping its long edge moves the surface not at all,
-    // but the flip was refused as moving it too far (the new diagonal's
-    // middle lies farther from the surface than the old one's), the active
-    // node could not move on, and after ten refused steps the incision was
-    // withdrawn halfway across: 1.3 h̄ from the scalpel's path. Now it
-    // reaches the far side.
+fn a_triangle_going_flat_at_the_active_node_is_flipped_and_the_cut_goes_on_to_the_boundary() {
+    // Stroke 6 of `random_strokes --bell 14` and `--bell 22` (seed 7), and
+    // stroke 146 of `--bell 22 --seed 11 --strokes 200` (upright blades;
+    // tests/data): on the flank the active node came into line with two
+    // lattice nodes beyond it, and the triangle of the three went flat
+    // (179.8°). Flipping its long edge moves the surface by less than
+    // `flip_deviation`, but the flip was refused as taking the surface too
+    // far (the new diagonal's middle lies farther from the surface than the
+    // old one's), the active node could not move on, and after ten refused
+    // steps the incision was withdrawn halfway across: 1.3 and 1.8 h̄ from
+    // the scalpel's path. Now it reaches the far side.
     use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
-    let path = format!(
-        "{}/tests/data/bell_flat_quad_stroke.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let t = Trajectory::load(path).expect("a regression trajectory");
-    for n in [14, 22] {
-        let mut c = SurfaceCutter::new(generate::bell(n), CutParams::default());
-        let mut events = Vec::new();
-        let s = replay_blade(&mut c, &t, true, |_, r| events.extend(r.events.clone()));
-        assert!(s.valid, "bell:{n}: {s:?}");
-        let count = |f: fn(&CutEvent) -> bool| events.iter().filter(|e| f(e)).count();
-        assert_eq!(count(|e| matches!(e, CutEvent::Withdrawn)), 0, "bell:{n}");
-        assert_eq!(
-            count(|e| matches!(e, CutEvent::ExitPredicted { .. })),
-            1,
-            "bell:{n}"
-        );
-        assert!(s.hausdorff_over_h.unwrap() <= 0.25, "bell:{n}: {s:?}");
+    for (name, sizes) in [
+        ("bell_flat_quad_stroke.json", &[14, 22][..]),
+        ("bell22_flat_quad_flank.json", &[22][..]),
+    ] {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        let t = Trajectory::load(path).expect("a regression trajectory");
+        for &n in sizes {
+            let mut c = SurfaceCutter::new(generate::bell(n), CutParams::default());
+            let mut events = Vec::new();
+            let s = replay_blade(&mut c, &t, true, |_, r| events.extend(r.events.clone()));
+            assert!(s.valid, "{name} on bell:{n}: {s:?}");
+            let count = |f: fn(&CutEvent) -> bool| events.iter().filter(|e| f(e)).count();
+            assert_eq!(
+                count(|e| matches!(e, CutEvent::Withdrawn)),
+                0,
+                "{name} on bell:{n}"
+            );
+            assert_eq!(
+                count(|e| matches!(e, CutEvent::ExitPredicted { .. })),
+                1,
+                "{name} on bell:{n}"
+            );
+            assert!(
+                s.hausdorff_over_h.unwrap() <= 0.25,
+                "{name} on bell:{n}: {s:?}"
+            );
+        }
     }
 }
 

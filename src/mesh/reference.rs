@@ -271,10 +271,13 @@ impl ReferenceSurface {
 
     /// Whether flipping `e` keeps the mesh near the surface: the new
     /// diagonal's midpoint is within `limit` of it, or no farther than the
-    /// old diagonal's, or the flip hardly moves the mesh at all (the two
-    /// diagonals pass within a tenth of `limit` of each other: the quad is
-    /// flat, as when one of its triangles has gone flat with a corner on the
-    /// edge, and both pairs of triangles cover the same surface).
+    /// old diagonal's, or the flip moves the mesh by no more than `limit`
+    /// (its two diagonals pass within `limit` of each other). The last
+    /// matters where one of the quad's triangles is going flat with a corner
+    /// near the edge: both pairs of triangles then cover nearly the same
+    /// surface, however far the new diagonal's middle lies from the surface
+    /// before cutting, and the flip is what keeps the triangle from going
+    /// flat.
     pub fn flip_keeps_shape(&self, mesh: &SurfaceMesh, e: EdgeId, limit: f64) -> bool {
         let Some([a, b, c, d]) = mesh.edge_quad(e) else {
             return true;
@@ -282,7 +285,7 @@ impl ReferenceSurface {
         let new = (c + d) * 0.5;
         self.within(new, limit)
             || self.distance(new) <= self.distance((a + b) * 0.5)
-            || crate::geom::closest_points_segments(a, b, c, d).distance <= 0.1 * limit
+            || crate::geom::closest_points_segments(a, b, c, d).distance <= limit
     }
 }
 
@@ -432,7 +435,7 @@ mod tests {
             reference.flip_keeps_shape(&mesh, e, 0.1)
         };
         assert!(quad(DVec3::new(2.0, 2.001, 0.0)));
-        assert!(!quad(DVec3::new(2.0, 2.3, 0.0)));
+        assert!(!quad(DVec3::new(2.0, 2.5, 0.0)));
     }
 
     /// Points near and far, in an order that jumps about (so the recent
