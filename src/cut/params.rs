@@ -57,10 +57,10 @@ pub struct CutParams {
     /// shaped cuts on a coarse curved mesh, where the stricter one forbids
     /// most flips near the cut: on 40 random wavy strokes over `bell:22`
     /// (`examples/random_strokes.rs`) the mean smallest cut angle goes from
-    /// 17.3° to 22.0°, the mean largest from 130.8° to 114.1°, the strokes
-    /// within h̄/4 of their path from 93% to 97%, the mean growth from +23.9
-    /// to +16.6 triangles, and the largest distance from the surface before
-    /// cutting from 0.063 h̄ to 0.088 h̄.
+    /// 17.8° to 22.6°, the mean largest from 129.6° to 113.6°, the strokes
+    /// within h̄/4 of their path from 97% to 100%, the mean growth from
+    /// +24.0 to +16.8 triangles, and the largest distance from the surface
+    /// before cutting from 0.063 h̄ to 0.091 h̄.
     #[serde(default = "default_flip_deviation")]
     pub flip_deviation: f64,
     /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however
