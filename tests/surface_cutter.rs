@@ -723,7 +723,8 @@ fn a_puncture_by_a_blade_nearly_in_the_tangent_plane_starts_its_incision_at_the_
 }
 
 #[test]
-fn a_triangle_going_flat_at_the_active_node_is_flipped_and_the_cut_goes_on_to_the_boundary() {
+fn a_triangle_going_flat_at_the_active_node_does_not_stall_it_and_the_cut_goes_on_to_the_boundary()
+{
     // Stroke 6 of `random_strokes --bell 14` and `--bell 22` (seed 7), and
     // stroke 146 of `--bell 22 --seed 11 --strokes 200` (upright blades;
     // tests/data): on the flank the active node came into line with two
@@ -735,9 +736,17 @@ fn a_triangle_going_flat_at_the_active_node_is_flipped_and_the_cut_goes_on_to_th
     // steps the incision was withdrawn halfway across: 1.3 and 1.8 h̄ from
     // the scalpel's path. Now it reaches the far side.
     use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    //
+    // Strokes 80 and 166 of the same seed 11 stalled another way: the
+    // active node snapped onto a lattice node ahead of it before the blade
+    // got there, and the next node, put at the blade behind the snapped
+    // node, made a flat triangle (176°) with the last cut edge. The
+    // snapped node now waits for the blade to pass it.
     for (name, sizes) in [
         ("bell_flat_quad_stroke.json", &[14, 22][..]),
         ("bell22_flat_quad_flank.json", &[22][..]),
+        ("bell22_snapped_behind_1.json", &[22][..]),
+        ("bell22_snapped_behind_2.json", &[22][..]),
     ] {
         let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
         let t = Trajectory::load(path).expect("a regression trajectory");

@@ -12,6 +12,12 @@ use crate::geom::{self, orient2d, segment_triangle_intersection};
 use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
+/// How near (degrees) to a cut edge at a snapped node the blade may be and
+/// still be behind it ([`SurfaceCutter::behind_pinned`]): about in line
+/// with the edge. (At 10° and more the hold also changes cuts that did not
+/// stall: the tilted blade's smallest angle fell from 22.0° to 20.2°.)
+const PINNED_BACK_DEG: f64 = 6.0;
+
 /// Where the blade meets the surface around the active node.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Target {
@@ -222,6 +228,10 @@ impl SurfaceCutter {
             self.inc_mut().pinned = Some(a);
             return true;
         }
+        if self.behind_pinned(a, target.at) {
+            self.inc_mut().pinned = Some(a);
+            return true;
+        }
         let uv = self.uv_in(f, w);
         if !w.iter().all(|&c| c > 1e-6) || self.mesh.can_insert_in_face(f, target.at).is_err() {
             return false;
@@ -229,6 +239,25 @@ impl SurfaceCutter {
         let n = self.mesh.insert_in_face(f, target.at);
         self.mesh.set_vertex_uv(n, uv);
         self.cut_on_to(report, a, n, PathPoint { at: target.at, uv })
+    }
+
+    /// Whether `at` lies back along the incision from the node `a` it was
+    /// snapped onto, within [`PINNED_BACK_DEG`] of one of its cut edges. The
+    /// active node snaps onto a node ahead of it before the blade gets
+    /// there; a node put at the blade then, behind the snapped node, made a
+    /// triangle with the last cut edge that was flat already (176°), the
+    /// new active node could not move in it, and the incision stalled and
+    /// was withdrawn, 1.9 h̄ from the path (two of 200 random strokes on
+    /// `bell:22`). The snapped node waits for the blade instead.
+    fn behind_pinned(&self, a: VertexId, at: DVec3) -> bool {
+        let pa = self.mesh.position(a);
+        self.mesh
+            .outgoing(a)
+            .filter(|&h| self.mesh.is_boundary_edge(h.edge()))
+            .any(|h| {
+                geom::angle_at(pa, self.mesh.position(self.mesh.target(h)), at).to_degrees()
+                    < PINNED_BACK_DEG
+            })
     }
 
     /// The incision being worked on, at node `a`, goes on to the node `n`
