@@ -735,13 +735,13 @@ fn a_triangle_going_flat_at_the_active_node_does_not_stall_it_and_the_cut_goes_o
     // old one's), the active node could not move on, and after ten refused
     // steps the incision was withdrawn halfway across: 1.3 and 1.8 h̄ from
     // the scalpel's path. Now it reaches the far side.
-    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
     //
     // Strokes 80 and 166 of the same seed 11 stalled another way: the
     // active node snapped onto a lattice node ahead of it before the blade
     // got there, and the next node, put at the blade behind the snapped
     // node, made a flat triangle (176°) with the last cut edge. The
     // snapped node now waits for the blade to pass it.
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
     for (name, sizes) in [
         ("bell_flat_quad_stroke.json", &[14, 22][..]),
         ("bell22_flat_quad_flank.json", &[22][..]),
