@@ -515,6 +515,16 @@ fn the_subdivision_baseline_ends_its_cut_when_the_blade_is_pulled_out() {
     assert!(sub.cut_tip().is_none());
 }
 
+/// The realized incisions of `sub` with at least `points` points: the cuts
+/// that crossed several triangles.
+fn long_cuts(sub: &SubdivisionCutter, points: usize) -> Vec<&Vec<DVec3>> {
+    sub.incisions()
+        .iter()
+        .map(|r| &r.realized)
+        .filter(|r| r.len() >= points)
+        .collect()
+}
+
 #[test]
 fn the_subdivision_baseline_cuts_both_flanks_a_tilted_blade_meets() {
     // The blade tilted across the crest meets the bell twice (§5.3.2): the
@@ -524,12 +534,7 @@ fn the_subdivision_baseline_cuts_both_flanks_a_tilted_blade_meets() {
     // crossing it entered first, so it cut less than the scalpel did.
     let mut sub = SubdivisionCutter::new(bell());
     let events = play_subdivision(&mut sub, &[tilted_across_the_ridge(130)]);
-    let cuts: Vec<&Vec<DVec3>> = sub
-        .incisions()
-        .iter()
-        .map(|r| &r.realized)
-        .filter(|r| r.len() >= 8)
-        .collect();
+    let cuts = long_cuts(&sub, 8);
     assert!(cuts.iter().any(|r| r.iter().all(|p| p.y < 0.0)), "{cuts:?}");
     assert!(cuts.iter().any(|r| r.iter().all(|p| p.y > 0.1)), "{cuts:?}");
     assert!(events.contains(&CutEvent::Withdrawn), "{events:?}");
@@ -597,12 +602,7 @@ fn the_subdivision_baseline_branches_where_the_blade_strikes_the_apex_of_a_fold(
         })
         .collect();
     play_subdivision(&mut sub, &[stroke]);
-    let cuts: Vec<&Vec<DVec3>> = sub
-        .incisions()
-        .iter()
-        .map(|r| &r.realized)
-        .filter(|r| r.len() >= 10)
-        .collect();
+    let cuts = long_cuts(&sub, 10);
     assert_eq!(cuts.len(), 2, "{:?}", sub.incisions());
     assert!(
         cuts.iter()

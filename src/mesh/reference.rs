@@ -283,9 +283,11 @@ impl ReferenceSurface {
             return true;
         };
         let new = (c + d) * 0.5;
+        // (The diagonals' distance is plain arithmetic; the other two ask
+        // the surface, the second twice.)
         self.within(new, limit)
-            || self.distance(new) <= self.distance((a + b) * 0.5)
             || crate::geom::closest_points_segments(a, b, c, d).distance <= limit
+            || self.distance(new) <= self.distance((a + b) * 0.5)
     }
 }
 
