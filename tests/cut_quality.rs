@@ -408,7 +408,8 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
             "{name}: {s:?}"
         );
         assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{name}: {s:?}");
-        let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+        let grown =
+            |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
         assert!(
             grown(&s) <= paper_growth && 5 * grown(&s) <= grown(&b),
             "{name}: {s:?} / {b:?}"
@@ -432,7 +433,8 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
         |_, _| {},
     );
     let s = replay_blade(&mut c, &t, true, |_, _| {});
-    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    let grown =
+        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(b.valid && grown(&b) > 0, "{b:?}");
     assert!(
         grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
@@ -467,7 +469,8 @@ fn figure_5_19_meets_every_target_of_issue_11() {
     assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
     assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
-    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    let grown =
+        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(
         grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
         "{s:?} / {a:?} / {b:?}"
@@ -475,7 +478,7 @@ fn figure_5_19_meets_every_target_of_issue_11() {
 }
 
 #[test]
-fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
+fn the_tilted_blade_meets_every_target_of_issue_11() {
     use bevy_incision::cut::{BladeCutter, replay_blade};
     // A blade 15° from the horizontal dragged along the bell's crest cuts
     // two incisions, the upper one a little off the crest's row of nodes,
@@ -483,8 +486,9 @@ fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
     // along the incision (cut::relax::slide_incision_node) and the free
     // nodes along their edges keeps every triangle at 20° to 130° (before
     // both: 16.7° and 133.1°). Its growth is the paper's method's at most,
-    // and a third of subdivision's (which cuts both flanks too), not the
-    // fifth issue 11 asks: the crest's splits (README).
+    // and a fifth of subdivision's (which cuts both flanks too): with the
+    // Delaunay test alone asking for the crest's incision splits it was a
+    // third (CutParams::split_angle_deg).
     let t = trajectory("bell_tilted.json");
     let mut paper = SurfaceCutter::new(bell(14), CutParams::paper());
     let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
@@ -504,9 +508,54 @@ fn the_tilted_blade_meets_the_angle_and_path_targets_of_issue_11() {
     assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
     assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
-    let grown = |r: &bevy_incision::cut::ReplayStats| r.end_triangles - r.start_triangles;
+    let grown =
+        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(grown(&s) <= grown(&a), "{s:?} / {a:?}");
-    assert!(b.valid && 3 * grown(&s) <= grown(&b), "{s:?} / {b:?}");
+    assert!(b.valid && 5 * grown(&s) <= grown(&b), "{s:?} / {b:?}");
+}
+
+#[test]
+fn on_a_surface_the_split_angle_takes_fewer_triangles_and_keeps_the_angles() {
+    use bevy_incision::cut::{replay, replay_blade};
+    // CutParams::split_angle_deg: cut edges that fail the Delaunay test are
+    // split only once a triangle on them passes the angle. On the bell's
+    // strokes that saves triangles and every cut keeps 20° to 130° away
+    // from its ends; the Delaunay test alone takes more.
+    let grown =
+        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
+    let (mut with, mut without) = (0, 0);
+    for name in ["fig5_19.json", "bell_tilted.json", "bell_two_scalpels.json"] {
+        let t = trajectory(name);
+        let mut ours = SurfaceCutter::new(bell(14), CutParams::default());
+        let mut delaunay_only = SurfaceCutter::new(
+            bell(14),
+            CutParams {
+                split_angle_deg: None,
+                ..CutParams::default()
+            },
+        );
+        let a = replay_blade(&mut ours, &t, true, |_, _| {});
+        let b = replay_blade(&mut delaunay_only, &t, true, |_, _| {});
+        assert!(a.valid && b.valid, "{name}");
+        let (lo, hi) = a.cut_angles_away_deg.unwrap();
+        assert!(lo >= 20.0 && hi <= 130.0, "{name}: {a:?}");
+        assert!(grown(&a) <= grown(&b), "{name}: {a:?} / {b:?}");
+        with += grown(&a);
+        without += grown(&b);
+    }
+    assert!(with < without, "{with} / {without}");
+    // In the plane it stays off: Figure 5.8's cut is the same either way.
+    let t = trajectory("fig5_8.json");
+    let runs = [Some(120.0), None].map(|split_angle_deg| {
+        let params = CutParams {
+            split_angle_deg,
+            ..CutParams::default()
+        };
+        let mut c = DelaunayCutter::new(grid(19, 19), params);
+        replay(&mut c, &t, true, |_, _| {});
+        common::triangle_set(c.mesh())
+    });
+    assert_eq!(runs[0], runs[1]);
 }
 
 #[test]

@@ -325,6 +325,11 @@ fn a_skin_whose_weights_are_no_mean_is_posed_whole_and_still_cut_where_the_blade
             blade_on_posed_tube(top(x), angle);
         app.update();
     }
+    // Lifted out, the incision ends where the blade last met the skin (while
+    // it runs, its record holds only the points behind the active node).
+    let out = blade_on_posed_tube(top(3.4), angle).with_translation(Vec3::Y * 5.0);
+    *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = out;
+    app.update();
     assert!(
         app.world()
             .get::<DeformedSurface>(surface)

@@ -52,15 +52,19 @@ pub struct CutParams {
     /// replace it. Flips on a curved surface change its shape; this keeps the
     /// change small. 0 in the plane.
     ///
-    /// 0.06 by default, 0.03 in [`CutParams::paper`] (our first bound, which
+    /// 0.07 by default, 0.03 in [`CutParams::paper`] (our first bound, which
     /// the paper's method as we run it keeps). The looser bound leaves better
     /// shaped cuts on a coarse curved mesh, where the stricter one forbids
     /// most flips near the cut: on 40 random wavy strokes over `bell:22`
-    /// (`examples/random_strokes.rs`) the mean smallest cut angle goes from
-    /// 17.8° to 22.6°, the mean largest from 129.6° to 113.6°, the strokes
-    /// within h̄/4 of their path from 97% to 100%, the mean growth from
-    /// +24.0 to +16.8 triangles, and the largest distance from the surface
-    /// before cutting from 0.063 h̄ to 0.091 h̄.
+    /// (`examples/random_strokes.rs`, seed 7, our method otherwise) the mean
+    /// smallest cut angle goes from 17.3° to 22.6°, the mean largest from
+    /// 129.6° to 114.5°, the strokes within h̄/4 of their path from 95% to
+    /// 100%, the mean growth from +20.9 to +9.8 triangles, and the largest
+    /// distance from the surface before cutting from 0.063 h̄ to 0.104 h̄.
+    /// (It was 0.06 until [`CutParams::split_angle_deg`] came in: with
+    /// fewer incision splits, 0.06 left the tilted blade's cut over the bell
+    /// a 16° angle, and two of 200 random strokes over `bell:14` (seed 11)
+    /// still stalled halfway; at 0.07 none does.)
     #[serde(default = "default_flip_deviation")]
     pub flip_deviation: f64,
     /// On curved surfaces: the smallest sub-move, as a fraction of h̄, however
@@ -96,6 +100,18 @@ pub struct CutParams {
     /// an incision) exits through that node. `None`, as in the paper.
     #[serde(default = "default_boundary_slide")]
     pub boundary_slide: Option<f64>,
+    /// The incision split's angle on a curved surface (our addition, issue
+    /// 11; degrees): where the cut edges behind the active node fail the
+    /// Delaunay test (Figure 5.5), the split is made only once an angle of
+    /// the two triangles on them, opposite a cut edge, passes this. Below
+    /// it the triangles are still well shaped (our bound on a cut's largest
+    /// angle is 130°), and a split would only add two triangles and a node
+    /// of the incision that the surface's shape bound (`flip_deviation`)
+    /// often keeps in worse triangles. `None`, as in the paper and in the
+    /// plane: a split wherever the test fails. See the README for what it
+    /// gives and what it costs in the plane.
+    #[serde(default = "default_split_angle")]
+    pub split_angle_deg: Option<f64>,
 }
 
 fn default_boundary_slide() -> Option<f64> {
@@ -106,12 +122,16 @@ fn default_bend_tolerance() -> Option<f64> {
     Some(0.25)
 }
 
+fn default_split_angle() -> Option<f64> {
+    Some(120.0)
+}
+
 fn default_relaxation() -> usize {
     1
 }
 
 fn default_flip_deviation() -> f64 {
-    0.06
+    0.07
 }
 
 fn default_min_submove() -> f64 {
@@ -133,6 +153,7 @@ impl Default for CutParams {
             relaxation: default_relaxation(),
             bend_tolerance: default_bend_tolerance(),
             boundary_slide: default_boundary_slide(),
+            split_angle_deg: default_split_angle(),
         }
     }
 }
@@ -149,6 +170,7 @@ impl CutParams {
             relaxation: 0,
             bend_tolerance: None,
             boundary_slide: None,
+            split_angle_deg: None,
             flip_deviation: 0.03,
             ..Self::default()
         }

@@ -92,6 +92,10 @@ pub struct CuttableSurface {
     /// How near (over h̄) a boundary node slides to an entry or exit point
     /// (`None`: as in the paper).
     pub boundary_slide: Option<f64>,
+    /// On curved surfaces: the angle (degrees) past which a triangle on the
+    /// cut edges asks for an incision split (`None`: at the Delaunay test,
+    /// as in the paper).
+    pub split_angle_deg: Option<f64>,
     /// About how many triangles each rendered chunk holds (0: one mesh,
     /// never split). A surface of more than twice this many triangles is
     /// drawn as spatial tiles, each its own `Mesh` asset on a child entity
@@ -126,6 +130,7 @@ impl CuttableSurface {
             relaxation: params.relaxation,
             bend_tolerance: params.bend_tolerance,
             boundary_slide: params.boundary_slide,
+            split_angle_deg: params.split_angle_deg,
             chunk_triangles: super::mirror::CHUNK_TRIANGLES,
         }
     }
@@ -149,6 +154,7 @@ impl CuttableSurface {
             relaxation: self.relaxation,
             bend_tolerance: self.bend_tolerance,
             boundary_slide: self.boundary_slide,
+            split_angle_deg: self.split_angle_deg,
         }
     }
 }

@@ -1314,7 +1314,12 @@ mod tests {
         assert!(seams > 0, "Spot has texture seams");
         let watch = play_blades(&mut cutter, &trajectory("spot_cut.json"), 512);
         assert!(watch.mirror.chunk_count() > 4);
-        assert!(cutter.mesh().face_count() > spot.face_count());
+        // The cut opened closed Spot (it may leave fewer triangles than
+        // before: the nodes it removes near the incision outnumber those it
+        // adds).
+        let m = cutter.mesh();
+        assert!(spot.edges().all(|e| !spot.is_boundary_edge(e)));
+        assert!(m.edges().filter(|&e| m.is_boundary_edge(e)).count() > 10);
         assert!(watch.grown > 10);
     }
 

@@ -100,7 +100,9 @@ impl SurfaceCutter {
     }
 
     /// Figure 5.5 on a surface: the incision split. Returns whether a split
-    /// was made.
+    /// was made. With [`CutParams::split_angle_deg`](crate::cut::CutParams)
+    /// (ours), cut edges that fail the Delaunay test are split only once a
+    /// triangle on them has an angle past it.
     pub(super) fn incision_split(&mut self, report: &mut StepReport, a: VertexId) -> bool {
         let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
             return false;
@@ -119,7 +121,17 @@ impl SurfaceCutter {
         };
         let stray = farthest_from_chord(path, back.at, m.position(a));
         let limit = self.params.flip_deviation * self.h_mean;
-        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2);
+        let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2)
+            || self.params.split_angle_deg.is_some_and(|limit| {
+                // Our addition (issue 11): the triangles on the cut edges
+                // are still well shaped, so no split yet.
+                let corner = |o: VertexId, x: VertexId, y: VertexId| {
+                    let o_at = m.position(o);
+                    (m.position(x) - o_at).angle_between(m.position(y) - o_at)
+                };
+                let limit = limit.to_radians();
+                corner(quad.o1, quad.c1, a) <= limit && corner(quad.o2, a, quad.c2) <= limit
+            });
         if legal && stray.is_none_or(|(d, _)| d <= limit) {
             return false;
         }
