@@ -808,7 +808,10 @@ fn panel(
                         s.seconds
                     ));
                     ui.label(match s.min_angle_deg {
-                        Some(a) => format!("left {:+} triangles, none under {a:.1}°", s.triangles_added),
+                        Some(a) => format!(
+                            "{:+} triangles from the cut, none under {a:.1}°",
+                            s.triangles_added
+                        ),
                         None => "no triangle cut yet".to_string(),
                     });
                 }
