@@ -744,12 +744,21 @@ fn a_triangle_going_flat_at_the_active_node_does_not_stall_it_and_the_cut_goes_o
     // got there, and the next node, put at the blade behind the snapped
     // node, made a flat triangle (176°) with the last cut edge. The
     // snapped node now waits for the blade to pass it.
+    //
+    // Stroke 59 of `--bell 30 --seed 5 --strokes 100` and stroke 55 of
+    // `--bell 40 --seed 3 --strokes 60`: a triangle at the active node went
+    // flat (174°) against two nodes of its link, whose quad was not convex
+    // (no flip opened it), and the node in the way was too far to remove;
+    // withdrawn 0.9 and 1.6 h̄ from the path. That node is now relaxed out
+    // of the way.
     use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
     for (name, sizes) in [
         ("bell_flat_quad_stroke.json", &[14, 22][..]),
         ("bell22_flat_quad_flank.json", &[22][..]),
         ("bell22_snapped_behind_1.json", &[22][..]),
         ("bell22_snapped_behind_2.json", &[22][..]),
+        ("bell30_flat_against_the_link.json", &[30][..]),
+        ("bell40_flat_against_the_link.json", &[40][..]),
     ] {
         let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
         let t = Trajectory::load(path).expect("a regression trajectory");

@@ -323,6 +323,12 @@ impl SurfaceCutter {
         let chart = TangentChart::at(&self.mesh, a);
         if !self.can_move(a, target.at, &chart) {
             self.clear_the_way(report, a, target.at, &chart);
+            let chart = TangentChart::at(&self.mesh, a);
+            if self.params.relaxation > 0
+                && !self.can_move(a, cur.lerp(target.at, 1.0 / 64.0), &chart)
+            {
+                self.relax_blockers(report, a);
+            }
         }
         let chart = TangentChart::at(&self.mesh, a);
         let old_uv = self.mesh.vertex_uv(a);
@@ -363,6 +369,47 @@ impl SurfaceCutter {
             return;
         }
         report.push(CutEvent::Refused(Refusal::StepLimited));
+    }
+
+    /// Our addition (with `relaxation`; off in the paper's method): when the
+    /// active node `a` cannot move even a sixty-fourth of the way because a
+    /// triangle at it has gone flat (an angle of 150° or more) against nodes
+    /// of its link (too far to be removed, and no flip opens the triangle:
+    /// the link edge's quad is not convex), those nodes are relaxed as the
+    /// nodes behind the scalpel are, kept on the surface before cutting:
+    /// each moves where its worst triangle, the flat one, gets better. On
+    /// `bell:30` and `bell:40` such a triangle stopped the active node and
+    /// the incision was withdrawn 0.9 and 1.6 h̄ from the path.
+    fn relax_blockers(&mut self, report: &mut StepReport, a: VertexId) {
+        let active = self.active_nodes();
+        let flat = 150f64.to_radians();
+        let mut blockers: Vec<VertexId> = Vec::new();
+        for f in self.mesh.vertex_faces(a) {
+            if self.mesh.face_angles(f).iter().all(|&x| x < flat) {
+                continue;
+            }
+            for v in self.mesh.face_vertices(f) {
+                if v != a
+                    && !blockers.contains(&v)
+                    && !self.mesh.is_boundary_vertex(v)
+                    && !self.mesh.is_seam_vertex(v)
+                    && !active.contains(&v)
+                    && !self.mesh.outgoing(v).any(|h| self.mesh.is_locked(h.edge()))
+                {
+                    blockers.push(v);
+                }
+            }
+        }
+        let surface = self.on_reference();
+        let mut moved = 0;
+        for v in blockers {
+            if crate::cut::relax::relax_node(&mut self.mesh, v, Some(&surface)) {
+                moved += 1;
+            }
+        }
+        if moved > 0 {
+            report.push(CutEvent::Relaxed(moved));
+        }
     }
 
     /// As in 2D ([`remesh::clear_the_way`]), with flips that keep the shape of
