@@ -184,8 +184,8 @@ impl ScalpelState {
 /// * `split.rs`: the incision split (Figure 5.5) where the stored path is
 ///   closest to the line through the nodes opposite the cut edges. Ours
 ///   (`CutParams::split_angle_deg`) waits while the two triangles on the cut
-///   edges keep their angles opposite them under 120°, even where the
-///   empty-circle test fails.
+///   edges keep their angles opposite them under it (120° by default), even
+///   where the empty-circle test fails.
 /// * `exit.rs`: exit prediction at the boundary (Figure 5.7).
 /// * `cut/restrictions.rs` (§5.3.2): every triangle is incident with at most one
 ///   active node: an entry into an active edge or triangle is refused, nodes

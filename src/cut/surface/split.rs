@@ -122,15 +122,15 @@ impl SurfaceCutter {
         let stray = farthest_from_chord(path, back.at, m.position(a));
         let limit = self.params.flip_deviation * self.h_mean;
         let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2)
-            || self.params.split_angle_deg.is_some_and(|limit| {
+            || self.params.split_angle_deg.is_some_and(|split_angle| {
                 // Our addition (issue 11): the triangles on the cut edges
                 // are still well shaped, so no split yet.
                 let corner = |o: VertexId, x: VertexId, y: VertexId| {
                     let o_at = m.position(o);
                     (m.position(x) - o_at).angle_between(m.position(y) - o_at)
                 };
-                let limit = limit.to_radians();
-                corner(quad.o1, quad.c1, a) <= limit && corner(quad.o2, a, quad.c2) <= limit
+                let most = split_angle.to_radians();
+                corner(quad.o1, quad.c1, a) <= most && corner(quad.o2, a, quad.c2) <= most
             });
         if legal && stray.is_none_or(|(d, _)| d <= limit) {
             return false;
