@@ -389,12 +389,12 @@ impl SurfaceCutter {
                 continue;
             }
             for v in self.mesh.face_vertices(f) {
+                // Free as relaxation means it (`relax::is_free`), but next
+                // to the active node: that is where it stands in the way.
                 if v != a
                     && !blockers.contains(&v)
-                    && !self.mesh.is_boundary_vertex(v)
-                    && !self.mesh.is_seam_vertex(v)
                     && !active.contains(&v)
-                    && !self.mesh.outgoing(v).any(|h| self.mesh.is_locked(h.edge()))
+                    && crate::cut::relax::is_free(&self.mesh, v, &[])
                 {
                     blockers.push(v);
                 }
