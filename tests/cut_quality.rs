@@ -288,6 +288,12 @@ fn a_tip_dragged_over_spot_leaves_no_sliver() {
     println!("smallest angle on Spot: {before:.3} before, {lowest:.3} after the zigzag");
 }
 
+/// How many triangles a run added (fewer than none when it removed more
+/// than it made).
+fn grown(r: &bevy_incision::cut::ReplayStats) -> i64 {
+    r.end_triangles as i64 - r.start_triangles as i64
+}
+
 fn trajectory(name: &str) -> bevy_incision::cut::trajectory::Trajectory {
     bevy_incision::cut::trajectory::Trajectory::load(format!(
         "{}/docs/trajectories/{name}",
@@ -408,8 +414,6 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
             "{name}: {s:?}"
         );
         assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{name}: {s:?}");
-        let grown =
-            |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
         assert!(
             grown(&s) <= paper_growth && 5 * grown(&s) <= grown(&b),
             "{name}: {s:?} / {b:?}"
@@ -433,8 +437,6 @@ fn figures_5_16_and_5_8_and_spot_meet_every_quality_target_of_issue_11() {
         |_, _| {},
     );
     let s = replay_blade(&mut c, &t, true, |_, _| {});
-    let grown =
-        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(b.valid && grown(&b) > 0, "{b:?}");
     assert!(
         grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
@@ -469,8 +471,6 @@ fn figure_5_19_meets_every_target_of_issue_11() {
     assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
     assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
-    let grown =
-        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(
         grown(&s) <= grown(&a) && 5 * grown(&s) <= grown(&b),
         "{s:?} / {a:?} / {b:?}"
@@ -508,8 +508,6 @@ fn the_tilted_blade_meets_every_target_of_issue_11() {
     assert!(lo >= 20.0 && hi <= 130.0, "{s:?}");
     assert!(s.cut_angles_near_ends_deg.unwrap().0 >= 10.0, "{s:?}");
     assert!(s.hausdorff_over_h.unwrap() <= 0.25, "{s:?}");
-    let grown =
-        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     assert!(grown(&s) <= grown(&a), "{s:?} / {a:?}");
     assert!(b.valid && 5 * grown(&s) <= grown(&b), "{s:?} / {b:?}");
 }
@@ -521,8 +519,6 @@ fn on_a_surface_the_split_angle_takes_fewer_triangles_and_keeps_the_angles() {
     // split only once a triangle on them passes the angle. On the bell's
     // strokes that saves triangles and every cut keeps 20° to 130° away
     // from its ends; the Delaunay test alone takes more.
-    let grown =
-        |r: &bevy_incision::cut::ReplayStats| r.end_triangles as i64 - r.start_triangles as i64;
     let (mut with, mut without) = (0, 0);
     for name in ["fig5_19.json", "bell_tilted.json", "bell_two_scalpels.json"] {
         let t = trajectory(name);

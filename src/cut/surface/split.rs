@@ -126,8 +126,7 @@ impl SurfaceCutter {
                 // Our addition (issue 11): the triangles on the cut edges
                 // are still well shaped, so no split yet.
                 let corner = |o: VertexId, x: VertexId, y: VertexId| {
-                    let o_at = m.position(o);
-                    (m.position(x) - o_at).angle_between(m.position(y) - o_at)
+                    geom::angle_at(m.position(o), m.position(x), m.position(y))
                 };
                 let most = split_angle.to_radians();
                 corner(quad.o1, quad.c1, a) <= most && corner(quad.o2, a, quad.c2) <= most
