@@ -824,3 +824,96 @@ fn point_scalpels_head_on_meet_midway_between_their_active_nodes() {
     let least = metrics::smallest_angle_deg(c.mesh());
     assert!(least >= 20.0, "{least}");
 }
+
+/// How many boundary edges `mesh` has.
+fn boundary_length(mesh: &SurfaceMesh) -> usize {
+    mesh.boundary_loops().iter().map(Vec::len).sum()
+}
+
+/// Issue 28: a point scalpel that goes down inside the mesh, away from its
+/// boundary (the practice pad pierced in its middle), punctures it: an
+/// active node at the entry, a node put at the entry point once it is
+/// `eps_entry` away, joined to it by a constrained edge that the first split
+/// opens into an incision (§5.3.2, given the planar cutter too).
+#[test]
+fn a_point_scalpel_that_goes_down_inside_the_mesh_cuts_from_there() {
+    let mut c = DelaunayCutter::new(grid(12, 12), CutParams::default());
+    let boundary_before = boundary_length(c.mesh());
+    let stroke = sampled(&[v(3.3, 6.2), v(8.3, 6.2)], 0.1);
+    // Slack for the dilation of split nodes (Figure 5.5).
+    let run = play(&mut c, &[stroke], DILATION_SLACK);
+    assert!(run.reports[0].entered(), "{:?}", run.reports[0].events);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::EntryFixUp { .. })), 1);
+    assert!(run.count(|e| matches!(e, CutEvent::Dissected { .. })) >= 1);
+    assert_eq!(c.incisions().len(), 1);
+    let r = &c.incisions()[0];
+    assert!(r.finished);
+    assert!(
+        r.realized.iter().all(|p| (p.y - 6.2).abs() < 0.3),
+        "{:?}",
+        r.realized
+    );
+    let (lo, hi) = r.realized.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        (lo.min(p.x), hi.max(p.x))
+    });
+    assert!(lo < 3.5 && hi > 8.1, "from 3.3 to 8.3: {lo}..{hi}");
+    assert!(
+        boundary_length(c.mesh()) >= boundary_before + 4,
+        "the slit's two sides are boundary"
+    );
+    assert!(metrics::smallest_angle_deg(c.mesh()) > 10.0);
+}
+
+/// A puncture lifted before the active node is `eps_entry` from where it went
+/// down leaves the node where it was dragged, as a dent does, and no cut.
+#[test]
+fn a_puncture_lifted_at_once_leaves_no_cut() {
+    let mut c = DelaunayCutter::new(grid(12, 12), CutParams::default());
+    let stroke = vec![v(3.3, 6.2), v(3.32, 6.2)];
+    let run = play(&mut c, &[stroke], 1e-9);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::DentLeft { .. })), 1);
+    assert_eq!(run.count(|e| matches!(e, CutEvent::Dissected { .. })), 0);
+    assert_eq!(boundary_length(c.mesh()), 48);
+}
+
+/// Issue 28's shaky hand: a point scalpel crossing `grid:19x19` diagonally
+/// in steps of h̄/12, each sample jittered by up to h̄/3 along and across
+/// the stroke, so that it often goes back. The paper's tip was dragged back
+/// into its own cut and exited there after about h̄ (21.6 h̄ from the rest
+/// of the path); in its own slit the tip now waits, and the incision goes on
+/// from it: every sample inside the mesh is within 3h̄/4 of an incision.
+#[test]
+fn a_shaky_reversing_stroke_is_cut_all_the_way_across() {
+    for seed in 1..=6u64 {
+        let mut rng = bevy_incision::mesh::generate::SplitMix64(seed);
+        let (a, b) = (v(-1.0, -0.5), v(20.0, 19.5));
+        let n = ((b - a).length() / 0.08) as usize;
+        let (dir, side) = ((b - a).normalize(), (b - a).normalize().perp());
+        let stroke: Vec<DVec2> = (0..=n)
+            .map(|i| {
+                let j = v(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * (2.0 / 3.0);
+                a.lerp(b, i as f64 / n as f64) + dir * j.x + side * j.y
+            })
+            .collect();
+        let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
+        play(&mut c, std::slice::from_ref(&stroke), DILATION_SLACK);
+        assert!(c.incisions().iter().all(|r| r.finished));
+        let far = stroke
+            .iter()
+            .filter(|p| p.cmpgt(v(0.0, 0.0)).all() && p.cmplt(v(19.0, 19.0)).all())
+            .map(|p| {
+                c.incisions()
+                    .iter()
+                    .map(|r| match r.realized.as_slice() {
+                        [q] => (*q - p.extend(0.0)).length(),
+                        line => metrics::point_polyline_distance(p.extend(0.0), line),
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max);
+        assert!(
+            far < 0.75,
+            "seed {seed}: a sample {far} h from every incision"
+        );
+    }
+}

@@ -863,3 +863,77 @@ fn the_subdivision_baseline_follows_two_scalpels_at_once_too() {
     // Both cut across: three pieces.
     assert_eq!(state.mesh().boundary_loops().len(), 3);
 }
+
+/// A 12×12 practice pad, `grid:12x12` laid in the XZ plane as
+/// [`flat_grid_mesh`] lays it, raised by `bulge` at its middle (a paraboloid
+/// cap; 0 for a flat pad).
+fn pad_mesh(bulge: f64) -> Mesh {
+    let mut g = bevy_incision::mesh::generate::grid(12, 12);
+    for v in g.vertices().collect::<Vec<_>>() {
+        let p = g.position(v);
+        let r2 = ((p.x - 6.0).powi(2) + (p.y - 6.0).powi(2)) / 72.0;
+        g.set_position(v, DVec3::new(p.x, bulge * (1.0 - r2), -p.y));
+    }
+    bevy_mesh_from_surface(&g)
+}
+
+/// Issue 28's practice pad: the scalpel pushed down through the pad at
+/// (3.3, 6.2), away from its boundary, dragged 5 units and pulled out. Returns
+/// the incisions started and the state's one incision's realized points
+/// (local), after checking the kernel mesh is valid after every frame.
+fn push_drag_pull(bulge: f64) -> (usize, Vec<Vec3>) {
+    let mut app = app();
+    let surface = spawn_surface(&mut app, pad_mesh(bulge), Vec3::ZERO);
+    let lift = Vec3::Y * (2.0 + bulge as f32);
+    let rise = |x: f64, y: f64| {
+        let r2 = ((x - 6.0).powi(2) + (y - 6.0).powi(2)) / 72.0;
+        Vec3::Y * (bulge * (1.0 - r2)) as f32
+    };
+    let scalpel = spawn_scalpel(&mut app, above(3.3, 6.2, lift));
+    app.update();
+    let mut valid = |app: &App| {
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+    };
+    for k in 0..=50 {
+        let x = 3.3 + 0.1 * k as f64;
+        move_to(&mut app, scalpel, above(x, 6.2, rise(x, 6.2)));
+        valid(&app);
+    }
+    move_to(&mut app, scalpel, above(8.3, 6.2, lift));
+    valid(&app);
+    let started = drain::<IncisionStarted>(&mut app).len();
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    let realized = state
+        .incisions()
+        .iter()
+        .flat_map(|r| r.realized.iter().map(|&p| state.to_local(p).as_vec3()))
+        .collect();
+    (started, realized)
+}
+
+/// The realized incision of [`push_drag_pull`] runs along the drag, from
+/// about where the scalpel went down to where it was pulled out.
+fn assert_cut_along_the_drag(started: usize, realized: &[Vec3]) {
+    assert_eq!(started, 1, "one incision: {realized:?}");
+    assert!(
+        realized.iter().all(|p| (p.z + 6.2).abs() < 0.3),
+        "along z = -6.2: {realized:?}"
+    );
+    let (lo, hi) = realized.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+        (lo.min(p.x), hi.max(p.x))
+    });
+    assert!(lo < 3.6 && hi > 8.0, "from 3.3 to 8.3: {lo}..{hi}");
+}
+
+#[test]
+fn a_scalpel_pushed_into_the_middle_of_a_flat_pad_cuts_it() {
+    let (started, realized) = push_drag_pull(0.0);
+    assert_cut_along_the_drag(started, &realized);
+}
+
+#[test]
+fn a_scalpel_pushed_into_the_middle_of_a_curved_pad_cuts_it() {
+    let (started, realized) = push_drag_pull(0.3);
+    assert_cut_along_the_drag(started, &realized);
+}

@@ -90,6 +90,13 @@ pub trait BladeCutter {
     /// Whether a blade moving from `from` to `to` would enter the mesh (the
     /// cut is not changed).
     fn enters(&mut self, from: Blade, to: Blade) -> bool;
+    /// Whether `blade` meets the mesh where it stands (through a triangle):
+    /// a blade in the skin. The default is a cutter that cannot tell
+    /// (`false`).
+    fn touches(&mut self, blade: Blade) -> bool {
+        let _ = blade;
+        false
+    }
     /// Whether the cutter still needs to follow the blade that touched it
     /// last: an incision is in progress, or its exit's forbidden edges are not
     /// cleared yet.
@@ -133,6 +140,9 @@ impl BladeCutter for SurfaceCutter {
     }
     fn enters(&mut self, from: Blade, to: Blade) -> bool {
         SurfaceCutter::enters(self, from, to)
+    }
+    fn touches(&mut self, blade: Blade) -> bool {
+        SurfaceCutter::touches(self, blade)
     }
     fn holds_contact(&self) -> bool {
         self.holds_contact_of(ScalpelId::DEFAULT)
@@ -363,6 +373,28 @@ impl EntryIndex {
         })
     }
 
+    /// The triangle of the planar `mesh` that holds `p` (its boundary
+    /// included, whichever way it turns), with the barycentric weights of
+    /// `p` in it, in the order of its corners (applying the log first).
+    pub(crate) fn locate(
+        &mut self,
+        mesh: &mut SurfaceMesh,
+        p: DVec2,
+    ) -> Option<(FaceId, [f64; 3])> {
+        self.sync(mesh);
+        let mut found = None;
+        self.bvh.any(Aabb::around(&[p.extend(0.0)]), |f| {
+            let f = FaceId(f);
+            found = mesh
+                .is_face_alive(f)
+                .then(|| barycentric_2d(mesh.face_positions(f).map(|x| x.truncate()), p))
+                .flatten()
+                .map(|w| (f, w));
+            found.is_some()
+        });
+        found
+    }
+
     /// Whether a scalpel moving from `q` to `p` enters `mesh` (applying the
     /// log first): what the cutters answer for [`Cutter::enters`].
     pub(crate) fn enters(&mut self, mesh: &mut SurfaceMesh, q: DVec2, p: DVec2) -> bool {
@@ -380,6 +412,17 @@ impl EntryIndex {
     ) -> Option<(HalfEdgeId, DVec2, f64)> {
         find_entry_among(mesh, q, p, self.boundary_near(mesh, q, p), skip)
     }
+}
+
+/// The barycentric weights of `p` in the triangle `t` when `p` lies in it
+/// (its edges included, whichever way it turns; exact sign tests), else
+/// `None`.
+pub(crate) fn barycentric_2d(t: [DVec2; 3], p: DVec2) -> Option<[f64; 3]> {
+    let [a, b, c] = t;
+    let o = [orient2d(b, c, p), orient2d(c, a, p), orient2d(a, b, p)];
+    let inside = o.iter().all(|&x| x >= 0.0) || o.iter().all(|&x| x <= 0.0);
+    let sum = o[0] + o[1] + o[2];
+    (inside && sum != 0.0).then(|| o.map(|x| x / sum))
 }
 
 /// Where segment `ab` meets the line through `cd`: the parameter along `ab`

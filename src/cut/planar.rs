@@ -62,6 +62,15 @@ struct BendBound {
     bound: f64,
 }
 
+/// How near its incision, in local edge lengths, a scalpel behind the tip is
+/// in its own slit ([`DelaunayCutter::in_own_slit`]): its cut goes on from the
+/// tip when it comes forward again, rather than the tip being dragged back.
+const SLIT_REACH: f64 = 0.5;
+
+/// How many of the incision's last nodes the slit test looks at: the slit
+/// near the tip, at a cost that does not grow with the incision.
+const SLIT_POINTS: usize = 32;
+
 /// The longest path whose every point the bend test measures to renew its
 /// bound; past it the test measures its probes each step, as without one.
 const BEND_BOUND_POINTS: usize = 4 * BEND_PROBES;
@@ -124,8 +133,8 @@ fn new_bend_bound(path: &[DVec2], c: DVec2, pa: DVec2) -> Option<BendBound> {
 pub enum Phase {
     /// The scalpel is not cutting (outside the mesh, or lifted).
     Outside,
-    /// Entered; the active node dents the boundary and the entry fix-up has
-    /// not happened yet (Figure 5.6).
+    /// Entered through the boundary; the active node dents it and the entry
+    /// fix-up has not happened yet (Figure 5.6).
     Dent {
         /// The active node.
         active: VertexId,
@@ -134,6 +143,22 @@ pub enum Phase {
         /// The boundary edge entered, as two points with the outside on the
         /// left of the first to the second: moving back across it retracts.
         through: [DVec2; 2],
+    },
+    /// Entered inside the mesh: the scalpel went down away from the
+    /// boundary, a puncture (the second case of Figure 5.12, §5.3.2, which
+    /// we give the planar cutter too). Until the active node is `eps_entry`
+    /// from the entry point, `entry_node` is `None`; then a node is put
+    /// there, joined to the active node by a constrained (locked) edge until
+    /// the first incision split opens it.
+    Puncture {
+        /// The active node.
+        active: VertexId,
+        /// The entry point.
+        entry: DVec2,
+        /// The node at the entry point, once inserted.
+        entry_node: Option<VertexId>,
+        /// The scalpel path since the entry.
+        path: Vec<DVec2>,
     },
     /// An incision with the active node at its tip.
     Incising {
@@ -168,7 +193,9 @@ const OUTSIDE: Phase = Phase::Outside;
 fn active_of(phase: &Phase) -> Option<VertexId> {
     match phase {
         Phase::Outside => None,
-        Phase::Dent { active, .. } | Phase::Incising { active, .. } => Some(*active),
+        Phase::Dent { active, .. }
+        | Phase::Puncture { active, .. }
+        | Phase::Incising { active, .. } => Some(*active),
     }
 }
 
@@ -379,6 +406,198 @@ impl DelaunayCutter {
         true
     }
 
+    /// §5.3.2's second case of Figure 5.12, given the planar cutter too
+    /// (ours): the scalpel went down at `p` inside the mesh, away from its
+    /// boundary. The active node is an interior node within `eps_entry` of
+    /// `p` if there is one, else a node put on the edge `p` lies on, else a
+    /// node inserted in the triangle around `p`. Returns whether it did.
+    fn puncture(&mut self, report: &mut StepReport, p: DVec2) -> bool {
+        let Some((f, w)) = self.index.locate(&mut self.mesh, p) else {
+            return false;
+        };
+        let others = self.other_active_nodes();
+        if restrictions::face_touches_active(&self.mesh, f, &others) {
+            report.push(CutEvent::Refused(Refusal::AlreadyActive));
+            return false;
+        }
+        let x = p.extend(0.0);
+        let eps = self.params.eps_entry * self.h_mean;
+        let snap = self
+            .mesh
+            .face_vertices(f)
+            .into_iter()
+            .filter(|&v| !self.mesh.is_boundary_vertex(v))
+            .map(|v| ((self.mesh.position(v) - x).length(), v))
+            .filter(|&(d, _)| d < eps)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let (node, snapped) = if let Some((_, v)) = snap {
+            if restrictions::node_touches_active(&self.mesh, v, &others) {
+                report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                return false;
+            }
+            (v, true)
+        } else if w.iter().all(|&c| c > 1e-9) && self.mesh.can_insert_in_face(f, x).is_ok() {
+            (self.mesh.insert_in_face(f, x), false)
+        } else {
+            // On (or next to) an edge: split the edge opposite the smallest
+            // weight.
+            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+            let h = self.mesh.face_halfedges(f)[(k + 1) % 3];
+            if self.mesh.is_boundary_edge(h.edge())
+                || self.mesh.can_split_edge(h.edge(), x).is_err()
+                || restrictions::edge_touches_active(&self.mesh, h.edge(), &others)
+            {
+                report.push(CutEvent::Refused(Refusal::EntryRejected));
+                return false;
+            }
+            (self.mesh.split_edge(h.edge(), x), false)
+        };
+        if self.mesh.is_boundary_vertex(node) {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return false;
+        }
+        report.push(CutEvent::Entered {
+            node,
+            at: x,
+            snapped,
+        });
+        let owner = self.st().id;
+        self.incisions.push(IncisionRecord::starting(owner, x, x));
+        let record = self.incisions.len() - 1;
+        let st = self.st_mut();
+        st.phase = Phase::Puncture {
+            active: node,
+            entry: p,
+            entry_node: None,
+            path: vec![p],
+        };
+        st.record = Some(record);
+        true
+    }
+
+    /// §5.3.2: once the active node is `eps_entry` from the entry point, a
+    /// node is put there (in the active node's star, which holds the entry
+    /// point: the node came from there in a straight line), joined to the
+    /// active node by a constrained edge.
+    fn puncture_fix_up(&mut self, report: &mut StepReport, a: VertexId, entry: DVec2) {
+        let x = entry.extend(0.0);
+        let found = self.mesh.outgoing(a).find_map(|h| {
+            let f = self.mesh.face(h)?;
+            let t = self.mesh.face_positions(f).map(|p| p.truncate());
+            super::barycentric_2d(t, entry).map(|w| (f, w))
+        });
+        let Some((f, w)) = found else {
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            return;
+        };
+        let e = if w.iter().all(|&c| c > 1e-9) && self.mesh.can_insert_in_face(f, x).is_ok() {
+            self.mesh.insert_in_face(f, x)
+        } else {
+            // On an edge of the triangle: split it (a spoke of `a`, or the
+            // edge opposite `a`; both give a node joined to `a`).
+            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+            let h = self.mesh.face_halfedges(f)[(k + 1) % 3];
+            let others = self.other_active_nodes();
+            if self.mesh.is_boundary_edge(h.edge())
+                || self.mesh.can_split_edge(h.edge(), x).is_err()
+                || restrictions::edge_touches_other_active(&self.mesh, h.edge(), a, &others)
+            {
+                report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+                return;
+            }
+            self.mesh.split_edge(h.edge(), x)
+        };
+        let Some(ea) = self.mesh.find_halfedge(e, a) else {
+            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+            return;
+        };
+        self.mesh.lock_edge(ea.edge());
+        report.push(CutEvent::EntryFixUp { nodes: [e, e] });
+        if let Phase::Puncture { entry_node, .. } = &mut self.st_mut().phase {
+            *entry_node = Some(e);
+        }
+        self.legalize_around(report, a);
+    }
+
+    /// §5.3.2: the constrained edge from the entry node `e` to the active node
+    /// `a` becomes a real incision when it fails the empty-circle test (or,
+    /// with [`CutParams::bend_tolerance`], when the path strays from it): a
+    /// node is put on it where the path crosses the line through the two
+    /// opposite nodes (or where it strays most), and the two halves are
+    /// dissected.
+    fn puncture_split(&mut self, report: &mut StepReport, a: VertexId, e: VertexId) {
+        let Some(ha) = self.mesh.find_halfedge(a, e) else {
+            return;
+        };
+        let (Some(_), Some(_)) = (self.mesh.face(ha), self.mesh.face(ha.twin())) else {
+            return;
+        };
+        let (pa, pe) = (self.pos2(a), self.pos2(e));
+        let o1 = self.pos2(self.mesh.origin(self.mesh.prev(ha)));
+        let o2 = self.pos2(self.mesh.origin(self.mesh.prev(ha.twin())));
+        let legal = geom::is_delaunay_edge_2d(pa, pe, o1, o2);
+        let Phase::Puncture { path, .. } = &self.st().phase else {
+            return;
+        };
+        let tol = self.params.bend_tolerance.map(|t| t * self.scale_at(a));
+        let farthest = path
+            .iter()
+            .enumerate()
+            .skip(1)
+            .take(path.len().saturating_sub(2))
+            .map(|(i, p)| (from_chord(*p, pe, pa), i))
+            .max_by(|x, y| x.0.total_cmp(&y.0));
+        let strays = tol.zip(farthest).is_some_and(|(t, (d, _))| d > t);
+        if legal && !strays {
+            return;
+        }
+        let crossing = if legal {
+            farthest.map(|(_, i)| (i, path[i]))
+        } else {
+            path.windows(2)
+                .enumerate()
+                .find_map(|(i, w)| segment_crossing(w[0], w[1], o1, o2).map(|(_, x)| (i, x)))
+                .or_else(|| {
+                    segment_crossing(pe, pa, o1, o2).map(|(_, x)| (path.len().saturating_sub(2), x))
+                })
+        };
+        let Some((seg, x)) = crossing else {
+            return;
+        };
+        let rest: Vec<DVec2> = std::iter::once(x)
+            .chain(path.get(seg + 1..).unwrap_or(&[]).iter().copied())
+            .collect();
+        let x3 = x.extend(0.0);
+        if self.mesh.can_split_edge(ha.edge(), x3).is_err() {
+            return;
+        }
+        let m = self.mesh.split_edge(ha.edge(), x3);
+        let (Some(em), Some(ma)) = (self.mesh.find_halfedge(e, m), self.mesh.find_halfedge(m, a))
+        else {
+            return;
+        };
+        let cut = [em.edge(), ma.edge()];
+        if self.mesh.can_dissect_path(&cut).is_err() {
+            return;
+        }
+        let opened = self.mesh.dissect_path(&cut);
+        report.push(CutEvent::IncisionSplit {
+            nodes: [m, opened.duplicated.first().copied().unwrap_or(m)],
+            at: x3,
+        });
+        report.push(CutEvent::Dissected {
+            edges: opened.edges.iter().flatten().copied().collect(),
+        });
+        let rec = self.record();
+        rec.realized = vec![pe.extend(0.0), x3];
+        self.st_mut().phase = Phase::Incising {
+            active: a,
+            path: rest,
+        };
+        self.st_mut().bend_bound = None;
+        self.legalize_around(report, a);
+    }
+
     /// Moves the active node toward `p` with step-size control, remeshing
     /// after each sub-move.
     fn drive(&mut self, report: &mut StepReport, p: DVec2, dir: DVec2) {
@@ -388,6 +607,14 @@ impl DelaunayCutter {
             if cur == p {
                 break;
             }
+            if self.in_own_slit(a, p) {
+                // Back in its own incision (a shaky hand, a stroke gone back
+                // over the cut): the tip stays until the scalpel is ahead of
+                // it again.
+                report.push(CutEvent::InSlit);
+                break;
+            }
+            let p = self.puncture_goal(cur, p);
             // Whether the whole move keeps the triangles around `a` as they
             // are; if so, a first try that lands on `p` need not ask again.
             let clear = self.mesh.can_move_vertex(a, p.extend(0.0));
@@ -439,7 +666,9 @@ impl DelaunayCutter {
             }
             submoves += 1;
             let reached = self.pos2(a);
-            if let Phase::Incising { path, .. } = &mut self.scalpels[self.cur].phase {
+            if let Phase::Incising { path, .. } | Phase::Puncture { path, .. } =
+                &mut self.scalpels[self.cur].phase
+            {
                 path.push(reached);
             }
             self.remesh(report, dir);
@@ -451,6 +680,57 @@ impl DelaunayCutter {
         if submoves > 1 {
             report.push(CutEvent::SubMoves(submoves));
         }
+    }
+
+    /// Where the active node at `cur` goes on its way to `p`: while a
+    /// puncture has no entry node yet, no farther than a little past
+    /// `eps_entry` from the entry point, so that the entry point stays in
+    /// the active node's star for the fix-up (the node came from there in a
+    /// straight line); then on to `p`.
+    fn puncture_goal(&self, cur: DVec2, p: DVec2) -> DVec2 {
+        let Phase::Puncture {
+            entry,
+            entry_node: None,
+            ..
+        } = self.st().phase
+        else {
+            return p;
+        };
+        let eps = self.params.eps_entry * self.h_mean;
+        if (cur - entry).length() >= eps || (p - entry).length() <= 2.0 * eps {
+            return p;
+        }
+        entry + (p - entry).normalize_or_zero() * (1.5 * eps)
+    }
+
+    /// Whether the scalpel at `p` is back in the incision whose tip is the
+    /// active node `a`: behind the tip (against the incision's direction
+    /// there, the cut edges' far ends to `a`) and within
+    /// [`SLIT_REACH`] local edge lengths of the realized incision.
+    fn in_own_slit(&self, a: VertexId, p: DVec2) -> bool {
+        if !matches!(self.st().phase, Phase::Incising { .. }) {
+            return false;
+        }
+        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
+            return false;
+        };
+        let pa = self.pos2(a);
+        let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
+        if (p - pa).dot(pa - c) >= 0.0 {
+            return false;
+        }
+        let reach = SLIT_REACH * self.scale_at(a);
+        let Some(k) = self.st().record else {
+            return false;
+        };
+        let realized = &self.incisions[k].realized;
+        let from = realized.len().saturating_sub(SLIT_POINTS);
+        let tail = realized[from..]
+            .iter()
+            .map(|x| x.truncate())
+            .chain([c, pa])
+            .collect::<Vec<_>>();
+        tail.windows(2).any(|w| from_chord(p, w[0], w[1]) <= reach)
     }
 
     /// When the move toward `p` is blocked, clears the way (see
@@ -484,11 +764,23 @@ impl DelaunayCutter {
         if self.annihilate(report, a, dir) {
             return;
         }
-        if let Phase::Dent { entry, .. } = self.scalpels[self.cur].phase {
-            let eps = self.params.eps_entry * self.scale_at(a);
-            if (self.pos2(a) - entry).length() >= eps {
+        let eps = self.params.eps_entry * self.scale_at(a);
+        match self.scalpels[self.cur].phase {
+            Phase::Dent { entry, .. } if (self.pos2(a) - entry).length() >= eps => {
                 self.entry_fix_up(report, a, entry);
             }
+            Phase::Puncture {
+                entry,
+                entry_node: None,
+                ..
+            } if (self.pos2(a) - entry).length() >= eps => {
+                self.puncture_fix_up(report, a, entry);
+            }
+            Phase::Puncture {
+                entry_node: Some(e),
+                ..
+            } => self.puncture_split(report, a, e),
+            _ => {}
         }
         if matches!(self.scalpels[self.cur].phase, Phase::Incising { .. }) {
             for _ in 0..4 {
@@ -498,15 +790,25 @@ impl DelaunayCutter {
                 self.legalize_around(report, a);
             }
         }
-        self.predict_exit(report, a, dir);
+        // A puncture not yet opened has no boundary at its tip to exit
+        // through: it becomes an incision first.
+        if !matches!(self.scalpels[self.cur].phase, Phase::Puncture { .. }) {
+            self.predict_exit(report, a, dir);
+        }
     }
 
     fn remove_close_nodes(&mut self, report: &mut StepReport, a: VertexId) {
         let mut tried: Vec<VertexId> = Vec::new();
         let active = self.active_nodes();
+        // A puncture's entry node stays: the incision starts there.
+        let keep = match self.st().phase {
+            Phase::Puncture { entry_node, .. } => entry_node,
+            _ => None,
+        };
         for _ in 0..8 {
             let candidate = self.mesh.neighbours(a).find(|&n| {
                 !tried.contains(&n)
+                    && Some(n) != keep
                     && !self.mesh.is_boundary_vertex(n)
                     && self.too_close(a, n)
                     && !separates_from_other(&self.mesh, n, a, &active)
@@ -738,6 +1040,21 @@ impl DelaunayCutter {
                 rec.finished = true;
                 report.push(CutEvent::Finished);
             }
+            Phase::Puncture {
+                active, entry_node, ..
+            } => {
+                // Lifted before the puncture opened: the node stays where it
+                // was dragged, as a dent does, and its edge is free again.
+                if let Some(e) = entry_node
+                    && let Some(h) = self.mesh.find_halfedge(active, e)
+                {
+                    self.mesh.unlock_edge(h.edge());
+                }
+                report.push(CutEvent::DentLeft { node: active });
+                let rec = self.record();
+                rec.finished = true;
+                report.push(CutEvent::Finished);
+            }
             Phase::Incising { active, .. } => {
                 let at = self.mesh.position(active);
                 let rec = self.record();
@@ -849,6 +1166,10 @@ impl DelaunayCutter {
             return report;
         }
         let Some(q) = self.st_mut().at.replace(p) else {
+            // The scalpel went down: inside the mesh, it punctures it.
+            if self.st().phase == Phase::Outside && self.puncture(&mut report, p) {
+                self.drive(&mut report, p, DVec2::ZERO);
+            }
             report.active = self.cur_active();
             return report;
         };

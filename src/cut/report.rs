@@ -120,6 +120,12 @@ pub enum CutEvent {
     /// incision nodes slid along the incision to lengthen a short cut edge
     /// (`cut::relax::slide_incision_node`).
     Slid(usize),
+    /// The scalpel is back in its own incision, behind the tip (a shaky
+    /// hand, a stroke gone back over the cut): the active node stays, and
+    /// the incision goes on from it when the scalpel comes forward again
+    /// (ours: the paper's tip would be dragged back into its own cut and
+    /// exit there).
+    InSlit,
     /// Step-size control split the move into this many sub-moves.
     SubMoves(usize),
     /// Nothing more could be done this step.

@@ -236,6 +236,11 @@ pub(crate) struct ScalpelSlot {
     pub entity: Option<Entity>,
     /// Whether the cutter has been moved and not lifted since.
     pub active: bool,
+    /// A scalpel that was in the skin when the surface was reset
+    /// ([`ResetCut`](super::ResetCut)): the fresh cutter is not given its
+    /// blade until it has left the skin, so a reset shows fresh skin rather
+    /// than a puncture where the scalpel happened to be.
+    pub held_off: bool,
 }
 
 /// The cutting state of a surface: its cutter (which owns the kernel mesh),

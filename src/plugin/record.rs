@@ -212,6 +212,7 @@ fn reset(
     origin: &CutOrigin,
     meshes: &mut Assets<Mesh>,
     out: &mut Outbox,
+    hold_off: bool,
 ) -> Result<(), String> {
     out.finish_open(surface, state);
     let mut fresh = SurfaceCutState::build(settings, &origin.source, origin.original.clone())?;
@@ -224,6 +225,19 @@ fn reset(
     // The asset is the original as given, buffer for buffer; the first cut
     // after the reset writes it whole.
     fresh.dirty = false;
+    if hold_off {
+        // The live scalpels keep their numbers; those in the skin wait until
+        // they have left it.
+        fresh.scalpels = state
+            .scalpels
+            .iter()
+            .map(|s| ScalpelSlot {
+                entity: s.entity,
+                active: false,
+                held_off: s.active && s.entity.is_some(),
+            })
+            .collect();
+    }
     *state = fresh;
     Ok(())
 }
@@ -244,6 +258,7 @@ fn play_frame(
             state.scalpels.push(ScalpelSlot {
                 entity: None,
                 active: false,
+                held_off: false,
             });
         }
         step(state, surface, i, o, out);
@@ -313,7 +328,16 @@ pub(crate) fn requests(
         let starting = play.as_ref().is_some_and(|p| !p.started);
         if reset_asked || restore.is_some() || starting {
             commands.entity(surface).remove::<ResetCut>();
-            if let Err(why) = reset(surface, state, settings, origin, &mut meshes, &mut out) {
+            let hold_off = reset_asked && restore.is_none() && !starting;
+            if let Err(why) = reset(
+                surface,
+                state,
+                settings,
+                origin,
+                &mut meshes,
+                &mut out,
+                hold_off,
+            ) {
                 warn!("bevy_incision: cannot reset surface {surface}: {why}");
                 continue;
             }

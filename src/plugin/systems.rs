@@ -242,6 +242,7 @@ pub(crate) fn sweep(
                     state.scalpels.push(ScalpelSlot {
                         entity: Some(scalpel),
                         active: false,
+                        held_off: false,
                     });
                     state.scalpels.len() - 1
                 }
@@ -325,6 +326,17 @@ pub(crate) fn step(
         (SurfaceEngine::Planar(_), Observed::Blade(b)) => plane_crossing(&frame, b),
         _ => None,
     };
+    if slot.held_off {
+        let in_skin = match (&mut state.engine, observed) {
+            (SurfaceEngine::Planar(_), Observed::Blade(_)) => point.is_some(),
+            (SurfaceEngine::Surface(c), Observed::Blade(b)) => c.touches(b),
+            (_, Observed::Gone) => false,
+        };
+        if in_skin {
+            return;
+        }
+        slot.held_off = false;
+    }
     let report = match (&mut state.engine, observed) {
         (SurfaceEngine::Planar(c), Observed::Blade(_)) if point.is_some() => {
             slot.active = true;

@@ -198,6 +198,13 @@ impl SurfaceCutter {
     /// meets the surface, in order from its head, an incision starts as a tip
     /// entry would start it.
     pub(super) fn start_inside(&mut self, report: &mut StepReport, blade: Blade) {
+        let contacts = self.blade_through(blade);
+        self.enter_each(report, &contacts, &[], |_| true);
+    }
+
+    /// Where `blade`, standing still, goes through the mesh's triangles, as
+    /// tip contacts in order from its head, with their parameters along it.
+    pub(super) fn blade_through(&mut self, blade: Blade) -> Vec<(Contact, f64)> {
         self.index.sync(&mut self.mesh);
         let mut hits: Vec<(f64, Contact)> = Vec::new();
         self.index.bvh().query_hull(&[blade.head, blade.tip], |f| {
@@ -220,8 +227,7 @@ impl SurfaceCutter {
             }
         });
         hits.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let contacts: Vec<(Contact, f64)> = hits.into_iter().map(|(t, c)| (c, t)).collect();
-        self.enter_each(report, &contacts, &[], |_| true);
+        hits.into_iter().map(|(t, c)| (c, t)).collect()
     }
 
     /// Starts an incision at `contact`, unless its edge or triangle is active

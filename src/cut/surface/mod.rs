@@ -358,6 +358,12 @@ impl SurfaceCutter {
         self.first_contact(from, to).is_some()
     }
 
+    /// Whether `blade`, where it stands, goes through the mesh (a blade in
+    /// the skin); the cut is not changed.
+    pub fn touches(&mut self, blade: Blade) -> bool {
+        blade.head.is_finite() && blade.tip.is_finite() && !self.blade_through(blade).is_empty()
+    }
+
     /// Moves the default scalpel's blade to `blade` (§5.3); see
     /// [`SurfaceCutter`].
     pub fn move_blade(&mut self, blade: Blade) -> StepReport {
