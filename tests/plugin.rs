@@ -891,7 +891,7 @@ fn push_drag_pull(bulge: f64) -> (usize, Vec<Vec3>) {
     };
     let scalpel = spawn_scalpel(&mut app, above(3.3, 6.2, lift));
     app.update();
-    let mut valid = |app: &App| {
+    let valid = |app: &App| {
         let state = app.world().get::<SurfaceCutState>(surface).unwrap();
         state.mesh().validate().unwrap();
     };
