@@ -739,13 +739,13 @@ fn a_move_away_from_a_predicted_exit_does_not_enter_the_wound_again() {
         .is_none(),
         "entered again after the exit"
     );
+    // Within rounding of the square (a node slid along its left side lands
+    // at x = -1.4e-17 since the guards of issue 28), not 10 h̄ out of it.
     let m = c.mesh();
+    let square = -1e-12..=40.0 + 1e-12;
     for v in m.vertices() {
         let p = m.position(v);
-        assert!(
-            (0.0..=40.0).contains(&p.x) && (0.0..=40.0).contains(&p.y),
-            "{p}"
-        );
+        assert!(square.contains(&p.x) && square.contains(&p.y), "{p}");
     }
     assert!(s.max_surface_deviation_over_h < 1e-9, "{s:?}");
 }
@@ -878,42 +878,73 @@ fn a_puncture_lifted_at_once_leaves_no_cut() {
 
 /// Issue 28's shaky hand: a point scalpel crossing `grid:19x19` diagonally
 /// in steps of h̄/12, each sample jittered by up to h̄/3 along and across
-/// the stroke, so that it often goes back. The paper's tip was dragged back
-/// into its own cut and exited there after about h̄ (21.6 h̄ from the rest
-/// of the path); in its own slit the tip now waits, and the incision goes on
-/// from it: every sample inside the mesh is within 3h̄/4 of an incision.
+/// the stroke (seed `seed`), so that it often goes back.
+fn shaky_stroke(seed: u64) -> Vec<DVec2> {
+    let mut rng = bevy_incision::mesh::generate::SplitMix64(seed);
+    let (a, b) = (v(-1.0, -0.5), v(20.0, 19.5));
+    let n = ((b - a).length() / 0.08) as usize;
+    let (dir, side) = ((b - a).normalize(), (b - a).normalize().perp());
+    (0..=n)
+        .map(|i| {
+            let j = v(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * (2.0 / 3.0);
+            a.lerp(b, i as f64 / n as f64) + dir * j.x + side * j.y
+        })
+        .collect()
+}
+
+/// Plays `stroke` over a fresh `grid:19x19` (every step validated) and
+/// returns how far (over h̄) the sample inside the mesh farthest from every
+/// incision is, and the mesh's smallest angle after the stroke.
+fn cut_shaky(stroke: &[DVec2], params: CutParams) -> (f64, f64) {
+    let mut c = DelaunayCutter::new(grid(19, 19), params);
+    let h = c.mean_edge_length();
+    play(&mut c, &[stroke.to_vec()], DILATION_SLACK);
+    assert!(c.incisions().iter().all(|r| r.finished));
+    let far = stroke
+        .iter()
+        .filter(|p| p.cmpgt(v(0.0, 0.0)).all() && p.cmplt(v(19.0, 19.0)).all())
+        .map(|p| {
+            c.incisions()
+                .iter()
+                .map(|r| match r.realized.as_slice() {
+                    [q] => (*q - p.extend(0.0)).length(),
+                    line => metrics::point_polyline_distance(p.extend(0.0), line),
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    (far / h, metrics::smallest_angle_deg(c.mesh()))
+}
+
+/// The paper's tip was dragged back into its own cut and exited there after
+/// about h̄, leaving the rest of the 27 h̄ diagonal uncut (before issue 28,
+/// on every one of seeds 1-6). In its own slit the tip now waits, and the
+/// incision goes on from it; a scalpel whose incision ended early anyway
+/// (an exit predicted that it did not take) punctures the mesh again
+/// further on: every sample inside the mesh is within 3h̄/4 of an
+/// incision. The guards (`CutParams::guards`: splits that keep their shape,
+/// moves that do not flatten a triangle no flip can mend) leave a triangle
+/// under 5° on a third as many of the strokes as without them (2 of 16
+/// against 6 when measured).
 #[test]
 fn a_shaky_reversing_stroke_is_cut_all_the_way_across() {
-    for seed in 1..=6u64 {
-        let mut rng = bevy_incision::mesh::generate::SplitMix64(seed);
-        let (a, b) = (v(-1.0, -0.5), v(20.0, 19.5));
-        let n = ((b - a).length() / 0.08) as usize;
-        let (dir, side) = ((b - a).normalize(), (b - a).normalize().perp());
-        let stroke: Vec<DVec2> = (0..=n)
-            .map(|i| {
-                let j = v(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * (2.0 / 3.0);
-                a.lerp(b, i as f64 / n as f64) + dir * j.x + side * j.y
-            })
-            .collect();
-        let mut c = DelaunayCutter::new(grid(19, 19), CutParams::default());
-        play(&mut c, std::slice::from_ref(&stroke), DILATION_SLACK);
-        assert!(c.incisions().iter().all(|r| r.finished));
-        let far = stroke
-            .iter()
-            .filter(|p| p.cmpgt(v(0.0, 0.0)).all() && p.cmplt(v(19.0, 19.0)).all())
-            .map(|p| {
-                c.incisions()
-                    .iter()
-                    .map(|r| match r.realized.as_slice() {
-                        [q] => (*q - p.extend(0.0)).length(),
-                        line => metrics::point_polyline_distance(p.extend(0.0), line),
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .fold(0.0, f64::max);
+    let unguarded = CutParams {
+        guards: false,
+        ..CutParams::default()
+    };
+    let (mut slivers, mut slivers_unguarded) = (0, 0);
+    for seed in 1..=16u64 {
+        let stroke = shaky_stroke(seed);
+        let (far, angle) = cut_shaky(&stroke, CutParams::default());
         assert!(
             far < 0.75,
             "seed {seed}: a sample {far} h from every incision"
         );
+        slivers += (angle < 5.0) as usize;
+        slivers_unguarded += (cut_shaky(&stroke, unguarded).1 < 5.0) as usize;
     }
+    assert!(
+        2 * slivers <= slivers_unguarded,
+        "strokes leaving a triangle under 5 degrees: {slivers} with the guards, {slivers_unguarded} without"
+    );
 }

@@ -32,6 +32,7 @@ fn every_cut_parameter_can_be_set_from_the_surface_component() {
         bend_tolerance: Some(0.3),
         boundary_slide: None,
         split_angle_deg: Some(100.0),
+        guards: false,
     };
     for p in [CutParams::default(), CutParams::paper(), custom] {
         let surface = CuttableSurface::with_params(CutterChoice::Delaunay, p);

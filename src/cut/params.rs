@@ -112,6 +112,22 @@ pub struct CutParams {
     /// gives and what it costs in the plane.
     #[serde(default = "default_split_angle")]
     pub split_angle_deg: Option<f64>,
+    /// Guards for unsteady input (our addition, issue 28; `true`, off in the
+    /// paper's method). In the plane: an incision split goes where its four
+    /// triangles keep their shape (the path point, else nearer the cut edges'
+    /// chord; none below 5°, `cut::remesh::shapely_split`); a move of the
+    /// active node that would flatten a triangle at it below 5° where no flip
+    /// can mend it (against the boundary or a locked edge) is halved by the
+    /// step-size control, as an inverting one is, and the exit through that
+    /// boundary looked for up to h ahead; and a scalpel whose
+    /// incision ended (an exit predicted that it did not take) but that goes
+    /// on inside the mesh, away from the incisions, punctures it again.
+    #[serde(default = "default_guards")]
+    pub guards: bool,
+}
+
+fn default_guards() -> bool {
+    true
 }
 
 fn default_boundary_slide() -> Option<f64> {
@@ -154,6 +170,7 @@ impl Default for CutParams {
             bend_tolerance: default_bend_tolerance(),
             boundary_slide: default_boundary_slide(),
             split_angle_deg: default_split_angle(),
+            guards: default_guards(),
         }
     }
 }
@@ -171,6 +188,7 @@ impl CutParams {
             bend_tolerance: None,
             boundary_slide: None,
             split_angle_deg: None,
+            guards: false,
             flip_deviation: 0.03,
             ..Self::default()
         }

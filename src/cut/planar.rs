@@ -67,6 +67,14 @@ struct BendBound {
 /// tip when it comes forward again, rather than the tip being dragged back.
 const SLIT_REACH: f64 = 0.5;
 
+/// How far ahead, in local edge lengths, an exit is looked for when the
+/// active node is held off the boundary ([`remesh::move_keeps_shape`]).
+const BLOCKED_EXIT_REACH: f64 = 1.0;
+
+/// How many of the latest incisions a scalpel inside the mesh may be in the
+/// slit of ([`DelaunayCutter::resumes_inside`]).
+const SLIT_RECORDS: usize = 8;
+
 /// How many of the incision's last nodes the slit test looks at: the slit
 /// near the tip, at a cost that does not grow with the incision.
 const SLIT_POINTS: usize = 32;
@@ -633,6 +641,8 @@ impl DelaunayCutter {
                         target.extend(0.0),
                         &active,
                     )
+                    && (!self.params.guards
+                        || remesh::move_keeps_shape(&self.mesh, a, target.extend(0.0)))
                 {
                     self.mesh.set_position(a, target.extend(0.0));
                     moved = true;
@@ -641,6 +651,15 @@ impl DelaunayCutter {
                 t *= 0.5;
             }
             if !moved {
+                // With the guards, a node held off the boundary (a triangle
+                // there would go flat) exits through it from where it is.
+                if self.params.guards && matches!(self.st().phase, Phase::Incising { .. }) {
+                    let reach = BLOCKED_EXIT_REACH * self.scale_at(a);
+                    self.predict_exit_within(report, a, dir, reach);
+                    if self.cur_active().is_none() {
+                        break;
+                    }
+                }
                 // Blocked by a restricted edge or node in front: the incision
                 // it separates this one from may be met (Figure 5.13).
                 if self.annihilate(report, a, dir) {
@@ -701,6 +720,29 @@ impl DelaunayCutter {
             return p;
         }
         entry + (p - entry).normalize_or_zero() * (1.5 * eps)
+    }
+
+    /// With [`CutParams::guards`]: whether the scalpel, outside any
+    /// incision of its own, at `p` inside the mesh, goes on cutting there
+    /// with a puncture: its last exit's forbidden edges are cleared (it has
+    /// left where the exit was predicted) and `p` is farther than
+    /// [`SLIT_REACH`] h̄ from the latest incisions (not in a slit).
+    fn resumes_inside(&mut self, p: DVec2) -> bool {
+        if !self.params.guards || !self.st().forbidden.is_empty() || self.st().record.is_none() {
+            return false;
+        }
+        let reach = SLIT_REACH * self.h_mean;
+        let p3 = p.extend(0.0);
+        let near =
+            self.incisions
+                .iter()
+                .rev()
+                .take(SLIT_RECORDS)
+                .any(|r| match r.realized.as_slice() {
+                    [q] => (*q - p3).length() <= reach,
+                    line => metrics::point_polyline_distance(p3, line) <= reach,
+                });
+        !near && self.index.contains(&mut self.mesh, p)
     }
 
     /// Whether the scalpel at `p` is back in the incision whose tip is the
@@ -917,25 +959,42 @@ impl DelaunayCutter {
             let d = pa - c;
             c + d * ((x - c).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0)
         };
-        let tries = if bend.is_some() { 4 } else { 1 };
-        let mut split = false;
-        for k in 0..tries {
-            let y = on_chord + (x - on_chord) * 0.5f64.powi(k);
-            let dilated = [
+        let dilated = |y: DVec2| {
+            [
                 (y + normal * delta).extend(0.0),
                 (y - normal * delta).extend(0.0),
-            ];
-            if remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, y.extend(0.0))
-                .is_some()
-            {
-                x = y;
-                split = true;
-                break;
-            }
-        }
-        if !split {
+            ]
+        };
+        let split = if self.params.guards {
+            // Ours: the split goes where its triangles keep their shape.
+            let candidates = (0..4)
+                .map(|k| on_chord + (x - on_chord) * 0.5f64.powi(k))
+                .chain([on_chord]);
+            let best =
+                remesh::shapely_split(&self.mesh, &quad, a, candidates.map(|y| (y, dilated(y))));
+            best.and_then(|y| {
+                remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated(y), y.extend(0.0))
+                    .map(|_| y)
+            })
+        } else {
+            let tries = if bend.is_some() { 4 } else { 1 };
+            (0..tries)
+                .map(|k| on_chord + (x - on_chord) * 0.5f64.powi(k))
+                .find(|&y| {
+                    remesh::split_cut_edges(
+                        report,
+                        &mut self.mesh,
+                        &quad,
+                        dilated(y),
+                        y.extend(0.0),
+                    )
+                    .is_some()
+                })
+        };
+        let Some(y) = split else {
             return false;
-        }
+        };
+        x = y;
         if let Phase::Incising { path, .. } = &mut self.scalpels[self.cur].phase {
             let mut rest = vec![x];
             rest.extend_from_slice(&path[seg + 1..]);
@@ -997,12 +1056,23 @@ impl DelaunayCutter {
 
     /// Figure 5.7: exit prediction, dissection and contraction.
     fn predict_exit(&mut self, report: &mut StepReport, a: VertexId, dir: DVec2) {
+        let reach = self.params.eps_exit * self.scale_at(a);
+        self.predict_exit_within(report, a, dir, reach);
+    }
+
+    /// [`Self::predict_exit`] with the extrapolation reaching `reach`.
+    fn predict_exit_within(
+        &mut self,
+        report: &mut StepReport,
+        a: VertexId,
+        dir: DVec2,
+        reach: f64,
+    ) {
         let d = dir.normalize_or_zero();
         if d == DVec2::ZERO {
             return;
         }
         let pa = self.pos2(a);
-        let reach = self.params.eps_exit * self.scale_at(a);
         let ray_end = pa + d * reach;
         let Some((l, y)) = remesh::exit_crossing(
             &self.mesh,
@@ -1208,6 +1278,8 @@ impl DelaunayCutter {
                 } else if self.enter(&mut report, h, x) {
                     self.drive(&mut report, p, dir);
                 }
+            } else if self.resumes_inside(p) && self.puncture(&mut report, p) {
+                self.drive(&mut report, p, dir);
             }
         } else {
             self.drive(&mut report, p, dir);

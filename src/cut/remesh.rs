@@ -448,6 +448,92 @@ pub(crate) fn cut_quad(mesh: &SurfaceMesh, a: VertexId) -> Option<CutQuad> {
     })
 }
 
+/// Ours (issue 28): no triangle at the active node is made thinner than
+/// this many degrees by its move where no flip can mend it
+/// ([`move_keeps_shape`]).
+pub(crate) const MOVE_FLOOR_DEG: f64 = 5.0;
+
+/// Ours (issue 28): whether moving the active node `a` to `to` keeps every
+/// triangle at it that would fall below [`MOVE_FLOOR_DEG`] (and get thinner
+/// than it is) mendable by a flip of the edge opposite its largest angle: an
+/// interior edge, not locked. A triangle flattened against the boundary
+/// (or against a cut edge, or a locked one) stays flat after the remeshing,
+/// so such a move is halved by the step-size control, as an inverting one
+/// is (and the exit through that boundary is looked for farther ahead).
+pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bool {
+    let min_deg = |t: [f64; 3]| t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
+    let from = mesh.position(a);
+    mesh.outgoing(a).all(|h| {
+        if mesh.face(h).is_none() {
+            return true;
+        }
+        let (pb, pc) = (
+            mesh.position(mesh.target(h)),
+            mesh.position(mesh.target(mesh.next(h))),
+        );
+        let new = geom::triangle_angles(to, pb, pc);
+        let new_min = min_deg(new);
+        if new_min >= MOVE_FLOOR_DEG || new_min >= min_deg(geom::triangle_angles(from, pb, pc)) {
+            return true;
+        }
+        // The edge opposite the largest angle: at `a` it is b–c, else a spoke.
+        let k = (0..3)
+            .max_by(|&i, &j| new[i].total_cmp(&new[j]))
+            .unwrap_or(0);
+        let e = match k {
+            0 => mesh.next(h).edge(),
+            1 => mesh.prev(h).edge(),
+            _ => h.edge(),
+        };
+        !mesh.is_boundary_edge(e) && !mesh.is_locked(e)
+    })
+}
+
+/// No incision split is made whose smallest angle would be below this many
+/// degrees ([`shapely_split`]).
+pub(crate) const SPLIT_FLOOR_DEG: f64 = 5.0;
+
+/// The smallest angle, in degrees, of the four triangles that an incision
+/// split with nodes at `x1` (in the cut edge to c1) and `x2` (to c2) makes
+/// of the two triangles on the cut edges at `a`, before any flip.
+pub(crate) fn split_min_angle_deg(
+    mesh: &SurfaceMesh,
+    quad: &CutQuad,
+    a: VertexId,
+    [x1, x2]: [DVec3; 2],
+) -> f64 {
+    let p = |v: VertexId| mesh.position(v);
+    let (pa, c1, c2, o1, o2) = (p(a), p(quad.c1), p(quad.c2), p(quad.o1), p(quad.o2));
+    [[pa, x1, o1], [x1, c1, o1], [pa, x2, o2], [x2, c2, o2]]
+        .into_iter()
+        .flat_map(|[u, v, w]| geom::triangle_angles(u, v, w))
+        .fold(f64::INFINITY, f64::min)
+        .to_degrees()
+}
+
+/// Ours (issue 28): the first of `candidates` for an incision split (each a
+/// point and its two dilated nodes, the path's point first) that the mesh
+/// allows and whose four triangles keep [`SPLIT_FLOOR_DEG`]. A jittery path
+/// crosses the line of the opposite nodes close to an end of the cut edges,
+/// where the paper's split point leaves a sliver; with no candidate the
+/// split waits for the next step, when the active node has moved on and the
+/// quadrilateral is another.
+pub(crate) fn shapely_split<P: Copy>(
+    mesh: &SurfaceMesh,
+    quad: &CutQuad,
+    a: VertexId,
+    candidates: impl IntoIterator<Item = (P, [DVec3; 2])>,
+) -> Option<P> {
+    candidates
+        .into_iter()
+        .find(|&(_, nodes)| {
+            mesh.can_split_edge(quad.bi.edge(), nodes[0]).is_ok()
+                && mesh.can_split_edge(quad.bo.edge(), nodes[1]).is_ok()
+                && split_min_angle_deg(mesh, quad, a, nodes) >= SPLIT_FLOOR_DEG
+        })
+        .map(|(y, _)| y)
+}
+
 /// Figure 5.5: inserts the nodes c1′ at `x1` in the cut edge `bi` and c2′ at
 /// `x2` in `bo` (the split point `at`, dilated to either side), reporting
 /// the split; `None` (nothing changed) when a split would invert a triangle.

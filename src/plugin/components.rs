@@ -96,6 +96,9 @@ pub struct CuttableSurface {
     /// cut edges asks for an incision split (`None`: at the Delaunay test,
     /// as in the paper).
     pub split_angle_deg: Option<f64>,
+    /// The guards for unsteady input (`CutParams::guards`; off in the
+    /// paper's method).
+    pub guards: bool,
     /// About how many triangles each rendered chunk holds (0: one mesh,
     /// never split). A surface of more than twice this many triangles is
     /// drawn as spatial tiles, each its own `Mesh` asset on a child entity
@@ -131,6 +134,7 @@ impl CuttableSurface {
             bend_tolerance: params.bend_tolerance,
             boundary_slide: params.boundary_slide,
             split_angle_deg: params.split_angle_deg,
+            guards: params.guards,
             chunk_triangles: super::mirror::CHUNK_TRIANGLES,
         }
     }
@@ -155,6 +159,7 @@ impl CuttableSurface {
             bend_tolerance: self.bend_tolerance,
             boundary_slide: self.boundary_slide,
             split_angle_deg: self.split_angle_deg,
+            guards: self.guards,
         }
     }
 }
