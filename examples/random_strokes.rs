@@ -18,12 +18,16 @@
 //! cargo run --release --example random_strokes -- --grid 19
 //! cargo run --release --example random_strokes -- --random 400
 //! cargo run --release --example random_strokes -- --bell 22 --lean 60
+//! cargo run --release --example random_strokes -- --grid 19 --shaky 0.33
 //! ```
 //!
 //! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
 //! parameter (a fraction of h̄) on whichever method is asked for; `--lean
 //! DEG` leans the blade across its stroke by that much from upright (on the
-//! bell; the plane's strokes are the blade's head's path).
+//! bell; the plane's strokes are the blade's head's path); `--shaky J` makes
+//! each stroke an unsteady hand's (issue 28): sampled every h̄/12 and each
+//! sample moved by up to J h̄ along and across the stroke, so that it often
+//! goes back (J from 0.1 to 0.33 is a trembling to a shaky hand).
 
 use bevy_incision::cut::trajectory::Trajectory;
 use bevy_incision::cut::{
@@ -34,7 +38,7 @@ use bevy_incision::mesh::metrics;
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG] [--shaky J]";
 
 fn main() -> ExitCode {
     match run() {
@@ -50,6 +54,7 @@ fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
     let (mut planar, mut random_mesh) = (false, false);
     let mut lean = 0.0f64;
+    let mut shaky: Option<f64> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
@@ -79,6 +84,15 @@ fn run() -> Result<(), String> {
                 }
                 lean = d;
             }
+            "--shaky" => {
+                let j: f64 = value("a fraction of h")?
+                    .parse()
+                    .map_err(|e| format!("--shaky: {e}"))?;
+                if !(j.is_finite() && (0.0..=2.0).contains(&j)) {
+                    return Err(format!("--shaky {j}: expected a fraction of h from 0 to 2"));
+                }
+                shaky = Some(j);
+            }
             "--flip-deviation" => {
                 let f: f64 = value("a fraction of h")?
                     .parse()
@@ -104,12 +118,24 @@ fn run() -> Result<(), String> {
     if let Some(f) = flip {
         params.flip_deviation = f;
     }
+    // h̄ in the strokes' coordinates ([-1, 1]² onto the mesh), for --shaky.
+    let h_stroke = if random_mesh {
+        2.0 * metrics::mean_edge_length(&random(n, seed))
+    } else if planar {
+        metrics::mean_edge_length(&grid(n, n)) * 2.0 / n as f64
+    } else {
+        metrics::mean_edge_length(&bell(n))
+    };
     let mut rng = SplitMix64(seed);
     let mut rows: Vec<ReplayStats> = Vec::new();
     // Each cut mesh's own smallest angle before the cut.
     let mut own: Vec<f64> = Vec::new();
     for k in 0..strokes {
         let stroke = wavy_stroke(&mut rng, lean);
+        let stroke = match shaky {
+            Some(j) => shake(&mut rng, &stroke, h_stroke, j),
+            None => stroke,
+        };
         let own_min;
         let s = if planar {
             // [-1, 1]² onto the grid's [0, N]² (the random mesh's [0, 1]²).
@@ -148,7 +174,7 @@ fn run() -> Result<(), String> {
     let share = |f: &dyn Fn(&ReplayStats) -> bool| rows.iter().filter(|r| f(r)).count() as f64 / m;
     let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
     println!(
-        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}}}",
+        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"shaky\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"share_hausdorff_half\": {:.2}, \"max_hausdorff_over_h\": {:.3}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}}}",
         if random_mesh {
             format!("random:{n}")
         } else if planar {
@@ -158,6 +184,7 @@ fn run() -> Result<(), String> {
         },
         if paper { "paper" } else { "ours" },
         params.flip_deviation,
+        shaky.unwrap_or(0.0),
         rows.len(),
         mean(&|r| away(r).0),
         worst,
@@ -165,6 +192,10 @@ fn run() -> Result<(), String> {
         share(&|r| away(r).0 >= 20.0),
         share(&|r| away(r).1 <= 130.0),
         share(&|r| r.hausdorff_over_h.is_some_and(|h| h <= 0.25)),
+        share(&|r| r.hausdorff_over_h.is_some_and(|h| h <= 0.5)),
+        rows.iter()
+            .map(|r| r.hausdorff_over_h.unwrap_or(0.0))
+            .fold(0.0, f64::max),
         mean(&|r| r.hausdorff_over_h.unwrap_or(0.0)),
         mean(&|r| r.end_triangles as f64 - r.start_triangles as f64),
         rows.iter()
@@ -203,4 +234,30 @@ fn wavy_stroke(rng: &mut SplitMix64, lean: f64) -> Vec<(DVec3, DVec3)> {
             )
         })
         .collect()
+}
+
+/// An unsteady hand's version of `stroke` (`--shaky`): its heads' path
+/// sampled every `h`/12, each sample moved by up to `j h` along and across
+/// the path (uniformly), the blade kept as it leans.
+fn shake(rng: &mut SplitMix64, stroke: &[(DVec3, DVec3)], h: f64, j: f64) -> Vec<(DVec3, DVec3)> {
+    let step = h / 12.0;
+    let mut out = Vec::new();
+    for w in stroke.windows(2) {
+        let (a, b) = (w[0].0, w[1].0);
+        let lean = w[0].1 - w[0].0;
+        let d = (b - a).truncate();
+        let along = d.normalize_or_zero();
+        let across = along.perp();
+        let n = (d.length() / step).ceil().max(1.0) as usize;
+        for i in 0..n {
+            let (u, v) = (rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+            let moved = (along * u + across * v) * (2.0 * j * h);
+            let head = a.lerp(b, i as f64 / n as f64) + moved.extend(0.0);
+            out.push((head, head + lean));
+        }
+    }
+    if let Some(&last) = stroke.last() {
+        out.push(last);
+    }
+    out
 }

@@ -807,3 +807,52 @@ fn incisions_a_grazing_blade_ends_by_annihilation_keep_to_the_surface() {
         s.max_surface_deviation_over_h
     );
 }
+
+/// Issue 28's shaky hand with a blade: a vertical blade across `bell:22`
+/// (from (-1.3, 0.1) to (1.3, 0.25)), sampled every h̄/12 and each sample
+/// moved by up to `jitter` h̄ along and across the stroke (seed `seed`).
+fn shaky_blade(seed: u64, jitter: f64, h: f64) -> Vec<Blade> {
+    let mut rng = SplitMix64(seed);
+    let (a, b) = (DVec2::new(-1.3, 0.1), DVec2::new(1.3, 0.25));
+    let n = ((b - a).length() / (h / 12.0)) as usize;
+    let (along, across) = ((b - a).normalize(), (b - a).normalize().perp());
+    (0..=n)
+        .map(|i| {
+            let (u, v) = (rng.next_f64() - 0.5, rng.next_f64() - 0.5);
+            let p = a.lerp(b, i as f64 / n as f64) + (along * u + across * v) * (2.0 * jitter * h);
+            Blade::new(p.extend(2.0), p.extend(-0.5))
+        })
+        .collect()
+}
+
+/// A blade back in its own slit behind the tip (`CutParams::guards`) leaves
+/// the tip where it is, rather than dragging it back along its own cut: on
+/// six shaky blades the cut strays at most 0.16 h̄ from the skin before
+/// cutting, against 0.24 h̄ without the guards (measured; seed by seed it
+/// varies both ways).
+#[test]
+fn a_shaky_blade_waits_in_its_own_slit_and_keeps_to_the_skin() {
+    let original = generate::bell(22);
+    let h = metrics::mean_edge_length(&original);
+    let unguarded = CutParams {
+        guards: false,
+        ..CutParams::default()
+    };
+    let (mut worst, mut worst_unguarded) = (0.0f64, 0.0f64);
+    let mut held = 0;
+    for seed in 1..=6u64 {
+        let stroke = shaky_blade(seed, 0.33, h);
+        let mut c = SurfaceCutter::new(original.clone(), CutParams::default());
+        let run = play(&mut c, std::slice::from_ref(&stroke));
+        held += run.count(|e| matches!(e, CutEvent::InSlit));
+        worst = worst.max(deviation_over_h(&original, &c));
+        let mut u = SurfaceCutter::new(original.clone(), unguarded);
+        play(&mut u, &[stroke]);
+        worst_unguarded = worst_unguarded.max(deviation_over_h(&original, &u));
+    }
+    assert!(held > 0);
+    assert!(
+        worst < worst_unguarded,
+        "{worst} h against {worst_unguarded} h"
+    );
+}

@@ -62,11 +62,6 @@ struct BendBound {
     bound: f64,
 }
 
-/// How near its incision, in local edge lengths, a scalpel behind the tip is
-/// in its own slit ([`DelaunayCutter::in_own_slit`]): its cut goes on from the
-/// tip when it comes forward again, rather than the tip being dragged back.
-const SLIT_REACH: f64 = 0.5;
-
 /// How far ahead, in local edge lengths, an exit is looked for when the
 /// active node is held off the boundary ([`remesh::move_keeps_shape`]).
 const BLOCKED_EXIT_REACH: f64 = 1.0;
@@ -74,10 +69,6 @@ const BLOCKED_EXIT_REACH: f64 = 1.0;
 /// How many of the latest incisions a scalpel inside the mesh may be in the
 /// slit of ([`DelaunayCutter::resumes_inside`]).
 const SLIT_RECORDS: usize = 8;
-
-/// How many of the incision's last nodes the slit test looks at: the slit
-/// near the tip, at a cost that does not grow with the incision.
-const SLIT_POINTS: usize = 32;
 
 /// The longest path whose every point the bend test measures to renew its
 /// bound; past it the test measures its probes each step, as without one.
@@ -726,12 +717,12 @@ impl DelaunayCutter {
     /// incision of its own, at `p` inside the mesh, goes on cutting there
     /// with a puncture: its last exit's forbidden edges are cleared (it has
     /// left where the exit was predicted) and `p` is farther than
-    /// [`SLIT_REACH`] h̄ from the latest incisions (not in a slit).
+    /// [`remesh::SLIT_REACH`] h̄ from the latest incisions (not in a slit).
     fn resumes_inside(&mut self, p: DVec2) -> bool {
         if !self.params.guards || !self.st().forbidden.is_empty() || self.st().record.is_none() {
             return false;
         }
-        let reach = SLIT_REACH * self.h_mean;
+        let reach = remesh::SLIT_REACH * self.h_mean;
         let p3 = p.extend(0.0);
         let near =
             self.incisions
@@ -748,31 +739,20 @@ impl DelaunayCutter {
     /// Whether the scalpel at `p` is back in the incision whose tip is the
     /// active node `a`: behind the tip (against the incision's direction
     /// there, the cut edges' far ends to `a`) and within
-    /// [`SLIT_REACH`] local edge lengths of the realized incision.
+    /// [`remesh::SLIT_REACH`] local edge lengths of the realized incision.
     fn in_own_slit(&self, a: VertexId, p: DVec2) -> bool {
-        if !matches!(self.st().phase, Phase::Incising { .. }) {
-            return false;
-        }
-        let Some(quad) = remesh::cut_quad(&self.mesh, a) else {
+        let (Phase::Incising { .. }, Some(k)) = (&self.st().phase, self.st().record) else {
             return false;
         };
-        let pa = self.pos2(a);
-        let c = (self.pos2(quad.c1) + self.pos2(quad.c2)) * 0.5;
-        if (p - pa).dot(pa - c) >= 0.0 {
-            return false;
-        }
-        let reach = SLIT_REACH * self.scale_at(a);
-        let Some(k) = self.st().record else {
-            return false;
-        };
-        let realized = &self.incisions[k].realized;
-        let from = realized.len().saturating_sub(SLIT_POINTS);
-        let tail = realized[from..]
-            .iter()
-            .map(|x| x.truncate())
-            .chain([c, pa])
-            .collect::<Vec<_>>();
-        tail.windows(2).any(|w| from_chord(p, w[0], w[1]) <= reach)
+        let reach = remesh::SLIT_REACH * self.scale_at(a);
+        remesh::in_own_slit(
+            &self.mesh,
+            a,
+            &self.incisions[k].realized,
+            p.extend(0.0),
+            reach,
+            0.0,
+        )
     }
 
     /// When the move toward `p` is blocked, clears the way (see

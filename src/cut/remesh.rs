@@ -489,6 +489,46 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
     })
 }
 
+// ----- the blade in its slit (ours, issue 28) ---------------------------------
+
+/// How near its incision, in local edge lengths, a scalpel behind the tip is
+/// in its own slit ([`in_own_slit`]).
+pub(crate) const SLIT_REACH: f64 = 0.5;
+
+/// How many of the incision's last nodes the slit test looks at: the slit
+/// near the tip, at a cost that does not grow with the incision.
+const SLIT_POINTS: usize = 32;
+
+/// Whether a scalpel at `p` is back in the incision whose tip is the active
+/// node `a` and whose realized points are `realized`: more than `behind`
+/// behind the tip (against the incision's direction there, from the far
+/// ends of the cut edges to `a`) and within `reach` of the incision near the
+/// tip. Then the
+/// tip waits, and the incision goes on from it when the scalpel comes
+/// forward again, rather than the tip being dragged back into its own cut
+/// and exiting there (a shaky hand, a stroke gone back over the cut).
+pub(crate) fn in_own_slit(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    realized: &[DVec3],
+    p: DVec3,
+    reach: f64,
+    behind: f64,
+) -> bool {
+    let Some(quad) = cut_quad(mesh, a) else {
+        return false;
+    };
+    let pa = mesh.position(a);
+    let c = (mesh.position(quad.c1) + mesh.position(quad.c2)) * 0.5;
+    if (p - pa).dot((pa - c).normalize_or_zero()) >= -behind {
+        return false;
+    }
+    let from = realized.len().saturating_sub(SLIT_POINTS);
+    let tail: Vec<DVec3> = realized[from..].iter().copied().chain([c, pa]).collect();
+    tail.windows(2)
+        .any(|w| geom::point_segment_distance(p, w[0], w[1]).0 <= reach)
+}
+
 /// No incision split is made whose smallest angle would be below this many
 /// degrees ([`shapely_split`]).
 pub(crate) const SPLIT_FLOOR_DEG: f64 = 5.0;

@@ -18,6 +18,13 @@ use glam::DVec3;
 /// stall: the tilted blade's smallest angle fell from 22.0° to 20.2°.)
 const PINNED_BACK_DEG: f64 = 6.0;
 
+/// How far behind the tip, in local edge lengths, the blade must meet the
+/// surface to be in its own slit ([`SurfaceCutter::blade_in_own_slit`]): a
+/// tilted blade's meeting point wanders a little about the tip as it moves
+/// on (at 0.05 or 0.1 the tilted blade of the README kept 19.9° rather than
+/// 20.6°; at 0.2 every paper_figures line is as without the slit).
+const SLIT_BEHIND: f64 = 0.2;
+
 /// Where the blade meets the surface around the active node.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Target {
@@ -35,7 +42,12 @@ impl SurfaceCutter {
         if self.branch(report, a, to) {
             return;
         }
-        let Some(target) = self.blade_meets_surface(a, to) else {
+        let target = self.blade_meets_surface(a, to);
+        if self.blade_in_own_slit(a, to, target) {
+            report.push(CutEvent::InSlit);
+            return;
+        }
+        let Some(target) = target else {
             report.push(CutEvent::Withdrawn);
             self.end_contact(report);
             return;
@@ -75,6 +87,33 @@ impl SurfaceCutter {
         }
         if let Some(a) = self.cur_active() {
             self.remesh(report, a, dir);
+        }
+    }
+
+    /// With [`CutParams::guards`](crate::cut::CutParams::guards): whether the
+    /// blade `to` is back in the incision whose tip is `a`
+    /// ([`remesh::in_own_slit`]): where it meets the active triangles
+    /// (`target`), or, meeting none of them, where it goes through the mesh
+    /// beside the cut. Then the tip waits for it, rather than being dragged
+    /// back along its own cut or the incision being withdrawn.
+    fn blade_in_own_slit(&mut self, a: VertexId, to: Blade, target: Option<Target>) -> bool {
+        if !self.params.guards || !matches!(self.inc().phase, SurfacePhase::Incising { .. }) {
+            return false;
+        }
+        let reach = remesh::SLIT_REACH * self.scale_at(a);
+        let behind = SLIT_BEHIND * self.scale_at(a);
+        let realized = &self.incisions[self.inc().id.index()].realized;
+        match target {
+            Some(t) => remesh::in_own_slit(&self.mesh, a, realized, t.at, reach, behind),
+            None => {
+                let realized = realized.clone();
+                self.blade_through(to).iter().any(|(c, _)| match c {
+                    super::blade::Contact::Tip { at, .. } => {
+                        remesh::in_own_slit(&self.mesh, a, &realized, *at, reach, behind)
+                    }
+                    _ => false,
+                })
+            }
         }
     }
 
