@@ -27,7 +27,11 @@
 //! 1). The last line is JSON: steps, strokes, incisions, panics, invalid
 //! meshes, degenerate triangles, the smallest angle seen (in all, and with
 //! each cutter and method: the subdivision baseline makes slivers by design)
-//! and the slowest step.
+//! and the slowest step. It also counts, with each cutter (not the plugin),
+//! the steps that broke issue 28's per-step bound
+//! (`metrics::first_quality_breach`: a triangle the step made or changed
+//! under 5° or over 170°, or worse than the mesh's own), and prints the first
+//! of them; that is reported, not yet a failure.
 
 use bevy::asset::AssetPlugin;
 use bevy::mesh::MeshPlugin;
@@ -38,7 +42,7 @@ use bevy_incision::cut::{
 };
 use bevy_incision::geom::DEGENERATE_ANGLE_DEG;
 use bevy_incision::mesh::generate::{SplitMix64, bell, folded_sheet, grid, random, saddle};
-use bevy_incision::mesh::{SurfaceMesh, io, metrics};
+use bevy_incision::mesh::{FaceId, SurfaceMesh, io, metrics};
 use bevy_incision::plugin::convert::bevy_mesh_from_surface;
 use bevy_incision::prelude::*;
 use glam::{DVec2, DVec3};
@@ -61,6 +65,10 @@ struct Tally {
     worst: Duration,
     /// The slowest step with each cutter and method, and where it was.
     worst_by: std::collections::BTreeMap<&'static str, (Duration, String)>,
+    /// With each cutter and method, how many steps broke issue 28's
+    /// per-step bound (a triangle the step made or changed under 5° or over
+    /// 170°, or worse than the mesh's own), and the first of them.
+    breaches_by: std::collections::BTreeMap<&'static str, (u64, String)>,
     failures: Vec<String>,
 }
 
@@ -90,6 +98,17 @@ impl Tally {
         if a < DEGENERATE_ANGLE_DEG {
             self.degenerate += 1;
             self.fail(format!("{}: a degenerate triangle ({a}°)", what()));
+        }
+    }
+
+    /// Counts a step whose changed triangles broke the per-step bound.
+    fn breach(&mut self, breach: Option<metrics::QualityBreach>, what: &dyn Fn() -> String) {
+        if let Some(b) = breach {
+            let by = self.breaches_by.entry(self.kind).or_default();
+            if by.0 == 0 {
+                by.1 = format!("{}: {b}", what());
+            }
+            by.0 += 1;
         }
     }
 
@@ -225,6 +244,7 @@ fn planar_round(rng: &mut SplitMix64, tally: &mut Tally, seed: u64, budget: u64)
             c.lift_scalpel(id);
         },
         |c| c.mesh(),
+        |c| c.take_mirror_changes(),
         &|step| format!("seed {seed}, planar step {step}"),
     );
     tally.incisions += cutter.incisions().len() as u64;
@@ -243,8 +263,17 @@ fn drive<C: ?Sized, S>(
     mv: impl Fn(&mut C, ScalpelId, S),
     lift: impl Fn(&mut C, ScalpelId),
     mesh: impl Fn(&C) -> &SurfaceMesh,
+    changed: impl Fn(&mut C) -> Vec<FaceId>,
     what: &dyn Fn(u64) -> String,
 ) {
+    let bound = {
+        let own = metrics::quality(mesh(cutter));
+        (
+            own.min_angle_deg.min(metrics::STEP_MIN_ANGLE_DEG),
+            own.max_angle_deg.max(metrics::STEP_MAX_ANGLE_DEG),
+        )
+    };
+    changed(cutter);
     let scalpels = 1 + rng.next_u64() % 3;
     let mut strokes: Vec<std::collections::VecDeque<S>> =
         (0..scalpels).map(|_| new_stroke(rng).into()).collect();
@@ -263,6 +292,9 @@ fn drive<C: ?Sized, S>(
                 }
             }
             tally.check(mesh(cutter), t0.elapsed(), &|| what(step));
+            let faces = changed(cutter);
+            let breach = metrics::first_quality_breach(mesh(cutter), faces, bound.0, bound.1);
+            tally.breach(breach, &|| what(step));
         }
     }
 }
@@ -364,6 +396,7 @@ fn blade_round(
             c.lift_scalpel(id);
         },
         |c| c.mesh(),
+        |c| c.take_mirror_changes(),
         &|step| format!("seed {seed}, blade step {step}"),
     );
     tally.incisions += cutter.incisions().len() as u64;
@@ -558,6 +591,9 @@ fn main() {
     for (k, (a, at)) in &tally.min_angle_by {
         eprintln!("fuzz: {k}: smallest angle {a:.4}° at {at}");
     }
+    for (k, (n, at)) in &tally.breaches_by {
+        eprintln!("fuzz: {k}: {n} steps broke the per-step bound, the first at {at}");
+    }
     for (k, (took, at)) in &tally.worst_by {
         eprintln!(
             "fuzz: {k}: slowest step {:.0} µs at {at}",
@@ -565,7 +601,7 @@ fn main() {
         );
     }
     println!(
-        "{{\"steps\": {}, \"strokes\": {}, \"incisions\": {}, \"panics\": {}, \"invalid\": {}, \"degenerate\": {}, \"min_angle_deg\": {:.4}, \"min_angle_by_cutter_deg\": {{{}}}, \"worst_step_us\": {:.0}, \"seconds\": {:.1}, \"seed\": {seed}}}",
+        "{{\"steps\": {}, \"strokes\": {}, \"incisions\": {}, \"panics\": {}, \"invalid\": {}, \"degenerate\": {}, \"min_angle_deg\": {:.4}, \"min_angle_by_cutter_deg\": {{{}}}, \"steps_past_step_bound_by_cutter\": {{{}}}, \"worst_step_us\": {:.0}, \"seconds\": {:.1}, \"seed\": {seed}}}",
         tally.steps,
         tally.strokes,
         tally.incisions,
@@ -577,6 +613,12 @@ fn main() {
             .min_angle_by
             .iter()
             .map(|(k, (a, _))| format!("\"{k}\": {a:.4}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        tally
+            .breaches_by
+            .iter()
+            .map(|(k, (n, _))| format!("\"{k}\": {n}"))
             .collect::<Vec<_>>()
             .join(", "),
         tally.worst.as_secs_f64() * 1e6,

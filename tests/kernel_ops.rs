@@ -525,3 +525,55 @@ fn freed_slots_are_reused() {
     assert_eq!(w, v);
     assert_eq!(m.vertex_capacity(), cap);
 }
+
+/// Issue 28's per-step check: `metrics::first_quality_breach` finds, among
+/// the faces a change made, the one that breaks the bound, and nothing on a
+/// mesh that keeps it.
+#[test]
+fn the_per_step_quality_check_names_the_triangle_that_breaks_the_bound() {
+    use bevy_incision::mesh::metrics::{
+        STEP_MAX_ANGLE_DEG, STEP_MIN_ANGLE_DEG, first_quality_breach,
+    };
+    let mut m = bevy_incision::mesh::generate::grid(4, 4);
+    let all: Vec<_> = m.faces().collect();
+    assert_eq!(
+        first_quality_breach(
+            &m,
+            all.iter().copied(),
+            STEP_MIN_ANGLE_DEG,
+            STEP_MAX_ANGLE_DEG
+        ),
+        None
+    );
+    // Node (1, 1) moved to (1, 0.02), next to the bottom side: the
+    // triangles it shares with that side go nearly flat.
+    let v = m
+        .vertices()
+        .find(|&v| m.position(v) == glam::DVec3::new(1.0, 1.0, 0.0))
+        .unwrap();
+    let star: Vec<_> = m.outgoing(v).filter_map(|h| m.face(h)).collect();
+    m.set_position(v, glam::DVec3::new(1.0, 0.02, 0.0));
+    let b = first_quality_breach(
+        &m,
+        star.iter().copied(),
+        STEP_MIN_ANGLE_DEG,
+        STEP_MAX_ANGLE_DEG,
+    )
+    .expect("a flat triangle at the moved node");
+    assert!(star.contains(&b.face));
+    assert!(b.min_angle_deg < STEP_MIN_ANGLE_DEG || b.max_angle_deg > STEP_MAX_ANGLE_DEG);
+    // A looser bound lets it pass; faces elsewhere are not looked at.
+    assert_eq!(
+        first_quality_breach(&m, star.iter().copied(), 0.0, 180.0),
+        None
+    );
+    let far: Vec<_> = all.into_iter().filter(|f| !star.contains(f)).collect();
+    let far_ok = far
+        .iter()
+        .all(|&f| m.face_vertices(f).iter().all(|&u| u != v));
+    assert!(far_ok);
+    assert_eq!(
+        first_quality_breach(&m, far, STEP_MIN_ANGLE_DEG, STEP_MAX_ANGLE_DEG),
+        None
+    );
+}

@@ -43,6 +43,64 @@ pub fn quality(mesh: &SurfaceMesh) -> MeshQuality {
     }
 }
 
+/// The per-step quality bound of issue 28: every triangle a cutter step
+/// made or changed keeps its smallest angle at least this many degrees…
+pub const STEP_MIN_ANGLE_DEG: f64 = 5.0;
+
+/// …and its largest at most this many (unless the mesh had a worse triangle
+/// before: see [`first_quality_breach`]).
+pub const STEP_MAX_ANGLE_DEG: f64 = 170.0;
+
+/// A triangle that breaks a quality bound ([`first_quality_breach`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QualityBreach {
+    /// The triangle.
+    pub face: super::FaceId,
+    /// Its smallest angle, in degrees.
+    pub min_angle_deg: f64,
+    /// Its largest angle, in degrees.
+    pub max_angle_deg: f64,
+}
+
+impl std::fmt::Display for QualityBreach {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "triangle {:?} has angles {:.4}° to {:.4}°",
+            self.face, self.min_angle_deg, self.max_angle_deg
+        )
+    }
+}
+
+/// The first live triangle among `faces` (those a step made or changed, as
+/// a cutter's change log gives them: `Cutter::take_mirror_changes`) whose
+/// smallest angle is below `min_deg` or whose largest is above `max_deg`:
+/// the check beside [`SurfaceMesh::validate`] of issue 28's per-step bound
+/// ([`STEP_MIN_ANGLE_DEG`], [`STEP_MAX_ANGLE_DEG`]; a mesh that had worse
+/// triangles before is held to those: pass its own smallest and largest
+/// angle where they are worse). `None` when every one keeps the bound.
+pub fn first_quality_breach(
+    mesh: &SurfaceMesh,
+    faces: impl IntoIterator<Item = super::FaceId>,
+    min_deg: f64,
+    max_deg: f64,
+) -> Option<QualityBreach> {
+    faces
+        .into_iter()
+        .filter(|&f| mesh.is_face_alive(f))
+        .find_map(|f| {
+            let [a, b, c] = mesh.face_positions(f);
+            let t = crate::geom::triangle_angles(a, b, c);
+            let lo = t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
+            let hi = t.iter().copied().fold(0.0, f64::max).to_degrees();
+            (lo < min_deg || hi > max_deg).then_some(QualityBreach {
+                face: f,
+                min_angle_deg: lo,
+                max_angle_deg: hi,
+            })
+        })
+}
+
 /// The smallest and largest angle, in degrees, of the triangles of `after`
 /// that `before` does not have (the same three corner positions, in any
 /// order): what a cut created or changed. `None` when there are none.
