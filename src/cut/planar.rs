@@ -506,12 +506,9 @@ impl DelaunayCutter {
             }
             self.mesh.split_edge(h.edge(), x)
         };
-        let Some(ea) = self.mesh.find_halfedge(e, a) else {
-            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        if !remesh::constrain_entry_edge(report, &mut self.mesh, e, a) {
             return;
-        };
-        self.mesh.lock_edge(ea.edge());
-        report.push(CutEvent::EntryFixUp { nodes: [e, e] });
+        }
         if let Phase::Puncture { entry_node, .. } = &mut self.st_mut().phase {
             *entry_node = Some(e);
         }
@@ -567,26 +564,9 @@ impl DelaunayCutter {
             .chain(path.get(seg + 1..).unwrap_or(&[]).iter().copied())
             .collect();
         let x3 = x.extend(0.0);
-        if self.mesh.can_split_edge(ha.edge(), x3).is_err() {
+        if remesh::open_puncture(report, &mut self.mesh, e, a, x3, |_, _| {}).is_none() {
             return;
         }
-        let m = self.mesh.split_edge(ha.edge(), x3);
-        let (Some(em), Some(ma)) = (self.mesh.find_halfedge(e, m), self.mesh.find_halfedge(m, a))
-        else {
-            return;
-        };
-        let cut = [em.edge(), ma.edge()];
-        if self.mesh.can_dissect_path(&cut).is_err() {
-            return;
-        }
-        let opened = self.mesh.dissect_path(&cut);
-        report.push(CutEvent::IncisionSplit {
-            nodes: [m, opened.duplicated.first().copied().unwrap_or(m)],
-            at: x3,
-        });
-        report.push(CutEvent::Dissected {
-            edges: opened.edges.iter().flatten().copied().collect(),
-        });
         let rec = self.record();
         rec.realized = vec![pe.extend(0.0), x3];
         self.st_mut().phase = Phase::Incising {
@@ -1093,13 +1073,7 @@ impl DelaunayCutter {
             Phase::Puncture {
                 active, entry_node, ..
             } => {
-                // Lifted before the puncture opened: the node stays where it
-                // was dragged, as a dent does, and its edge is free again.
-                if let Some(e) = entry_node
-                    && let Some(h) = self.mesh.find_halfedge(active, e)
-                {
-                    self.mesh.unlock_edge(h.edge());
-                }
+                remesh::free_entry_edge(&mut self.mesh, active, entry_node);
                 report.push(CutEvent::DentLeft { node: active });
                 let rec = self.record();
                 rec.finished = true;

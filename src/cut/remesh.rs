@@ -489,6 +489,70 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
     })
 }
 
+// ----- puncture (§5.3.2, the second case of Figure 5.12) -----------------------
+
+/// §5.3.2: the node `e` put at a puncture's entry point is joined to the
+/// active node `a` by a constrained (locked) edge until the first split
+/// opens it; reports the entry fix-up. Returns whether they are joined
+/// (else `FixUpDeferred` is reported).
+pub(crate) fn constrain_entry_edge(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    e: VertexId,
+    a: VertexId,
+) -> bool {
+    let Some(ea) = mesh.find_halfedge(e, a) else {
+        report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        return false;
+    };
+    mesh.lock_edge(ea.edge());
+    report.push(CutEvent::EntryFixUp { nodes: [e, e] });
+    true
+}
+
+/// §5.3.2: a puncture's constrained edge from the entry node `e` to the
+/// active node `a` becomes a real incision: a node is put on it at `x`
+/// (`placed` is called with it, before the cut copies it, for what the
+/// node carries), and the two halves are dissected. Returns the node, or
+/// `None` (nothing changed) when the edge cannot be split or the path cut
+/// there.
+pub(crate) fn open_puncture(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    e: VertexId,
+    a: VertexId,
+    x: DVec3,
+    placed: impl FnOnce(&mut SurfaceMesh, VertexId),
+) -> Option<VertexId> {
+    let ea = mesh.find_halfedge(e, a)?;
+    mesh.can_split_edge(ea.edge(), x).ok()?;
+    let m = mesh.split_edge(ea.edge(), x);
+    placed(mesh, m);
+    let (em, ma) = (mesh.find_halfedge(e, m)?, mesh.find_halfedge(m, a)?);
+    let cut = [em.edge(), ma.edge()];
+    mesh.can_dissect_path(&cut).ok()?;
+    let opened = mesh.dissect_path(&cut);
+    report.push(CutEvent::IncisionSplit {
+        nodes: [m, opened.duplicated.first().copied().unwrap_or(m)],
+        at: x,
+    });
+    report.push(CutEvent::Dissected {
+        edges: opened.edges.iter().flatten().copied().collect(),
+    });
+    Some(m)
+}
+
+/// A puncture that ends before it opened (the scalpel lifted or withdrawn):
+/// the active node `a` stays where it was dragged, as a dent does, and its
+/// constrained edge to the entry node, if there is one yet, is free again.
+pub(crate) fn free_entry_edge(mesh: &mut SurfaceMesh, a: VertexId, entry_node: Option<VertexId>) {
+    if let Some(e) = entry_node
+        && let Some(h) = mesh.find_halfedge(a, e)
+    {
+        mesh.unlock_edge(h.edge());
+    }
+}
+
 // ----- the blade in its slit (ours, issue 28) ---------------------------------
 
 /// How near its incision, in local edge lengths, a scalpel behind the tip is

@@ -466,12 +466,9 @@ impl SurfaceCutter {
             self.mesh.split_edge(h.edge(), y)
         };
         self.mesh.set_vertex_uv(e, entry.uv);
-        let Some(ea) = self.mesh.find_halfedge(e, a) else {
-            report.push(CutEvent::Refused(Refusal::FixUpDeferred));
+        if !remesh::constrain_entry_edge(report, &mut self.mesh, e, a) {
             return;
-        };
-        self.mesh.lock_edge(ea.edge());
-        report.push(CutEvent::EntryFixUp { nodes: [e, e] });
+        }
         if let SurfacePhase::Puncture { entry_node, .. } = &mut self.inc_mut().phase {
             *entry_node = Some(e);
         }

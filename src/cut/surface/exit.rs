@@ -56,11 +56,7 @@ impl SurfaceCutter {
             SurfacePhase::Puncture {
                 active, entry_node, ..
             } => {
-                if let Some(e) = entry_node
-                    && let Some(h) = self.mesh.find_halfedge(active, e)
-                {
-                    self.mesh.unlock_edge(h.edge());
-                }
+                remesh::free_entry_edge(&mut self.mesh, active, entry_node);
                 report.push(CutEvent::DentLeft { node: active });
                 self.record().finished = true;
                 report.push(CutEvent::Finished);

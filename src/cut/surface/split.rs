@@ -4,7 +4,7 @@
 use super::chart::TangentChart;
 use super::{PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::remesh::{self, Chart};
-use crate::cut::report::{CutEvent, StepReport};
+use crate::cut::report::StepReport;
 use crate::cut::segment_crossing;
 use crate::geom;
 use crate::mesh::VertexId;
@@ -68,27 +68,11 @@ impl SurfaceCutter {
         let rest: Vec<PathPoint> = std::iter::once(x)
             .chain(path.get(seg + 1..).unwrap_or(&[]).iter().copied())
             .collect();
-        if self.mesh.can_split_edge(ha.edge(), x.at).is_err() {
+        let uv = x.uv;
+        let placed = |mesh: &mut crate::mesh::SurfaceMesh, m| mesh.set_vertex_uv(m, uv);
+        if remesh::open_puncture(report, &mut self.mesh, e, a, x.at, placed).is_none() {
             return;
         }
-        let m = self.mesh.split_edge(ha.edge(), x.at);
-        self.mesh.set_vertex_uv(m, x.uv);
-        let (Some(em), Some(ma)) = (self.mesh.find_halfedge(e, m), self.mesh.find_halfedge(m, a))
-        else {
-            return;
-        };
-        let cut = [em.edge(), ma.edge()];
-        if self.mesh.can_dissect_path(&cut).is_err() {
-            return;
-        }
-        let opened = self.mesh.dissect_path(&cut);
-        report.push(CutEvent::IncisionSplit {
-            nodes: [m, opened.duplicated.first().copied().unwrap_or(m)],
-            at: x.at,
-        });
-        report.push(CutEvent::Dissected {
-            edges: opened.edges.iter().flatten().copied().collect(),
-        });
         let entry_at = pe.at;
         let rec = self.record();
         rec.realized = vec![entry_at, x.at];
