@@ -421,40 +421,12 @@ impl DelaunayCutter {
         }
         let x = p.extend(0.0);
         let eps = self.params.eps_entry * self.h_mean;
-        let snap = self
-            .mesh
-            .face_vertices(f)
-            .into_iter()
-            .filter(|&v| !self.mesh.is_boundary_vertex(v))
-            .map(|v| ((self.mesh.position(v) - x).length(), v))
-            .filter(|&(d, _)| d < eps)
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        let (node, snapped) = if let Some((_, v)) = snap {
-            if restrictions::node_touches_active(&self.mesh, v, &others) {
-                report.push(CutEvent::Refused(Refusal::AlreadyActive));
-                return false;
-            }
-            (v, true)
-        } else if w.iter().all(|&c| c > 1e-9) && self.mesh.can_insert_in_face(f, x).is_ok() {
-            (self.mesh.insert_in_face(f, x), false)
-        } else {
-            // On (or next to) an edge: split the edge opposite the smallest
-            // weight.
-            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
-            let h = self.mesh.face_halfedges(f)[(k + 1) % 3];
-            if self.mesh.is_boundary_edge(h.edge())
-                || self.mesh.can_split_edge(h.edge(), x).is_err()
-                || restrictions::edge_touches_active(&self.mesh, h.edge(), &others)
-            {
-                report.push(CutEvent::Refused(Refusal::EntryRejected));
-                return false;
-            }
-            (self.mesh.split_edge(h.edge(), x), false)
-        };
-        if self.mesh.is_boundary_vertex(node) {
-            report.push(CutEvent::Refused(Refusal::EntryRejected));
+        let snap = remesh::interior_node_within(&self.mesh, self.mesh.face_vertices(f), x, eps);
+        let Some((node, snapped)) =
+            remesh::puncture_node(report, &mut self.mesh, f, x, w, snap, &others)
+        else {
             return false;
-        }
+        };
         report.push(CutEvent::Entered {
             node,
             at: x,
@@ -702,18 +674,22 @@ impl DelaunayCutter {
         if !self.params.guards || !self.st().forbidden.is_empty() || self.st().record.is_none() {
             return false;
         }
+        // Inside the mesh first (a query of the entry index): a scalpel
+        // outside it asks nothing more.
+        if !self.index.contains(&mut self.mesh, p) {
+            return false;
+        }
         let reach = remesh::SLIT_REACH * self.h_mean;
         let p3 = p.extend(0.0);
-        let near =
-            self.incisions
-                .iter()
-                .rev()
-                .take(SLIT_RECORDS)
-                .any(|r| match r.realized.as_slice() {
-                    [q] => (*q - p3).length() <= reach,
-                    line => metrics::point_polyline_distance(p3, line) <= reach,
-                });
-        !near && self.index.contains(&mut self.mesh, p)
+        !self
+            .incisions
+            .iter()
+            .rev()
+            .take(SLIT_RECORDS)
+            .any(|r| match r.realized.as_slice() {
+                [q] => (*q - p3).length() <= reach,
+                line => metrics::point_polyline_distance(p3, line) <= reach,
+            })
     }
 
     /// Whether the scalpel at `p` is back in the incision whose tip is the

@@ -8,9 +8,10 @@
 //! mesh's own coordinates.
 
 use super::report::{CutEvent, Refusal, StepReport};
+use super::restrictions;
 use super::{CutParams, ThresholdScale, segment_crossing};
 use crate::geom::{self, orient2d};
-use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId};
+use crate::mesh::{EdgeId, FaceId, HalfEdgeId, SurfaceMesh, VertexId};
 use glam::{DVec2, DVec3};
 
 /// A 2D frame in which the planar rules are applied.
@@ -490,6 +491,66 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
 }
 
 // ----- puncture (§5.3.2, the second case of Figure 5.12) -----------------------
+
+/// The interior node among `nodes` nearest `x`, if it is within `eps` (an
+/// entry there takes it as the active node).
+pub(crate) fn interior_node_within(
+    mesh: &SurfaceMesh,
+    nodes: impl IntoIterator<Item = VertexId>,
+    x: DVec3,
+    eps: f64,
+) -> Option<VertexId> {
+    nodes
+        .into_iter()
+        .filter(|&v| !mesh.is_boundary_vertex(v))
+        .map(|v| ((mesh.position(v) - x).length(), v))
+        .filter(|(d, _)| *d < eps)
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, v)| v)
+}
+
+/// §5.3.2: the active node of a puncture at `x` in triangle `f` (weights
+/// `w` of its corners): `snap` (an interior node near `x`, taken as it is),
+/// else a node inserted in `f`, else one put on the interior edge opposite
+/// the smallest weight (`x` on or next to it). Returns the node and whether
+/// it was taken, or reports why there is none (a node or edge next to one
+/// of the `active` nodes, or no node that fits) and returns `None`.
+pub(crate) fn puncture_node(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    f: FaceId,
+    x: DVec3,
+    w: [f64; 3],
+    snap: Option<VertexId>,
+    active: &[VertexId],
+) -> Option<(VertexId, bool)> {
+    let (node, snapped) = if let Some(v) = snap {
+        if restrictions::node_touches_active(mesh, v, active) {
+            report.push(CutEvent::Refused(Refusal::AlreadyActive));
+            return None;
+        }
+        (v, true)
+    } else if mesh.can_insert_in_face(f, x).is_ok() && w.iter().all(|&c| c > 1e-9) {
+        (mesh.insert_in_face(f, x), false)
+    } else {
+        let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
+        let h = mesh.face_halfedges(f)[(k + 1) % 3];
+        if mesh.is_boundary_edge(h.edge()) || mesh.can_split_edge(h.edge(), x).is_err() {
+            report.push(CutEvent::Refused(Refusal::EntryRejected));
+            return None;
+        }
+        if restrictions::edge_touches_active(mesh, h.edge(), active) {
+            report.push(CutEvent::Refused(Refusal::AlreadyActive));
+            return None;
+        }
+        (mesh.split_edge(h.edge(), x), false)
+    };
+    if mesh.is_boundary_vertex(node) {
+        report.push(CutEvent::Refused(Refusal::EntryRejected));
+        return None;
+    }
+    Some((node, snapped))
+}
 
 /// §5.3.2: the node `e` put at a puncture's entry point is joined to the
 /// active node `a` by a constrained (locked) edge until the first split

@@ -263,14 +263,7 @@ impl SurfaceCutter {
         nodes: impl IntoIterator<Item = VertexId>,
         x: DVec3,
     ) -> Option<VertexId> {
-        let eps = self.params.eps_entry * self.h_mean;
-        nodes
-            .into_iter()
-            .filter(|&v| !self.mesh.is_boundary_vertex(v))
-            .map(|v| ((self.mesh.position(v) - x).length(), v))
-            .filter(|(d, _)| *d < eps)
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, v)| v)
+        remesh::interior_node_within(&self.mesh, nodes, x, self.params.eps_entry * self.h_mean)
     }
 
     /// §5.3.2, the third case of Figure 5.12: the blade's middle strikes an
@@ -365,35 +358,11 @@ impl SurfaceCutter {
         let uv = self.uv_in(f, w);
         let snap = self.interior_node_within_eps_entry(corners, x);
         let active = self.active_nodes();
-        let (node, snapped) = if let Some(v) = snap {
-            if restrictions::node_touches_active(&self.mesh, v, &active) {
-                report.push(CutEvent::Refused(Refusal::AlreadyActive));
-                return false;
-            }
-            (v, true)
-        } else if self.mesh.can_insert_in_face(f, x).is_ok() && w.iter().all(|&c| c > 1e-9) {
-            (self.mesh.insert_in_face(f, x), false)
-        } else {
-            // On (or next to) an edge: split the interior edge opposite the
-            // smallest weight.
-            let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
-            let h = self.mesh.face_halfedges(f)[(k + 1) % 3];
-            if self.mesh.is_boundary_edge(h.edge())
-                || self.mesh.can_split_edge(h.edge(), x).is_err()
-            {
-                report.push(CutEvent::Refused(Refusal::EntryRejected));
-                return false;
-            }
-            if restrictions::edge_touches_active(&self.mesh, h.edge(), &active) {
-                report.push(CutEvent::Refused(Refusal::AlreadyActive));
-                return false;
-            }
-            (self.mesh.split_edge(h.edge(), x), false)
-        };
-        if self.mesh.is_boundary_vertex(node) {
-            report.push(CutEvent::Refused(Refusal::EntryRejected));
+        let Some((node, snapped)) =
+            remesh::puncture_node(report, &mut self.mesh, f, x, w, snap, &active)
+        else {
             return false;
-        }
+        };
         self.start_puncture(report, node, PathPoint { at: x, uv }, x, snapped);
         true
     }

@@ -102,19 +102,21 @@ impl SurfaceCutter {
         }
         let reach = remesh::SLIT_REACH * self.scale_at(a);
         let behind = SLIT_BEHIND * self.scale_at(a);
-        let realized = &self.incisions[self.inc().id.index()].realized;
-        match target {
-            Some(t) => remesh::in_own_slit(&self.mesh, a, realized, t.at, reach, behind),
-            None => {
-                let realized = realized.clone();
-                self.blade_through(to).iter().any(|(c, _)| match c {
-                    super::blade::Contact::Tip { at, .. } => {
-                        remesh::in_own_slit(&self.mesh, a, &realized, *at, reach, behind)
-                    }
-                    _ => false,
+        let points: Vec<DVec3> = match target {
+            Some(t) => vec![t.at],
+            None => self
+                .blade_through(to)
+                .into_iter()
+                .filter_map(|(c, _)| match c {
+                    super::blade::Contact::Tip { at, .. } => Some(at),
+                    _ => None,
                 })
-            }
-        }
+                .collect(),
+        };
+        let realized = &self.incisions[self.inc().id.index()].realized;
+        points
+            .into_iter()
+            .any(|p| remesh::in_own_slit(&self.mesh, a, realized, p, reach, behind))
     }
 
     /// Our addition (with `bend_tolerance`, following the path): before the
