@@ -391,3 +391,47 @@ fn regression_fuzz_1000073_a_random_point_next_to_an_edge_is_skipped() {
         random(150, seed).validate().unwrap();
     }
 }
+
+/// Issue 28, item 4: `body:N` is closed, of genus 0, outward-facing, split at
+/// texture seams, with a range of triangle sizes and thin parts.
+#[test]
+fn a_generated_body_is_a_closed_character_with_seams_and_a_range_of_sizes() {
+    for n in [12, 24, 40] {
+        let m = generate::from_spec(&format!("body:{n}")).expect("body builds");
+        valid(&m);
+        assert!(m.is_closed(), "body:{n} is closed");
+        assert_eq!(
+            m.vertex_count() as i64 - m.edge_count() as i64 + m.face_count() as i64,
+            2,
+            "body:{n} has genus 0"
+        );
+        // Outward: the enclosed volume (divergence theorem) is positive and
+        // about a body's (1.8 m tall, some 0.05 to 0.1 m³).
+        let volume: f64 = m
+            .faces()
+            .map(|f| {
+                let [a, b, c] = m.face_positions(f);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        assert!((0.02..0.2).contains(&volume), "body:{n} volume {volume}");
+        assert!(m.has_uvs() && m.vertices().any(|v| m.is_seam_vertex(v)));
+        let q = metrics::quality(&m);
+        assert!(
+            q.min_angle_deg >= 10.0,
+            "body:{n} smallest angle {}",
+            q.min_angle_deg
+        );
+        // A range of sizes: the largest triangles at least eight times the
+        // area of the smallest tenth.
+        let mut areas: Vec<f64> = m.faces().map(|f| m.face_area(f)).collect();
+        areas.sort_by(f64::total_cmp);
+        let (small, large) = (areas[areas.len() / 10], areas[areas.len() * 99 / 100]);
+        assert!(large > 8.0 * small, "body:{n} areas {small} .. {large}");
+    }
+    assert_eq!(
+        generate::from_spec("body:24").unwrap().face_count(),
+        generate::body(24).face_count()
+    );
+    assert!(generate::from_spec("body:8").is_err());
+}

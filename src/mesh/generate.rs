@@ -8,10 +8,16 @@
 //! | `random:N:SEED` | the Delaunay triangulation of N seeded random points in the unit square, its four corners and ⌊√N⌋ random points on each side: a non-uniform planar mesh |
 //! | `fold:NxM` | a folded sheet: an N×M grid bent into a U so that a straight blade along z crosses it twice |
 //! | `ring:K` | a one-ring: K triangles around a centre node at the origin |
+//! | `body:N` | a closed character-like body (torso, neck, head, two arms with flat hands, two legs), N vertices around the torso, twice as dense on the head and hands, split at texture seams as exporters do ([`body`]) |
 //! | `saddle:K` | a coarse saddle of K lobes: a centre node and 2K neighbours on the unit circle alternately 0.5 above and below it (`saddle:3`, the monkey saddle) |
 //!
 //! Every generated mesh has texture coordinates: its parameter square mapped
-//! to \[0, 1\]².
+//! to \[0, 1\]² (on `body:N`, each part its own band of the square, with
+//! seams where parts meet).
+
+mod body;
+
+pub use body::body;
 
 use super::delaunay;
 use super::{FaceId, MeshError, SurfaceMesh, TriangleSoup, VertexId};
@@ -23,7 +29,7 @@ use thiserror::Error;
 /// A bad generator spec.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
 #[error(
-    "bad mesh spec `{spec}`: {reason}; expected grid:NxM, bell:N, random:N:SEED, fold:NxM or ring:K"
+    "bad mesh spec `{spec}`: {reason}; expected grid:NxM, bell:N, random:N:SEED, fold:NxM, ring:K, saddle:K or body:N"
 )]
 pub struct SpecError {
     /// The spec as given.
@@ -33,7 +39,7 @@ pub struct SpecError {
 }
 
 /// The generators [`from_spec`] knows, by the name before the `:`.
-pub const SPEC_KINDS: [&str; 6] = ["grid", "bell", "fold", "ring", "saddle", "random"];
+pub const SPEC_KINDS: [&str; 7] = ["grid", "bell", "fold", "ring", "saddle", "random", "body"];
 
 /// Builds a mesh from a generator spec (see the [module docs](self)).
 pub fn from_spec(spec: &str) -> Result<SurfaceMesh, SpecError> {
@@ -75,6 +81,13 @@ pub fn from_spec(spec: &str) -> Result<SurfaceMesh, SpecError> {
                 return Err(err("a saddle has 2 to 64 lobes"));
             }
             Ok(saddle(k))
+        }
+        "body" => {
+            let k = int(args)?;
+            if !(12..=256).contains(&k) {
+                return Err(err("a body has 12 to 256 vertices around its torso"));
+            }
+            Ok(body(k))
         }
         "random" => {
             let (n, seed) = args
