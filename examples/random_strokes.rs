@@ -12,6 +12,12 @@
 //! whose cut keeps every angle at least that (issue 11's rule for Spot; what
 //! matters on a non-uniform mesh).
 //!
+//! With `--body N`, the blades cut `body:N`, a closed character-like mesh
+//! (issue 28, item 4): each stroke comes from a random side, its blade level
+//! and pointing into the body, reaching 30% into the body's depth from that
+//! side, and the same wavy paths sweep it over the body's front (1.8 high):
+//! it cuts the near skin, grazes limbs and goes through thin ones.
+//!
 //! ```sh
 //! cargo run --release --example random_strokes -- --bell 22 --strokes 40
 //! cargo run --release --example random_strokes -- --bell 22 --flip-deviation 0.03
@@ -19,8 +25,12 @@
 //! cargo run --release --example random_strokes -- --random 400
 //! cargo run --release --example random_strokes -- --bell 22 --lean 60
 //! cargo run --release --example random_strokes -- --grid 19 --shaky 0.33
+//! cargo run --release --example random_strokes -- --body 24 --strokes 20
 //! ```
 //!
+//! `--each` also prints each stroke's replay figures (to stderr); `--dump K
+//! FILE` writes stroke K's trajectory, as the mesh's coordinates, to FILE
+//! (for `replay --events`).
 //! `--paper` cuts with `CutParams::paper()`; `--flip-deviation F` sets that
 //! parameter (a fraction of h̄) on whichever method is asked for; `--lean
 //! DEG` leans the blade across its stroke by that much from upright (on the
@@ -33,12 +43,13 @@ use bevy_incision::cut::trajectory::Trajectory;
 use bevy_incision::cut::{
     CutParams, DelaunayCutter, ReplayStats, SurfaceCutter, replay, replay_blade,
 };
-use bevy_incision::mesh::generate::{SplitMix64, bell, grid, random};
+use bevy_incision::mesh::SurfaceMesh;
+use bevy_incision::mesh::generate::{SplitMix64, bell, body, grid, random};
 use bevy_incision::mesh::metrics;
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG] [--shaky J]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N | --body N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG] [--shaky J] [--each] [--dump K FILE]";
 
 fn main() -> ExitCode {
     match run() {
@@ -52,16 +63,19 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
-    let (mut planar, mut random_mesh) = (false, false);
+    let (mut planar, mut random_mesh, mut on_body) = (false, false, false);
     let mut lean = 0.0f64;
     let mut shaky: Option<f64> = None;
+    let mut each = false;
+    let mut dump: Option<(usize, String)> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |what: &str| args.next().ok_or(format!("{a} needs {what}"));
         match a.as_str() {
-            "--bell" | "--grid" | "--random" => {
-                planar = a != "--bell";
+            "--bell" | "--grid" | "--random" | "--body" => {
+                planar = a == "--grid" || a == "--random";
                 random_mesh = a == "--random";
+                on_body = a == "--body";
                 n = value("a size")?.parse().map_err(|e| format!("{a}: {e}"))?
             }
             "--strokes" => {
@@ -75,6 +89,13 @@ fn run() -> Result<(), String> {
                     .map_err(|e| format!("--seed: {e}"))?
             }
             "--paper" => paper = true,
+            "--each" => each = true,
+            "--dump" => {
+                let k: usize = value("a stroke number")?
+                    .parse()
+                    .map_err(|e| format!("--dump: {e}"))?;
+                dump = Some((k, value("a file")?));
+            }
             "--lean" => {
                 let d: f64 = value("degrees")?
                     .parse()
@@ -119,7 +140,10 @@ fn run() -> Result<(), String> {
         params.flip_deviation = f;
     }
     // h̄ in the strokes' coordinates ([-1, 1]² onto the mesh), for --shaky.
-    let h_stroke = if random_mesh {
+    let h_stroke = if on_body {
+        // The strokes' [-1, 1]² is 0.9 of the body's height on each side.
+        metrics::mean_edge_length(&body(n)) / 0.9
+    } else if random_mesh {
         2.0 * metrics::mean_edge_length(&random(n, seed))
     } else if planar {
         metrics::mean_edge_length(&grid(n, n)) * 2.0 / n as f64
@@ -150,18 +174,39 @@ fn run() -> Result<(), String> {
                 grid(n, n)
             };
             own_min = metrics::smallest_angle_deg(&mesh);
+            let t = Trajectory::points(vec![points]);
+            write_dump(&dump, k, &t)?;
             let mut c = DelaunayCutter::new(mesh, params);
-            replay(&mut c, &Trajectory::points(vec![points]), true, |_, _| {})
+            replay(&mut c, &t, true, |_, _| {})
+        } else if on_body {
+            let mesh = body(n);
+            own_min = metrics::smallest_angle_deg(&mesh);
+            let t = Trajectory::blades(vec![onto_body(&mut rng, &mesh, &stroke)]);
+            write_dump(&dump, k, &t)?;
+            let mut c = SurfaceCutter::new(mesh, params);
+            replay_blade(&mut c, &t, true, |_, _| {})
         } else {
             let mesh = bell(n);
             own_min = metrics::smallest_angle_deg(&mesh);
+            let t = Trajectory::blades(vec![stroke]);
+            write_dump(&dump, k, &t)?;
             let mut c = SurfaceCutter::new(mesh, params);
-            replay_blade(&mut c, &Trajectory::blades(vec![stroke]), true, |_, _| {})
+            replay_blade(&mut c, &t, true, |_, _| {})
         };
         if let Some(reason) = &s.invalid_reason {
             return Err(format!(
                 "stroke {k} (seed {seed}) left an invalid mesh: {reason}"
             ));
+        }
+        if each {
+            let first = s
+                .first_step_breach
+                .as_ref()
+                .map_or("null".to_string(), |(k, b)| format!("\"step {k}: {b}\""));
+            eprintln!(
+                "{{\"stroke\": {k}, {}, \"first_step_breach\": {first}}}",
+                s.json_fields()
+            );
         }
         if s.cut_angles_away_deg.is_some() {
             rows.push(s);
@@ -174,8 +219,10 @@ fn run() -> Result<(), String> {
     let share = |f: &dyn Fn(&ReplayStats) -> bool| rows.iter().filter(|r| f(r)).count() as f64 / m;
     let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
     println!(
-        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"shaky\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"share_hausdorff_half\": {:.2}, \"max_hausdorff_over_h\": {:.3}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}}}",
-        if random_mesh {
+        "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"shaky\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"share_hausdorff_half\": {:.2}, \"max_hausdorff_over_h\": {:.3}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}, \"max_hausdorff_over_local_h\": {:.3}, \"share_local_hausdorff_half\": {:.2}, \"max_uncut_over_local_h\": {:.3}, \"share_uncut_half\": {:.2}, \"worst_step_us\": {:.0}, \"step_breaches\": {}, \"share_strokes_step_bound\": {:.2}}}",
+        if on_body {
+            format!("body:{n}")
+        } else if random_mesh {
             format!("random:{n}")
         } else if planar {
             format!("grid:{n}x{n}")
@@ -207,6 +254,17 @@ fn run() -> Result<(), String> {
             .filter(|(r, own)| r.cut_angles_deg.is_some_and(|(lo, _)| lo >= **own))
             .count() as f64
             / m,
+        rows.iter()
+            .map(|r| r.hausdorff_over_local_h.unwrap_or(0.0))
+            .fold(0.0, f64::max),
+        share(&|r| r.hausdorff_over_local_h.is_some_and(|h| h <= 0.5)),
+        rows.iter()
+            .map(|r| r.uncut_path_over_local_h.unwrap_or(0.0).min(1e9))
+            .fold(0.0, f64::max),
+        share(&|r| r.uncut_path_over_local_h.is_none_or(|h| h <= 0.5)),
+        rows.iter().map(|r| r.step_us_max).fold(0.0, f64::max),
+        rows.iter().map(|r| r.step_breaches).sum::<usize>(),
+        share(&|r| r.step_breaches == 0),
     );
     Ok(())
 }
@@ -232,6 +290,48 @@ fn wavy_stroke(rng: &mut SplitMix64, lean: f64) -> Vec<(DVec3, DVec3)> {
                 DVec3::new(p.x + l.x, p.y + l.y, 2.0),
                 DVec3::new(p.x - l.x, p.y - l.y, -0.5),
             )
+        })
+        .collect()
+}
+
+/// Writes `t` to the `--dump` file if stroke `k` is the one asked for.
+fn write_dump(dump: &Option<(usize, String)>, k: usize, t: &Trajectory) -> Result<(), String> {
+    match dump {
+        Some((want, file)) if *want == k => {
+            std::fs::write(file, t.to_json()).map_err(|e| format!("cannot write {file}: {e}"))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A bell stroke moved onto the body (`--body`): from a random side `w`
+/// (level), the stroke's plane is the body's front seen from there, its
+/// [-1, 1]² the body's middle 1.8 × 1.8; each blade is level, along `-w`,
+/// from outside the body to 30% of the torso's depth along `w` (through the
+/// limbs on that side, and into the near skin of the torso).
+fn onto_body(
+    rng: &mut SplitMix64,
+    mesh: &SurfaceMesh,
+    stroke: &[(DVec3, DVec3)],
+) -> Vec<(DVec3, DVec3)> {
+    let phi = rng.next_f64() * std::f64::consts::TAU;
+    let w = DVec3::new(phi.cos(), phi.sin(), 0.0);
+    let side = DVec3::Z.cross(w);
+    let extent = |near: &dyn Fn(DVec3) -> bool| {
+        mesh.vertices()
+            .map(|v| mesh.position(v))
+            .filter(|p| near(*p))
+            .map(|p| p.dot(w))
+            .fold((f64::MAX, f64::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)))
+    };
+    let (_, hi) = extent(&|_| true);
+    let (lo_t, hi_t) = extent(&|p| p.truncate().length() < 0.25 && (0.9..1.5).contains(&p.z));
+    let reach = hi_t - 0.3 * (hi_t - lo_t);
+    stroke
+        .iter()
+        .map(|(head, _)| {
+            let at = side * (0.9 * head.x) + DVec3::Z * (0.9 + 0.9 * head.y);
+            (at + w * (hi + 0.3), at + w * reach)
         })
         .collect()
 }

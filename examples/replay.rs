@@ -13,7 +13,8 @@
 //! tz], ...], ...]}` for a blade, head then tip, on any surface, cut by the
 //! surface cutter); `--eps-edge` the
 //! node-removal threshold as a fraction of h̄ (default 1/3); `--svg` writes a
-//! picture of the cut mesh with the scalpel path dotted over it.
+//! picture of the cut mesh with the scalpel path dotted over it; `--events`
+//! prints each step's events (the `StepReport`) to stderr, one line a step.
 //!
 //! Prints `{"mesh", "cutter", "start_triangles", "end_triangles",
 //! "min_angle_deg", "max_angle_deg", "hausdorff_over_h",
@@ -34,7 +35,7 @@ use bevy_incision::mesh::io::load_or_generate;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: replay --mesh MESH --trajectory FILE --cutter delaunay|subdivision [--eps-edge F] [--svg OUT]";
+const USAGE: &str = "usage: replay --mesh MESH --trajectory FILE --cutter delaunay|subdivision [--eps-edge F] [--svg OUT] [--events]";
 
 struct Args {
     mesh: String,
@@ -42,6 +43,7 @@ struct Args {
     cutter: String,
     eps_edge: f64,
     svg: Option<String>,
+    events: bool,
 }
 
 fn parse() -> Result<Args, String> {
@@ -50,6 +52,7 @@ fn parse() -> Result<Args, String> {
     let mut cutter = None;
     let mut eps_edge = CutParams::default().eps_edge;
     let mut svg = None;
+    let mut events = false;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         let mut value = || it.next().ok_or(format!("{a} needs a value"));
@@ -68,6 +71,7 @@ fn parse() -> Result<Args, String> {
                     ))?
             }
             "--svg" => svg = Some(value()?),
+            "--events" => events = true,
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -83,6 +87,7 @@ fn parse() -> Result<Args, String> {
         cutter,
         eps_edge,
         svg,
+        events,
     })
 }
 
@@ -107,7 +112,13 @@ fn run() -> Result<(), String> {
             "delaunay" => Box::new(SurfaceCutter::new(mesh, params)),
             _ => Box::new(SubdivisionCutter::new(mesh)),
         };
-        let stats = replay_blade(cutter.as_mut(), &traj, true, |_, _| {});
+        let mut k = 0;
+        let stats = replay_blade(cutter.as_mut(), &traj, true, |_, r| {
+            if args.events {
+                eprintln!("step {k}: {:?} active {:?}", r.events, r.active);
+            }
+            k += 1;
+        });
         (stats, cutter.mesh().clone())
     } else {
         if !mesh.is_planar() {
@@ -120,7 +131,13 @@ fn run() -> Result<(), String> {
             "delaunay" => Box::new(DelaunayCutter::new(mesh, params)),
             _ => Box::new(SubdivisionCutter::new(mesh)),
         };
-        let stats = replay(cutter.as_mut(), &traj, true, |_, _| {});
+        let mut k = 0;
+        let stats = replay(cutter.as_mut(), &traj, true, |_, r| {
+            if args.events {
+                eprintln!("step {k}: {:?} active {:?}", r.events, r.active);
+            }
+            k += 1;
+        });
         (stats, cutter.mesh().clone())
     };
     if let Some(out) = &args.svg {

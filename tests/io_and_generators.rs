@@ -435,3 +435,33 @@ fn a_generated_body_is_a_closed_character_with_seams_and_a_range_of_sizes() {
     );
     assert!(generate::from_spec("body:8").is_err());
 }
+
+/// Issue 28, item 4: the local edge length, a blade's crossings and the
+/// distance over local h that the replay figures use.
+#[test]
+fn the_local_scale_measures_edges_crossings_and_distances_where_they_are() {
+    let m = grid(5, 5);
+    let local = metrics::LocalScale::new(&m);
+    let h = (2.0 + 2f64.sqrt()) / 3.0;
+    assert!((local.at(DVec3::new(2.3, 1.6, 0.0)) - h).abs() < 1e-12);
+    // Off the mesh: the nearest triangle's.
+    assert!((local.at(DVec3::new(9.0, 9.0, 4.0)) - h).abs() < 1e-12);
+    let x = local.crossings(DVec3::new(2.3, 1.6, 1.0), DVec3::new(2.3, 1.6, -1.0));
+    assert_eq!(x.len(), 1);
+    assert!((x[0] - DVec3::new(2.3, 1.6, 0.0)).length() < 1e-12);
+    assert!(
+        local
+            .crossings(DVec3::new(2.3, 1.6, 1.0), DVec3::new(2.3, 1.6, 0.5))
+            .is_empty()
+    );
+    let line = vec![DVec3::new(0.0, 1.0, 0.0), DVec3::new(5.0, 1.0, 0.0)];
+    let d = local.directed_over_local_h(&[DVec3::new(2.0, 3.0, 0.0)], &[line.clone()]);
+    assert!((d - 2.0 / h).abs() < 1e-12);
+    assert_eq!(local.directed_over_local_h(&[], &[line]), 0.0);
+    // A body's hands are several times finer than its torso.
+    let b = generate::body(24);
+    let local = metrics::LocalScale::new(&b);
+    let torso = local.at(DVec3::new(0.0, 0.12, 1.2));
+    let hand = local.at(DVec3::new(0.8, 0.0, 1.25));
+    assert!(torso > 2.5 * hand, "torso {torso}, hand {hand}");
+}

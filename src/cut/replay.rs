@@ -51,6 +51,23 @@ pub struct ReplayStats {
     pub step_us_median: f64,
     /// Longest scalpel call, microseconds.
     pub step_us_max: f64,
+    /// [`ReplayStats::hausdorff_over_h`] over the *local* h at each point
+    /// ([`metrics::LocalScale`], issue 28 item 4) instead of h̄.
+    pub hausdorff_over_local_h: Option<f64>,
+    /// How far the cut falls short of the path (issue 28, item 2): the
+    /// largest distance, over local h, from a point where the scalpel was in
+    /// the mesh (a point sample inside it, a blade's crossing of it) to the
+    /// nearest incision. `None` if the scalpel never was in the mesh,
+    /// infinite if it was and nothing was cut.
+    pub uncut_path_over_local_h: Option<f64>,
+    /// With validation on: how many calls left a triangle they made or
+    /// changed outside issue 28's per-step bound
+    /// ([`metrics::first_quality_breach`], 5° to 170°, or the mesh's own
+    /// extremes where they are worse), and the first of them (the call's
+    /// number and the triangle).
+    pub step_breaches: usize,
+    /// See [`ReplayStats::step_breaches`].
+    pub first_step_breach: Option<(usize, metrics::QualityBreach)>,
 }
 
 /// Plays `trajectory` (point samples) through `cutter`, lifting after each
@@ -74,6 +91,7 @@ pub fn replay(
         several,
         validate_each,
         |c| c.mesh(),
+        |c| c.take_mirror_changes(),
         |c, id, step| match step {
             Step::Move(Sample::Point(p)) => Some(c.move_scalpel_of(id, p)),
             Step::Move(Sample::Segment { .. }) => None,
@@ -81,7 +99,14 @@ pub fn replay(
         },
         |c, r| on_step(c, r),
     );
-    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+    stats(
+        &original,
+        cutter.mesh(),
+        cutter.incisions(),
+        times,
+        check,
+        trajectory,
+    )
 }
 
 /// Plays `trajectory` (segment samples: blades) through a line-scalpel
@@ -103,6 +128,7 @@ pub fn replay_blade(
         several,
         validate_each,
         |c| c.mesh(),
+        |c| c.take_mirror_changes(),
         |c, id, step| match step {
             Step::Move(Sample::Segment { head, tail }) => {
                 Some(c.move_blade_of(id, Blade::new(head, tail)))
@@ -112,24 +138,42 @@ pub fn replay_blade(
         },
         |c, r| on_step(c, r),
     );
-    stats(&original, cutter.mesh(), cutter.incisions(), times, check)
+    stats(
+        &original,
+        cutter.mesh(),
+        cutter.incisions(),
+        times,
+        check,
+        trajectory,
+    )
 }
 
 /// Plays the frames of `trajectory` through `cutter` (`step` makes one call
 /// of one scalpel, `None` for a sample of the other kind), timing each call
-/// and validating the mesh after it when asked; with `several` false, only
-/// the first scalpel's steps.
+/// and, when asked, validating the mesh after it and checking the triangles
+/// it changed (`changed` takes them from the cutter's change log); with
+/// `several` false, only the first scalpel's steps.
+#[allow(clippy::too_many_arguments)]
 fn play<C: ?Sized>(
     cutter: &mut C,
     trajectory: &Trajectory,
     several: bool,
     validate_each: bool,
     mesh: impl Fn(&C) -> &SurfaceMesh,
+    mut changed: impl FnMut(&mut C) -> Vec<crate::mesh::FaceId>,
     mut step: impl FnMut(&mut C, ScalpelId, Step) -> Option<StepReport>,
     mut on_step: impl FnMut(&C, &StepReport),
 ) -> (Vec<f64>, Checker) {
     let mut times = Vec::new();
     let mut check = Checker::new(validate_each);
+    if validate_each {
+        let own = metrics::quality(mesh(cutter));
+        check.bound = (
+            own.min_angle_deg.min(metrics::STEP_MIN_ANGLE_DEG),
+            own.max_angle_deg.max(metrics::STEP_MAX_ANGLE_DEG),
+        );
+        changed(cutter);
+    }
     for frame in trajectory.frames() {
         for (i, s) in frame {
             if i > 0 && !several {
@@ -141,6 +185,19 @@ fn play<C: ?Sized>(
             };
             times.push(t0.elapsed().as_secs_f64() * 1e6);
             check.mesh(mesh(cutter));
+            if validate_each {
+                let faces = changed(cutter);
+                let breach = metrics::first_quality_breach(
+                    mesh(cutter),
+                    faces,
+                    check.bound.0,
+                    check.bound.1,
+                );
+                if let Some(b) = breach {
+                    check.breaches += 1;
+                    check.first_breach.get_or_insert((times.len() - 1, b));
+                }
+            }
             on_step(cutter, &r);
         }
     }
@@ -151,6 +208,10 @@ struct Checker {
     on: bool,
     valid: bool,
     reason: Option<String>,
+    /// The per-step bound (smallest, largest angle) and the calls that broke it.
+    bound: (f64, f64),
+    breaches: usize,
+    first_breach: Option<(usize, metrics::QualityBreach)>,
 }
 
 impl Checker {
@@ -159,6 +220,9 @@ impl Checker {
             on,
             valid: true,
             reason: None,
+            bound: (0.0, 180.0),
+            breaches: 0,
+            first_breach: None,
         }
     }
 
@@ -179,8 +243,51 @@ fn stats(
     incisions: &[IncisionRecord],
     times: Vec<f64>,
     check: Checker,
+    trajectory: &Trajectory,
 ) -> ReplayStats {
     let h = metrics::mean_edge_length(original);
+    let local = metrics::LocalScale::new(original);
+    let hausdorff_over_local_h = incisions
+        .iter()
+        .filter(|r| r.realized.len() >= 2 && r.scalpel.len() >= 2)
+        .map(|r| {
+            local
+                .directed_over_local_h(&r.realized, std::slice::from_ref(&r.scalpel))
+                .max(local.directed_over_local_h(&r.scalpel, std::slice::from_ref(&r.realized)))
+        })
+        .reduce(f64::max);
+    let cut: Vec<Vec<glam::DVec3>> = incisions.iter().map(|r| r.realized.clone()).collect();
+    let mut inside: Vec<glam::DVec3> = Vec::new();
+    for stroke in trajectory.scalpels().flatten() {
+        let mut last: Option<glam::DVec3> = None;
+        for s in stroke {
+            match *s {
+                Sample::Point(p) => {
+                    let p = p.extend(0.0);
+                    let on = local.nearest_face(p).is_some_and(|(_, d)| d <= 1e-9 * h);
+                    // Between two samples inside, three more points.
+                    if on && let Some(q) = last {
+                        inside.extend((1..4).map(|i| q.lerp(p, i as f64 / 4.0)));
+                    }
+                    if on {
+                        inside.push(p);
+                    }
+                    last = on.then_some(p);
+                }
+                Sample::Segment { head, tail } => inside.extend(local.crossings(head, tail)),
+            }
+        }
+    }
+    let uncut_path_over_local_h = (!inside.is_empty()).then(|| {
+        if cut.is_empty() {
+            f64::INFINITY
+        } else {
+            inside
+                .iter()
+                .map(|&p| local.directed_over_local_h(&[p], &cut))
+                .fold(0.0, f64::max)
+        }
+    });
     let q = metrics::quality(mesh);
     let hausdorff_over_h = incisions
         .iter()
@@ -216,6 +323,10 @@ fn stats(
         invalid_reason: check.reason,
         step_us_median: sorted.get(sorted.len() / 2).copied().unwrap_or(0.0),
         step_us_max: sorted.last().copied().unwrap_or(0.0),
+        hausdorff_over_local_h,
+        uncut_path_over_local_h,
+        step_breaches: check.breaches,
+        first_step_breach: check.first_breach,
     }
 }
 
@@ -226,7 +337,7 @@ impl ReplayStats {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
         let angle = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.3}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"cut_min_angle_away_deg\": {}, \"cut_max_angle_away_deg\": {}, \"cut_min_angle_near_ends_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"cut_min_angle_away_deg\": {}, \"cut_max_angle_away_deg\": {}, \"cut_min_angle_near_ends_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}, \"hausdorff_over_local_h\": {}, \"uncut_path_over_local_h\": {}, \"step_breaches\": {}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
@@ -242,7 +353,11 @@ impl ReplayStats {
             angle(self.cut_angles_away_deg.map(|a| a.1)),
             angle(self.cut_angles_near_ends_deg.map(|a| a.0)),
             self.step_us_median,
-            self.step_us_max
+            self.step_us_max,
+            opt(self.hausdorff_over_local_h),
+            // No incision at all where the scalpel was in the mesh: 1e9.
+            opt(self.uncut_path_over_local_h.map(|x| x.min(1e9))),
+            self.step_breaches,
         )
     }
 }

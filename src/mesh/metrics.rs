@@ -309,3 +309,110 @@ pub fn max_surface_deviation(original: &SurfaceMesh, cut: &SurfaceMesh) -> f64 {
     }
     worst
 }
+
+/// The local edge length of a mesh, for figures over *local* h (issue 28,
+/// item 4: on a mesh whose triangles range tenfold in size, a distance of
+/// h̄/2 is a fraction of an edge in one place and several edges in
+/// another). At a point it is the mean length of the three edges of the
+/// mesh's triangle nearest that point: on a uniform mesh, h̄ itself.
+/// For measuring, not for a cutter's step.
+pub struct LocalScale<'a> {
+    mesh: &'a SurfaceMesh,
+    bvh: crate::geom::bvh::Bvh,
+    h: f64,
+}
+
+impl<'a> LocalScale<'a> {
+    /// The local scale of `mesh` (usually the mesh before a cut).
+    pub fn new(mesh: &'a SurfaceMesh) -> Self {
+        Self {
+            mesh,
+            bvh: mesh.face_bvh(0.0),
+            h: mean_edge_length(mesh).max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// The triangle of the mesh nearest `p` and the distance to it.
+    pub fn nearest_face(&self, p: DVec3) -> Option<(super::FaceId, f64)> {
+        let mut r = self.h;
+        loop {
+            let mut best: Option<(super::FaceId, f64)> = None;
+            self.bvh.query(Aabb::around(&[p]).grown(r), |f| {
+                let f = super::FaceId(f);
+                let [a, b, c] = self.mesh.face_positions(f);
+                let d = (closest_point_on_triangle(p, a, b, c).0 - p).length();
+                if best.is_none_or(|(_, bd)| d < bd) {
+                    best = Some((f, d));
+                }
+            });
+            if best.is_some_and(|(_, d)| d <= r) || r > 1e6 * self.h || !p.is_finite() {
+                return best;
+            }
+            r *= 2.0;
+        }
+    }
+
+    /// The local edge length at `p` (h̄ if the mesh has no triangle).
+    pub fn at(&self, p: DVec3) -> f64 {
+        self.nearest_face(p).map_or(self.h, |(f, _)| {
+            let [a, b, c] = self.mesh.face_positions(f);
+            ((a - b).length() + (b - c).length() + (c - a).length()) / 3.0
+        })
+    }
+
+    /// Where the segment from `a` to `b` crosses the mesh's triangles (a
+    /// blade's crossings with the surface), in no particular order.
+    pub fn crossings(&self, a: DVec3, b: DVec3) -> Vec<DVec3> {
+        let mut out = Vec::new();
+        if !(a.is_finite() && b.is_finite()) {
+            return out;
+        }
+        self.bvh.query(Aabb::around(&[a, b]), |f| {
+            let [p, q, r] = self.mesh.face_positions(super::FaceId(f));
+            if let Some(x) = segment_triangle(a, b, p, q, r) {
+                out.push(x);
+            }
+        });
+        out
+    }
+
+    /// The largest distance, over the local h there, from a point of `a` to
+    /// the polylines `b` (each segment of `a` sampled as in
+    /// [`directed_hausdorff`]); 0 if `a` is empty, infinite if `b` is.
+    pub fn directed_over_local_h(&self, a: &[DVec3], b: &[Vec<DVec3>]) -> f64 {
+        let to_b = |p: DVec3| {
+            b.iter()
+                .map(|l| point_polyline_distance(p, l))
+                .fold(f64::INFINITY, f64::min)
+                / self.at(p)
+        };
+        match a {
+            [] => 0.0,
+            [p] => to_b(*p),
+            _ => a
+                .windows(2)
+                .flat_map(|w| (0..=8).map(move |i| w[0].lerp(w[1], i as f64 / 8.0)))
+                .map(to_b)
+                .fold(0.0, f64::max),
+        }
+    }
+}
+
+/// Where the segment `a`–`b` crosses the triangle `p q r`, if it does
+/// (Möller–Trumbore; a segment in the triangle's plane does not cross it).
+fn segment_triangle(a: DVec3, b: DVec3, p: DVec3, q: DVec3, r: DVec3) -> Option<DVec3> {
+    let d = b - a;
+    let (e1, e2) = (q - p, r - p);
+    let pv = d.cross(e2);
+    let det = e1.dot(pv);
+    if det.abs() <= 1e-15 * d.length() * e1.length() * e2.length() {
+        return None;
+    }
+    let tv = a - p;
+    let u = tv.dot(pv) / det;
+    let qv = tv.cross(e1);
+    let v = d.dot(qv) / det;
+    let t = e2.dot(qv) / det;
+    ((0.0..=1.0).contains(&u) && v >= 0.0 && u + v <= 1.0 && (0.0..=1.0).contains(&t))
+        .then(|| a + d * t)
+}
