@@ -856,3 +856,85 @@ fn a_shaky_blade_waits_in_its_own_slit_and_keeps_to_the_skin() {
         "{worst} h against {worst_unguarded} h"
     );
 }
+
+/// A blade stroke of `random_strokes --body 24` (seed 7) kept in
+/// `tests/data`, replayed on a fresh `body:24` with `params` and every step
+/// validated and checked against the per-step bound, with what each step
+/// reported.
+fn replay_recorded_on_body24(
+    name: &str,
+    params: CutParams,
+) -> (bevy_incision::cut::ReplayStats, Vec<StepReport>) {
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mut c = SurfaceCutter::new(generate::body(24), params);
+    let mut reports = Vec::new();
+    let s = replay_blade(&mut c, &t, true, |_, r| reports.push(r.clone()));
+    assert!(s.valid, "{s:?}");
+    (s, reports)
+}
+
+#[test]
+fn a_blade_across_a_texture_seam_of_a_body_crosses_it_without_a_sliver() {
+    // Stroke 3 (tests/data): a level blade up the back of the right leg,
+    // across the leg's texture seam. A seam edge cannot be flipped, and the
+    // active node dragged against one left a 0.05°/179.8° triangle; the
+    // guards split the seam where the blade crosses it and the incision goes
+    // through the new node.
+    let (s, reports) = replay_recorded_on_body24("body24_across_a_seam.json", CutParams::default());
+    assert!(
+        reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::SeamSplit { .. }))),
+        "{s:?}"
+    );
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    let (unguarded, _) = replay_recorded_on_body24(
+        "body24_across_a_seam.json",
+        CutParams {
+            guards: false,
+            ..CutParams::default()
+        },
+    );
+    assert!(unguarded.step_breaches > 0, "{unguarded:?}");
+}
+
+#[test]
+fn a_blade_still_in_the_skin_after_its_incision_is_withdrawn_cuts_on() {
+    // Stroke 1 (tests/data): a level blade grazes the bottom of the left
+    // foot, the incision it starts there is withdrawn (the crossing ran off
+    // the active triangles), and the blade goes on up through the leg's
+    // near wall. Without the guards it crossed the rest of the leg uncut
+    // (22.9 local h from any incision); with them it cuts on from where it
+    // is.
+    let (s, reports) =
+        replay_recorded_on_body24("body24_withdrawn_in_the_skin.json", CutParams::default());
+    let withdrawn = reports
+        .iter()
+        .position(|r| r.has(|e| matches!(e, CutEvent::Withdrawn)))
+        .expect("an incision is withdrawn");
+    assert!(
+        reports[withdrawn + 1..]
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::Entered { .. }))),
+        "{s:?}"
+    );
+    let uncut = s
+        .uncut_path_over_local_h
+        .expect("the blade was in the skin");
+    assert!(uncut < 5.0, "{s:?}");
+    let (unguarded, _) = replay_recorded_on_body24(
+        "body24_withdrawn_in_the_skin.json",
+        CutParams {
+            guards: false,
+            ..CutParams::default()
+        },
+    );
+    assert!(
+        unguarded
+            .uncut_path_over_local_h
+            .is_some_and(|u| u > 3.0 * uncut),
+        "{unguarded:?}"
+    );
+}

@@ -490,6 +490,59 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
     })
 }
 
+/// Ours (issue 28): how near a seam edge's ends, as a fraction of its
+/// length, a crossing may be and still split it ([`seam_crossing_ahead`]);
+/// nearer, the active node snaps to the end node itself.
+const SEAM_SPLIT_MARGIN: f64 = 0.15;
+
+/// Ours (issue 28): a texture seam in front of the active node `a`. A seam
+/// edge cannot be flipped (the triangles would straddle two charts of the
+/// texture), so a move of `a` to `to` that crosses the seam edge opposite
+/// it in one of its triangles, or flattens that triangle against it below
+/// [`MOVE_FLOOR_DEG`], would leave the triangle flat: every exported
+/// character is split at seams, and on `body:N` such triangles went down to
+/// 0.05°. Returns the edge and the point on it nearest the move, where a
+/// split lets the incision cross the seam through the new node (the active
+/// node then snaps to it); `None` when there is no such seam, or the point
+/// is within [`SEAM_SPLIT_MARGIN`] of an end of the edge (a seam node, which
+/// the active node snaps to).
+pub(crate) fn seam_crossing_ahead(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    to: DVec3,
+) -> Option<(EdgeId, DVec3)> {
+    if !mesh.has_uvs() {
+        return None;
+    }
+    let min_deg = |t: [f64; 3]| t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
+    let from = mesh.position(a);
+    mesh.outgoing(a).find_map(|h| {
+        let f = mesh.face(h)?;
+        let e = mesh.next(h).edge();
+        if !mesh.is_seam_edge(e) || mesh.is_boundary_edge(e) || mesh.is_locked(e) {
+            return None;
+        }
+        let (pb, pc) = (
+            mesh.position(mesh.target(h)),
+            mesh.position(mesh.target(mesh.next(h))),
+        );
+        let crosses = !geom::keeps_orientation(to, pb, pc, mesh.reference_normal(f));
+        let new_min = min_deg(geom::triangle_angles(to, pb, pc));
+        let flattens =
+            new_min < MOVE_FLOOR_DEG && new_min < min_deg(geom::triangle_angles(from, pb, pc));
+        if !(crosses || flattens) {
+            return None;
+        }
+        let c = geom::closest_points_segments(from, to, pb, pc);
+        if !(SEAM_SPLIT_MARGIN..=1.0 - SEAM_SPLIT_MARGIN).contains(&c.t) {
+            return None;
+        }
+        mesh.can_split_edge(e, c.on_second)
+            .is_ok()
+            .then_some((e, c.on_second))
+    })
+}
+
 // ----- puncture (§5.3.2, the second case of Figure 5.12) -----------------------
 
 /// The interior node among `nodes` nearest `x`, if it is within `eps` (an

@@ -57,6 +57,15 @@ pub enum CutEvent {
         /// Where it is.
         at: DVec3,
     },
+    /// Ours (issue 28): a texture seam edge in front of the active node
+    /// (which no flip may change) was split where the scalpel's move crosses
+    /// it, so that the incision crosses the seam through the new node.
+    SeamSplit {
+        /// The node on the seam.
+        node: VertexId,
+        /// Where it is.
+        at: DVec3,
+    },
     /// An incision split (Figure 5.5): nodes c1′, c2′ inserted in the cut edges
     /// where o1o2 crosses the stored scalpel path.
     IncisionSplit {

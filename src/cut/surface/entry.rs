@@ -202,6 +202,41 @@ impl SurfaceCutter {
         self.enter_each(report, &contacts, &[], |_| true);
     }
 
+    /// With [`CutParams::guards`](crate::cut::CutParams::guards) (issue 28,
+    /// item 2): a blade that cuts nothing (its incisions withdrawn or ended,
+    /// or none found) but goes through the surface away from every incision
+    /// (more than [`remesh::SLIT_REACH`] local edge lengths from each realized
+    /// incision) starts an incision wherever it does, as a blade through the
+    /// surface at its first sample does. A blade that grazed off its active
+    /// triangles, or whose incision was withdrawn while it stayed in the
+    /// skin, thus cuts on instead of passing through the skin uncut.
+    pub(super) fn resume_inside(&mut self, report: &mut StepReport, blade: Blade) {
+        if !self.params.guards {
+            return;
+        }
+        let fresh: Vec<(Contact, f64)> = self
+            .blade_through(blade)
+            .into_iter()
+            .filter(|(c, _)| !self.in_a_slit(c))
+            .collect();
+        self.enter_each(report, &fresh, &[], |_| true);
+    }
+
+    /// Whether a tip contact lies within [`remesh::SLIT_REACH`] local edge
+    /// lengths (of its triangle) of a realized incision.
+    fn in_a_slit(&self, c: &Contact) -> bool {
+        let Contact::Tip { face, at, .. } = *c else {
+            return true;
+        };
+        let [pa, pb, pc] = self.mesh.face_positions(face);
+        let h = ((pa - pb).length() + (pb - pc).length() + (pc - pa).length()) / 3.0;
+        let reach = remesh::SLIT_REACH * h;
+        self.incisions.iter().any(|r| match r.realized.as_slice() {
+            [q] => (*q - at).length() <= reach,
+            line => crate::mesh::metrics::point_polyline_distance(at, line) <= reach,
+        })
+    }
+
     /// Where `blade`, standing still, goes through the mesh's triangles, as
     /// tip contacts in order from its head, with their parameters along it.
     pub(super) fn blade_through(&mut self, blade: Blade) -> Vec<(Contact, f64)> {

@@ -361,6 +361,12 @@ impl SurfaceCutter {
         if self.inc_mut().pinned.take() == Some(a) && self.continue_from_pinned(report, a, target) {
             return;
         }
+        if self.params.guards
+            && let Some((e, x)) = remesh::seam_crossing_ahead(&self.mesh, a, target.at)
+        {
+            let node = self.mesh.split_edge(e, x);
+            report.push(CutEvent::SeamSplit { node, at: x });
+        }
         let chart = TangentChart::at(&self.mesh, a);
         if !self.can_move(a, target.at, &chart) {
             self.clear_the_way(report, a, target.at, &chart);

@@ -421,6 +421,7 @@ impl SurfaceCutter {
                 self.index.sync(&mut self.mesh);
                 let contacts = self.contacts(from, blade);
                 let Some(&(contact, time)) = contacts.first() else {
+                    self.resume_inside(&mut report, blade);
                     break;
                 };
                 entries += 1;

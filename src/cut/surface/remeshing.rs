@@ -202,7 +202,11 @@ impl SurfaceCutter {
             let Some(n) = candidate else { break };
             tried.push(n);
             let at = self.mesh.position(n);
-            if !self.removal_keeps_shape(n) {
+            // With the guards, a node on a texture seam (which no removal
+            // may take) is snapped to as one that removal would move the
+            // surface off is (issue 28).
+            let seam = self.params.guards && self.mesh.is_seam_vertex(n);
+            if seam || !self.removal_keeps_shape(n) {
                 if self.beyond_snap(a, n) {
                     continue;
                 }
