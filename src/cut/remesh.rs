@@ -454,6 +454,11 @@ pub(crate) fn cut_quad(mesh: &SurfaceMesh, a: VertexId) -> Option<CutQuad> {
 /// ([`move_keeps_shape`]).
 pub(crate) const MOVE_FLOOR_DEG: f64 = 5.0;
 
+/// A triangle under [`MOVE_FLOOR_DEG`] whose largest angle is below this is
+/// a needle (two corners close together), not a cap (one corner near the
+/// opposite edge): a flip mends a cap, not a needle.
+const NEEDLE_MAX_DEG: f64 = 120.0;
+
 /// Ours (issue 28): whether moving the active node `a` to `to` keeps every
 /// triangle at it that would fall below [`MOVE_FLOOR_DEG`] (and get thinner
 /// than it is) mendable by a flip of the edge opposite its largest angle: an
@@ -481,6 +486,21 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
         let k = (0..3)
             .max_by(|&i, &j| new[i].total_cmp(&new[j]))
             .unwrap_or(0);
+        // A needle whose short edge is a spoke (its smallest angle at b or
+        // c, none flat): `a` is pressed onto that neighbour, which no flip
+        // mends; only removing the neighbour does, and a boundary node (the
+        // mesh's, or an incision's side) is never removed.
+        let k_min = (0..3)
+            .min_by(|&i, &j| new[i].total_cmp(&new[j]))
+            .unwrap_or(0);
+        if k_min != 0 && new[k].to_degrees() < NEEDLE_MAX_DEG {
+            let n = if k_min == 1 {
+                mesh.target(mesh.next(h))
+            } else {
+                mesh.target(h)
+            };
+            return !mesh.is_boundary_vertex(n);
+        }
         let e = match k {
             0 => mesh.next(h).edge(),
             1 => mesh.prev(h).edge(),
@@ -915,4 +935,31 @@ pub(crate) fn exit_through(
         }
     }
     Some((z, forbidden))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::grid;
+
+    #[test]
+    fn a_move_onto_a_boundary_neighbour_is_refused_and_onto_an_interior_one_allowed() {
+        let g = grid(4, 4);
+        // Node (1, 1) pressed onto the boundary node (0, 1): the triangle
+        // with (0, 0) becomes a needle on the spoke to (0, 1), which no flip
+        // mends (a flip of the edge opposite its largest angle would have
+        // been taken for a cure) and no removal takes.
+        let at = |x: f64, y: f64| {
+            g.vertices()
+                .find(|&v| g.position(v) == DVec3::new(x, y, 0.0))
+                .expect("a grid node")
+        };
+        let a = at(1.0, 1.0);
+        assert!(move_keeps_shape(&g, a, DVec3::new(0.5, 1.0, 0.0)));
+        assert!(!move_keeps_shape(&g, a, DVec3::new(0.01, 1.0, 0.0)));
+        // Node (2, 2) pressed onto the interior node (3, 2): the node removal
+        // that follows mends the needles.
+        let a = at(2.0, 2.0);
+        assert!(move_keeps_shape(&g, a, DVec3::new(2.99, 2.0, 0.0)));
+    }
 }
