@@ -948,3 +948,30 @@ fn a_shaky_reversing_stroke_is_cut_all_the_way_across() {
         "strokes leaving a triangle under 5 degrees: {slivers} with the guards, {slivers_unguarded} without"
     );
 }
+
+#[test]
+fn a_dent_that_cannot_leave_its_entry_gives_way_to_a_puncture() {
+    // Stroke 12 of `random_strokes --random 400` (tests/data), on the
+    // random mesh it was cut on: it enters the top side where a triangle of
+    // the mesh's own is 3.6° against the boundary, which every move of the
+    // entry node made thinner, so the guards held the dent at its entry and
+    // the scalpel crossed the mesh uncut (107 local h from the incision).
+    // Now the dent is given up once the scalpel is inside, and the scalpel
+    // punctures the mesh there.
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let path = format!(
+        "{}/tests/data/random400_dent_stuck_at_entry.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mesh = bevy_incision::mesh::generate::random(400, 7 * 1_000_003 + 12);
+    let mut c = DelaunayCutter::new(mesh, CutParams::default());
+    let mut undone = false;
+    let s = replay(&mut c, &t, true, |_, r| {
+        undone |= r.has(|e| matches!(e, CutEvent::DentUndone { .. }));
+    });
+    assert!(s.valid, "{s:?}");
+    assert!(undone, "{s:?}");
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+}

@@ -623,6 +623,25 @@ impl DelaunayCutter {
                         break;
                     }
                 }
+                // With the guards, a dent that cannot leave its entry point at
+                // all (a thin triangle of the mesh's own against the boundary
+                // there, which every move makes thinner) is given up once the
+                // scalpel is `eps_entry` inside: the scalpel, in the mesh,
+                // punctures it away from the entry (`resumes_inside`). On
+                // `random:400` meshes such dents held 11 of 40 strokes at the
+                // boundary while the scalpel crossed the mesh uncut. (A dent
+                // that has left its entry is not undone so: moved back, its
+                // node left slivers, 106 -> 295 steps past the per-step bound
+                // in the fuzz.)
+                if self.params.guards
+                    && let Phase::Dent { entry, .. } = self.scalpels[self.cur].phase
+                    && cur == entry
+                    && (p - entry).length() > self.params.eps_entry * self.scale_at(a)
+                    && self.index.contains(&mut self.mesh, p)
+                    && self.undo_dent(report, a, entry)
+                {
+                    break;
+                }
                 report.push(CutEvent::Refused(Refusal::StepLimited));
                 break;
             }
