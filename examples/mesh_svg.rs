@@ -17,7 +17,7 @@ use bevy_incision::mesh::svg::{Projection, SvgOptions, to_svg};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: mesh_svg MESH OUT.svg [--view top|side|front|oblique] [--shade]
-  MESH is grid:NxM, bell:N, random:N:SEED, fold:NxM, ring:K, or an .obj/.gltf/.glb file";
+  MESH is grid:NxM, bell:N, random:N:SEED, fold:NxM, ring:K, saddle:K, body:N, or an .obj/.gltf/.glb file";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

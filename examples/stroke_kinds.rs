@@ -176,13 +176,20 @@ fn run() -> Result<bool, String> {
             } else {
                 "no cut".to_string()
             };
+            let pct = |x: f64| {
+                if cut.is_empty() {
+                    "–".to_string()
+                } else {
+                    format!("{:.0}%", 100.0 * x)
+                }
+            };
             println!(
-                "| {mesh} ({own:.1}°) | {}/{} | {:.0}% | {smallest_text} | {:.2} | {:.0}% ({uncut_text}) | {breaches} ({breaching}) | {:.0} µs |",
+                "| {mesh} ({own:.1}°) | {}/{} | {} | {smallest_text} | {:.2} | {} ({uncut_text}) | {breaches} ({breaching}) | {:.0} µs |",
                 cut.len(),
                 rows.len(),
-                100.0 * keep,
+                pct(keep),
                 hausdorff,
-                100.0 * within,
+                pct(within),
                 worst
             );
             summary.push(format!(

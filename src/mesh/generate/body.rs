@@ -244,7 +244,10 @@ impl Builder {
         for k in 1..steps {
             let phi = PI / 2.0 * k as f64 / steps as f64;
             let (ca, cb) = (a * phi.cos(), b * phi.cos());
-            while count > 6 && count % 2 == 0 && perimeter(ca, cb) / count as f64 <= 0.6 * spacing {
+            while count > 6
+                && count.is_multiple_of(2)
+                && perimeter(ca, cb) / count as f64 <= 0.6 * spacing
+            {
                 count /= 2;
             }
             let phase = if k % 2 == 1 { PI / count as f64 } else { 0.0 };
