@@ -455,7 +455,7 @@ fn the_local_scale_measures_edges_crossings_and_distances_where_they_are() {
             .is_empty()
     );
     let line = vec![DVec3::new(0.0, 1.0, 0.0), DVec3::new(5.0, 1.0, 0.0)];
-    let d = local.directed_over_local_h(&[DVec3::new(2.0, 3.0, 0.0)], &[line.clone()]);
+    let d = local.directed_over_local_h(&[DVec3::new(2.0, 3.0, 0.0)], std::slice::from_ref(&line));
     assert!((d - 2.0 / h).abs() < 1e-12);
     assert_eq!(local.directed_over_local_h(&[], &[line]), 0.0);
     // A body's hands are several times finer than its torso.
