@@ -1,22 +1,4 @@
-//! `body:N`: a closed, character-like mesh of the kind an exporter leaves
-//! (issue 28, item 4). A torso of elliptic section, a neck and a head, two
-//! arms ending in flat hands, two legs; N vertices around the torso (a
-//! multiple of 4, from 12). The head and the hands have twice the vertices
-//! around that the neck and the wrists have, so their triangles are several
-//! times smaller than the torso's (about a tenfold range of areas), and the
-//! hands are thin (two walls a few edge lengths apart). Each part has its own
-//! texture chart with a seam along its length, and the file's vertices are
-//! split at every seam as an exporter splits them; [`SurfaceMesh::from_soup`]
-//! welds them again.
-//!
-//! ```text
-//!          ( )        head: 2N around
-//!           |         neck: N
-//!    =====[   ]=====  arms from windows in the torso's sides, flat hands
-//!         [   ]       torso: N around, elliptic
-//!         /   \       legs from the torso's bottom ring, split by a crotch
-//!        /     \      chain ("pants")
-//! ```
+//! `body:N`, a closed character-like mesh (see [`body`]): how it is built.
 //!
 //! Every part is a tube of rings; consecutive rings are joined by a zipper
 //! that walks both by angle about the part's axis, so rings of different
@@ -328,8 +310,27 @@ impl Builder {
     }
 }
 
-/// `body:N` (see the [module docs](self)). `n` is rounded up to a multiple
-/// of 4, at least 12.
+/// `body:N`: a closed, character-like mesh of the kind an exporter leaves
+/// (issue 28, item 4). A torso of elliptic section, a neck and a head, two
+/// arms ending in flat hands, two legs; N vertices around the torso (a
+/// multiple of 4, from 12). The head and the hands have twice the vertices
+/// around that the neck and the wrists have, so their triangles are several
+/// times smaller than the torso's (about a tenfold range of areas), and the
+/// hands are thin (two walls a few edge lengths apart). Each part has its own
+/// texture chart with a seam along its length, and the file's vertices are
+/// split at every seam as an exporter splits them; [`SurfaceMesh::from_soup`]
+/// welds them again.
+///
+/// ```text
+///          ( )        head: 2N around
+///           |         neck: N
+///    =====[   ]=====  arms from windows in the torso's sides, flat hands
+///         [   ]       torso: N around, elliptic
+///         /   \       legs from the torso's bottom ring, split by a crotch
+///        /     \      chain ("pants")
+/// ```
+///
+/// `n` is rounded up to a multiple of 4, at least 12.
 pub fn body(n: usize) -> SurfaceMesh {
     let n = n.max(12).div_ceil(4) * 4;
     let mut bld = Builder {
