@@ -46,7 +46,7 @@
 //! validation, and a step's time is the smaller of its two (as `worst_step`
 //! measures it), in µs.
 
-use bevy_incision::cut::trajectory::Trajectory;
+use bevy_incision::cut::trajectory::{Sample as TrajectorySample, Step, Trajectory};
 use bevy_incision::cut::{
     Blade, CutParams, DelaunayCutter, ReplayStats, ScalpelId, SurfaceCutter, replay, replay_blade,
 };
@@ -267,10 +267,11 @@ fn one_stroke(
             .map(|_| {
                 let mut c = DelaunayCutter::new(mesh.clone(), params);
                 timed(&t, |id, s| match s {
-                    Some(p) => {
+                    Step::Move(TrajectorySample::Point(p)) => {
                         c.move_scalpel_of(id, p);
                     }
-                    None => {
+                    Step::Move(_) => {}
+                    Step::Lift => {
                         c.lift_scalpel(id);
                     }
                 })
@@ -290,11 +291,12 @@ fn one_stroke(
         let times: Vec<Vec<f64>> = (0..2)
             .map(|_| {
                 let mut c = SurfaceCutter::new(mesh.clone(), params);
-                timed_blades(&t, |id, b| match b {
-                    Some(b) => {
-                        c.move_blade_of(id, b);
+                timed(&t, |id, s| match s {
+                    Step::Move(TrajectorySample::Segment { head, tail }) => {
+                        c.move_blade_of(id, Blade::new(head, tail));
                     }
-                    None => {
+                    Step::Move(_) => {}
+                    Step::Lift => {
                         c.lift_scalpel(id);
                     }
                 })
@@ -313,38 +315,13 @@ fn repeatable(times: &[Vec<f64>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Times every step of a point trajectory (`None`: a lift), in µs.
-fn timed(t: &Trajectory, mut step: impl FnMut(ScalpelId, Option<DVec2>)) -> Vec<f64> {
-    use bevy_incision::cut::trajectory::{Sample as S, Step};
+/// Times every step of `t` (a move or a lift of one scalpel), in µs.
+fn timed(t: &Trajectory, mut step: impl FnMut(ScalpelId, Step)) -> Vec<f64> {
     let mut out = Vec::new();
     for frame in t.frames() {
         for (i, s) in frame {
-            let p = match s {
-                Step::Move(S::Point(p)) => Some(p),
-                Step::Move(_) => continue,
-                Step::Lift => None,
-            };
             let t0 = Instant::now();
-            step(ScalpelId(i as u64), p);
-            out.push(t0.elapsed().as_secs_f64() * 1e6);
-        }
-    }
-    out
-}
-
-/// Times every step of a blade trajectory (`None`: a lift), in µs.
-fn timed_blades(t: &Trajectory, mut step: impl FnMut(ScalpelId, Option<Blade>)) -> Vec<f64> {
-    use bevy_incision::cut::trajectory::{Sample as S, Step};
-    let mut out = Vec::new();
-    for frame in t.frames() {
-        for (i, s) in frame {
-            let b = match s {
-                Step::Move(S::Segment { head, tail }) => Some(Blade::new(head, tail)),
-                Step::Move(_) => continue,
-                Step::Lift => None,
-            };
-            let t0 = Instant::now();
-            step(ScalpelId(i as u64), b);
+            step(ScalpelId(i as u64), s);
             out.push(t0.elapsed().as_secs_f64() * 1e6);
         }
     }

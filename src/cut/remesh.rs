@@ -459,6 +459,11 @@ pub(crate) const MOVE_FLOOR_DEG: f64 = 5.0;
 /// opposite edge): a flip mends a cap, not a needle.
 const NEEDLE_MAX_DEG: f64 = 120.0;
 
+/// The smallest of a triangle's angles (radians), in degrees.
+fn min_deg(t: [f64; 3]) -> f64 {
+    t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees()
+}
+
 /// Ours (issue 28): whether moving the active node `a` to `to` keeps every
 /// triangle at it that would fall below [`MOVE_FLOOR_DEG`] (and get thinner
 /// than it is) mendable by a flip of the edge opposite its largest angle: an
@@ -467,7 +472,6 @@ const NEEDLE_MAX_DEG: f64 = 120.0;
 /// so such a move is halved by the step-size control, as an inverting one
 /// is (and the exit through that boundary is looked for farther ahead).
 pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bool {
-    let min_deg = |t: [f64; 3]| t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
     let from = mesh.position(a);
     mesh.outgoing(a).all(|h| {
         if mesh.face(h).is_none() {
@@ -534,7 +538,6 @@ pub(crate) fn seam_crossing_ahead(
     if !mesh.has_uvs() {
         return None;
     }
-    let min_deg = |t: [f64; 3]| t.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
     let from = mesh.position(a);
     mesh.outgoing(a).find_map(|h| {
         let f = mesh.face(h)?;

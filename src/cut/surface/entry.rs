@@ -231,10 +231,9 @@ impl SurfaceCutter {
         let [pa, pb, pc] = self.mesh.face_positions(face);
         let h = ((pa - pb).length() + (pb - pc).length() + (pc - pa).length()) / 3.0;
         let reach = remesh::SLIT_REACH * h;
-        self.incisions.iter().any(|r| match r.realized.as_slice() {
-            [q] => (*q - at).length() <= reach,
-            line => crate::mesh::metrics::point_polyline_distance(at, line) <= reach,
-        })
+        self.incisions
+            .iter()
+            .any(|r| crate::mesh::metrics::point_polyline_distance(at, &r.realized) <= reach)
     }
 
     /// Where `blade`, standing still, goes through the mesh's triangles, as

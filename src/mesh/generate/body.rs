@@ -213,6 +213,17 @@ impl Builder {
         last
     }
 
+    /// A new part along `frame`, from the loop `from`: its first ring at the
+    /// first keypoint of `keys`, joined to `from` in a chart of its own, and
+    /// a tube through the rest. Returns the last ring.
+    fn branch(&mut self, from: &[u32], frame: &Frame, keys: &[Key], count: usize) -> Vec<u32> {
+        let (s, a, b) = keys[0];
+        let ring = self.ring(frame, s, a, b, count, 0.0);
+        let chart = self.chart(*frame);
+        self.zip(from, &ring, frame, chart);
+        self.tube(&ring, frame, keys, count)
+    }
+
     /// Closes ring `last` (at `along` on `frame`, semi-axes `a`, `b`) by a
     /// cap of shrinking rings, halving their count as they shrink, and a
     /// fan to the tip.
@@ -390,19 +401,12 @@ pub fn body(n: usize) -> SurfaceMesh {
         (1.75, 0.09, 0.10),
         (1.79, 0.075, 0.085),
     ];
-    let head_chart = bld.chart(torso_frame);
-    let first = {
-        let (a, b) = section(&head, head[0].0 + 1e-3);
-        let spacing = perimeter(a, b) / (2 * n) as f64;
-        let s = head[0].0 + spacing;
-        let (a, b) = section(&head, s);
-        bld.ring(&torso_frame, s, a, b, 2 * n, 0.0)
-    };
-    bld.zip(&neck, &first, &torso_frame, head_chart);
-    let s0 = bld.positions[first[0] as usize].z;
-    let mut head_keys = vec![(s0, section(&head, s0).0, section(&head, s0).1)];
+    let (a, b) = section(&head, head[0].0 + 1e-3);
+    let s0 = head[0].0 + perimeter(a, b) / (2 * n) as f64;
+    let (a, b) = section(&head, s0);
+    let mut head_keys = vec![(s0, a, b)];
     head_keys.extend(head.iter().copied().filter(|k| k.0 > s0 + 1e-6));
-    let crown = bld.tube(&first, &torso_frame, &head_keys, 2 * n);
+    let crown = bld.branch(&neck, &torso_frame, &head_keys, 2 * n);
     let (a, b) = section(&head, 1.79);
     bld.cap(&crown, &torso_frame, 1.79, a, b);
 
@@ -425,10 +429,7 @@ pub fn body(n: usize) -> SurfaceMesh {
             (0.32, 0.034, 0.034),
             (0.55, 0.028, 0.028),
         ];
-        let ring = bld.ring(&frame, arm[0].0, arm[0].1, arm[0].2, count, 0.0);
-        let arm_chart = bld.chart(frame);
-        bld.zip(&lp, &ring, &frame, arm_chart);
-        let wrist = bld.tube(&ring, &frame, &arm, count);
+        let wrist = bld.branch(&lp, &frame, &arm, count);
         // The hand: twice the wrist's count, flat (thin across v).
         let hand: [Key; 4] = [
             (0.55, 0.028, 0.028),
@@ -438,12 +439,9 @@ pub fn body(n: usize) -> SurfaceMesh {
         ];
         let s = 0.55 + perimeter(0.03, 0.025) / (2 * count) as f64;
         let (a, b) = section(&hand, s);
-        let palm = bld.ring(&frame, s, a, b, 2 * count, 0.0);
-        let hand_chart = bld.chart(frame);
-        bld.zip(&wrist, &palm, &frame, hand_chart);
         let mut hand_keys = vec![(s, a, b)];
         hand_keys.extend(hand.iter().copied().filter(|k| k.0 > s + 1e-6));
-        let tips = bld.tube(&palm, &frame, &hand_keys, 2 * count);
+        let tips = bld.branch(&wrist, &frame, &hand_keys, 2 * count);
         bld.cap(&tips, &frame, 0.72, 0.04, 0.014);
     }
 
@@ -488,10 +486,7 @@ pub fn body(n: usize) -> SurfaceMesh {
             (0.58, 0.055, 0.055),
             (0.84, 0.036, 0.036),
         ];
-        let ring = bld.ring(&frame, leg[0].0, leg[0].1, leg[0].2, count, 0.0);
-        let leg_chart = bld.chart(frame);
-        bld.zip(&lp, &ring, &frame, leg_chart);
-        let ankle = bld.tube(&ring, &frame, &leg, count);
+        let ankle = bld.branch(&lp, &frame, &leg, count);
         bld.cap(&ankle, &frame, 0.84, 0.036, 0.036);
     }
     build(bld.soup())
