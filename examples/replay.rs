@@ -14,7 +14,8 @@
 //! surface cutter); `--eps-edge` the
 //! node-removal threshold as a fraction of h̄ (default 1/3); `--svg` writes a
 //! picture of the cut mesh with the scalpel path dotted over it; `--events`
-//! prints each step's events (the `StepReport`) to stderr, one line a step.
+//! prints each step's events (the `StepReport`) to stderr, one line a step,
+//! with the smallest and largest angle of the whole mesh after it.
 //!
 //! Prints `{"mesh", "cutter", "start_triangles", "end_triangles",
 //! "min_angle_deg", "max_angle_deg", "hausdorff_over_h",
@@ -32,6 +33,7 @@ use bevy_incision::cut::{
     replay_blade,
 };
 use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::metrics;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
 use std::process::ExitCode;
 
@@ -113,9 +115,13 @@ fn run() -> Result<(), String> {
             _ => Box::new(SubdivisionCutter::new(mesh)),
         };
         let mut k = 0;
-        let stats = replay_blade(cutter.as_mut(), &traj, true, |_, r| {
+        let stats = replay_blade(cutter.as_mut(), &traj, true, |c, r| {
             if args.events {
-                eprintln!("step {k}: {:?} active {:?}", r.events, r.active);
+                let q = metrics::quality(c.mesh());
+                eprintln!(
+                    "step {k}: {:?} active {:?} angles {:.2}°..{:.2}°",
+                    r.events, r.active, q.min_angle_deg, q.max_angle_deg
+                );
             }
             k += 1;
         });
@@ -132,9 +138,13 @@ fn run() -> Result<(), String> {
             _ => Box::new(SubdivisionCutter::new(mesh)),
         };
         let mut k = 0;
-        let stats = replay(cutter.as_mut(), &traj, true, |_, r| {
+        let stats = replay(cutter.as_mut(), &traj, true, |c, r| {
             if args.events {
-                eprintln!("step {k}: {:?} active {:?}", r.events, r.active);
+                let q = metrics::quality(c.mesh());
+                eprintln!(
+                    "step {k}: {:?} active {:?} angles {:.2}°..{:.2}°",
+                    r.events, r.active, q.min_angle_deg, q.max_angle_deg
+                );
             }
             k += 1;
         });
