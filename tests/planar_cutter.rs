@@ -975,3 +975,67 @@ fn a_dent_that_cannot_leave_its_entry_gives_way_to_a_puncture() {
     assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
     assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
 }
+
+/// Plays one of the `stroke_kinds` back-and-forth strokes over `grid:19x19`
+/// (tests/data), with or without the guards, and gives the replay's figures
+/// and how many steps reported `InSlit`.
+fn grid19_back_and_forth(file: &str, guards: bool) -> (bevy_incision::cut::ReplayStats, usize) {
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let path = format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR"));
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let params = CutParams {
+        guards,
+        ..CutParams::default()
+    };
+    let mut c = DelaunayCutter::new(grid(19, 19), params);
+    let mut in_slit = 0;
+    let s = replay(&mut c, &t, true, |_, r| {
+        in_slit += usize::from(r.has(|e| matches!(e, CutEvent::InSlit)));
+    });
+    assert!(s.valid, "{s:?}");
+    (s, in_slit)
+}
+
+#[test]
+fn a_stroke_gone_back_over_its_cut_and_out_of_the_mesh_leaves_the_tip_where_it_was() {
+    // Back and forth along one line: back over the cut, the scalpel jumps
+    // out of the mesh behind the entry, to where the stroke began. The tip
+    // was dragged back along its own cut edges after it (0.08°, 134 steps
+    // past the per-step bound over 8 such strokes); now it waits, out of
+    // the mesh, and the incision goes on from it when the scalpel comes
+    // back in the same way: one incision, within h/2 of the path.
+    let (s, in_slit) = grid19_back_and_forth("grid19_back_over_the_cut_and_out.json", true);
+    assert_eq!(s.incisions, 1, "{s:?}");
+    assert!(in_slit > 0);
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
+    let (unguarded, _) = grid19_back_and_forth("grid19_back_over_the_cut_and_out.json", false);
+    assert!(unguarded.step_breaches > 0, "{unguarded:?}");
+}
+
+#[test]
+fn a_scalpel_that_runs_along_a_cut_already_made_does_not_enter_it_again() {
+    // The incision went through the grid and exited; the stroke comes back
+    // along it from the far side. Entering there, the scalpel dented a
+    // side of the slit that it never got eps_entry away from, and dragged
+    // the node along it (2.4°, three incisions). In the old cut, it cuts
+    // nothing.
+    let (s, in_slit) = grid19_back_and_forth("grid19_back_along_an_ended_cut.json", true);
+    assert_eq!(s.incisions, 1, "{s:?}");
+    assert!(in_slit > 0);
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    let (unguarded, _) = grid19_back_and_forth("grid19_back_along_an_ended_cut.json", false);
+    assert!(unguarded.incisions > 1, "{unguarded:?}");
+}
+
+#[test]
+fn a_flip_that_did_not_clear_the_way_is_followed_by_the_next_in_the_same_step() {
+    // Near the exit the node's move was blocked; the flip made to clear the
+    // way put the node on the line of its new link edge (0.002°/179.99°),
+    // and the move was refused all the same, the cap left for a step. The
+    // next link edge in front is flipped in the same step, and the node
+    // moves.
+    let (s, _) = grid19_back_and_forth("grid19_way_cleared_into_a_cap.json", true);
+    assert_eq!(s.incisions, 1, "{s:?}");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+}

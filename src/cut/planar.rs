@@ -40,7 +40,7 @@ use super::{CutParams, Cutter, EntryIndex, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 /// How many points of the stored path the bend test measures at most
 /// ([`CutParams::bend_tolerance`]).
@@ -69,6 +69,14 @@ const BLOCKED_EXIT_REACH: f64 = 1.0;
 /// How many of the latest incisions a scalpel inside the mesh may be in the
 /// slit of ([`DelaunayCutter::resumes_inside`]).
 const SLIT_RECORDS: usize = 8;
+
+/// How many flips in front of the active node one sub-move may make to clear
+/// its way ([`DelaunayCutter::drive`]).
+const CLEAR_TRIES: u32 = 3;
+
+/// How near the direction of an incision, in degrees, a scalpel's move
+/// runs along it in its slit ([`DelaunayCutter::runs_in_a_slit`]).
+const SLIT_ALONG_DEG: f64 = 30.0;
 
 /// The longest path whose every point the bend test measures to renew its
 /// bound; past it the test measures its probes each step, as without one.
@@ -184,6 +192,9 @@ struct PlanarScalpel {
     record: Option<usize>,
     /// What the bend test knows of the stored path.
     bend_bound: Option<BendBound>,
+    /// With the guards: the scalpel went back out of the mesh through its
+    /// own slit, and its tip waits for it (`out_through_slit`).
+    out_of_slit: bool,
 }
 
 const OUTSIDE: Phase = Phase::Outside;
@@ -362,6 +373,7 @@ impl DelaunayCutter {
                 forbidden_at: None,
                 record: None,
                 bend_bound: None,
+                out_of_slit: false,
             },
         )
     }
@@ -569,29 +581,42 @@ impl DelaunayCutter {
             // Whether the whole move keeps the triangles around `a` as they
             // are; if so, a first try that lands on `p` need not ask again.
             let clear = self.mesh.can_move_vertex(a, p.extend(0.0));
-            if !clear {
-                self.clear_the_way(report, a, p);
-            }
-            let mut t = 1.0;
+            let cleared = !clear && self.clear_the_way(report, a, p);
             let mut moved = false;
             let active = self.active_nodes();
-            for _ in 0..13 {
-                let target = cur.lerp(p, t);
-                if ((clear && target == p) || self.mesh.can_move_vertex(a, target.extend(0.0)))
-                    && !restrictions::presses_on_restricted_edge(
-                        &self.mesh,
-                        a,
-                        target.extend(0.0),
-                        &active,
-                    )
-                    && (!self.params.guards
-                        || remesh::move_keeps_shape(&self.mesh, a, target.extend(0.0)))
+            for attempt in 1..=CLEAR_TRIES {
+                let mut t = 1.0;
+                for _ in 0..13 {
+                    let target = cur.lerp(p, t);
+                    if ((clear && target == p) || self.mesh.can_move_vertex(a, target.extend(0.0)))
+                        && !restrictions::presses_on_restricted_edge(
+                            &self.mesh,
+                            a,
+                            target.extend(0.0),
+                            &active,
+                        )
+                        && (!self.params.guards
+                            || remesh::move_keeps_shape(&self.mesh, a, target.extend(0.0)))
+                    {
+                        self.mesh.set_position(a, target.extend(0.0));
+                        moved = true;
+                        break;
+                    }
+                    t *= 0.5;
+                }
+                // With the guards, a flip that did not clear the way is
+                // followed by the next one in front, in the same step: the
+                // first may only turn the node toward the next link edge,
+                // a cap at `a` until it is flipped too (0.002°/179.99° on
+                // `grid:19x19` for one step).
+                if moved
+                    || !cleared
+                    || !self.params.guards
+                    || attempt == CLEAR_TRIES
+                    || !self.clear_the_way(report, a, p)
                 {
-                    self.mesh.set_position(a, target.extend(0.0));
-                    moved = true;
                     break;
                 }
-                t *= 0.5;
             }
             if !moved {
                 // With the guards, a node held off the boundary (a triangle
@@ -711,6 +736,50 @@ impl DelaunayCutter {
             })
     }
 
+    /// With [`CutParams::guards`]: whether the scalpel, entering at `x` on
+    /// its way to `p`, runs along an incision already made (its own that
+    /// ended, or another scalpel's): `x` and `p` within
+    /// [`remesh::SLIT_REACH`] h̄ of it and the move within
+    /// [`SLIT_ALONG_DEG`] of its direction there. It is in that cut, and
+    /// cuts nothing: entered, it dented a side of the slit that it never got
+    /// `eps_entry` away from, dragging the node along the boundary (down to
+    /// 0.23° on a stroke that went back over a cut through `grid:19x19`). A
+    /// scalpel that crosses the old cut, or goes on past its end, enters as
+    /// before.
+    fn runs_in_a_slit(&self, x: DVec2, p: DVec2) -> bool {
+        if !self.params.guards || (p - x).length() == 0.0 {
+            return false;
+        }
+        let reach = remesh::SLIT_REACH * self.h_mean;
+        let (x3, p3) = (x.extend(0.0), p.extend(0.0));
+        let along = (p3 - x3).normalize();
+        let cos_max = SLIT_ALONG_DEG.to_radians().cos();
+        self.incisions
+            .iter()
+            .rev()
+            .take(SLIT_RECORDS)
+            .filter(|r| r.realized.len() >= 2)
+            .any(|r| {
+                let last = r.realized.len() - 2;
+                let near = |q: DVec3| {
+                    r.realized
+                        .windows(2)
+                        .enumerate()
+                        .map(|(i, w)| (geom::point_segment_distance(q, w[0], w[1]), i, w))
+                        .min_by(|a, b| a.0.0.total_cmp(&b.0.0))
+                };
+                let (Some(((dx, _), _, _)), Some(((dp, t), i, w))) = (near(x3), near(p3)) else {
+                    return false;
+                };
+                // `p` alongside the cut, not past one of its ends: a scalpel
+                // that goes on beyond where the cut ended (its own, having
+                // crossed another incision) cuts on.
+                let past_end = (i == 0 && t <= 0.0) || (i == last && t >= 1.0);
+                let d = (w[1] - w[0]).normalize_or_zero();
+                !past_end && dx <= reach && dp <= reach && along.dot(d).abs() >= cos_max
+            })
+    }
+
     /// Whether the scalpel at `p` is back in the incision whose tip is the
     /// active node `a`: behind the tip (against the incision's direction
     /// there, the cut edges' far ends to `a`) and within
@@ -730,15 +799,61 @@ impl DelaunayCutter {
         )
     }
 
+    /// With [`CutParams::guards`]: whether the scalpel at `p` is out of the
+    /// mesh behind its incision's tip, having come there through its own
+    /// slit (from `q` in the slit, [`Self::in_own_slit`], or already out
+    /// that way: `was_out`): a stroke gone back over the cut and on out of
+    /// the mesh, or a jump back to where it started. The tip waits
+    /// ([`CutEvent::InSlit`]): the incision goes on from it if the scalpel
+    /// comes back the same way, and ends where it is if the scalpel is
+    /// lifted or comes into the mesh elsewhere ([`Self::back_through_slit`]).
+    /// Dragged back toward `p` instead, the tip went back along its own cut
+    /// edges (down to 0.08° on `grid:19x19`), and an incision ended there
+    /// was entered again piece by piece as the scalpel came back along it.
+    fn out_through_slit(&mut self, q: DVec2, p: DVec2, was_out: bool) -> bool {
+        if !self.params.guards {
+            return false;
+        }
+        let Phase::Incising { active: a, .. } = self.st().phase else {
+            return false;
+        };
+        // Behind the tip, at any distance (the slit test without its reach).
+        let behind = remesh::in_own_slit(
+            &self.mesh,
+            a,
+            std::slice::from_ref(&self.mesh.position(a)),
+            p.extend(0.0),
+            f64::INFINITY,
+            0.0,
+        );
+        behind && !self.index.contains(&mut self.mesh, p) && (was_out || self.in_own_slit(a, q))
+    }
+
+    /// With the scalpel out of the mesh through its slit (at `q`): whether
+    /// its move to `p` comes back the same way, so that its tip still waits
+    /// for it: to `p` out of the mesh behind the tip again, into the slit,
+    /// or on through the tip (within [`remesh::SLIT_REACH`] local edge
+    /// lengths of the move).
+    fn back_through_slit(&mut self, q: DVec2, p: DVec2) -> bool {
+        let Phase::Incising { active: a, .. } = self.st().phase else {
+            return false;
+        };
+        let pa = self.pos2(a);
+        let reach = remesh::SLIT_REACH * self.scale_at(a);
+        self.out_through_slit(q, p, true)
+            || self.in_own_slit(a, p)
+            || geom::point_segment_distance(pa.extend(0.0), q.extend(0.0), p.extend(0.0)).0 <= reach
+    }
+
     /// When the move toward `p` is blocked, clears the way (see
     /// [`remesh::clear_the_way`]): a thin triangle in front of the node would
     /// otherwise stop it.
-    fn clear_the_way(&mut self, report: &mut StepReport, a: VertexId, p: DVec2) {
+    fn clear_the_way(&mut self, report: &mut StepReport, a: VertexId, p: DVec2) -> bool {
         let active = self.active_nodes();
         let forbidden = &self.scalpels[self.cur].forbidden;
         remesh::clear_the_way(report, &mut self.mesh, a, p, &Plane, |m, e| {
             !forbidden.contains(&e) && !separates_active(m, e, &active)
-        });
+        })
     }
 
     /// Delaunay flips around `a`, none that joins two active nodes (§5.3.2).
@@ -1214,6 +1329,13 @@ impl DelaunayCutter {
             // Retracting across the boundary entered: the dent stays.
             self.end_contact(&mut report);
         }
+        let was_out_of_slit = std::mem::take(&mut self.st_mut().out_of_slit);
+        if was_out_of_slit && !self.back_through_slit(q, p) {
+            // Out through its slit and back into the mesh elsewhere: the
+            // incision ended where the scalpel left it.
+            report.push(CutEvent::Withdrawn);
+            self.end_contact(&mut report);
+        }
         if self.st().phase == Phase::Outside {
             self.index.sync(&mut self.mesh);
             let forbidden = &self.scalpels[self.cur].forbidden;
@@ -1224,17 +1346,23 @@ impl DelaunayCutter {
                 let others = self.other_active_nodes();
                 if restrictions::edge_touches_active(&self.mesh, h.edge(), &others) {
                     report.push(CutEvent::Refused(Refusal::AlreadyActive));
+                } else if self.runs_in_a_slit(x, p) {
+                    report.push(CutEvent::InSlit);
                 } else if self.enter(&mut report, h, x) {
                     self.drive(&mut report, p, dir);
                 }
             } else if self.resumes_inside(p) && self.puncture(&mut report, p) {
                 self.drive(&mut report, p, dir);
             }
+        } else if self.out_through_slit(q, p, was_out_of_slit) {
+            self.st_mut().out_of_slit = true;
+            report.push(CutEvent::InSlit);
         } else {
             self.drive(&mut report, p, dir);
         }
         if let (Phase::Dent { .. } | Phase::Incising { .. }, Some(r)) =
             (&self.st().phase, self.st().record)
+            && !self.st().out_of_slit
             && self.incisions[r].scalpel.last() != Some(&p.extend(0.0))
         {
             self.incisions[r].scalpel.push(p.extend(0.0));
@@ -1254,6 +1382,7 @@ impl DelaunayCutter {
         st.at = None;
         st.forbidden.clear();
         st.forbidden_at = None;
+        st.out_of_slit = false;
         self.relax_behind(&mut report, &before);
         self.index.sync_if_long(&mut self.mesh);
         self.check();

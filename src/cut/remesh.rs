@@ -106,7 +106,12 @@ pub(crate) fn star_edges(mesh: &SurfaceMesh, a: VertexId) -> Vec<EdgeId> {
 /// that would invert first (the one whose opposite edge's line the node would
 /// cross first), so that `a` connects to the node beyond it; when an end of
 /// that edge is a reflex corner of the quadrilateral, one of the two spokes
-/// to its ends instead. Only edges `may_flip` allows are flipped.
+/// to its ends instead. Only edges `may_flip` allows are flipped. Returns
+/// whether it flipped one: the flip may only turn `a` toward the next link
+/// edge in front, a cap at `a` (0.002°/179.99° on `grid:19x19`) until that
+/// one is flipped too, so the planar cutter, when the move is still refused,
+/// calls it again in the same step and, if that does not clear the way
+/// either, legalizes around `a`.
 pub(crate) fn clear_the_way(
     report: &mut StepReport,
     mesh: &mut SurfaceMesh,
@@ -114,7 +119,7 @@ pub(crate) fn clear_the_way(
     p: DVec2,
     chart: &impl Chart,
     may_flip: impl Fn(&SurfaceMesh, EdgeId) -> bool,
-) {
+) -> bool {
     let pa = chart.p2(mesh.position(a));
     let mut first: Option<(f64, EdgeId)> = None;
     for h in mesh.outgoing(a) {
@@ -133,7 +138,7 @@ pub(crate) fn clear_the_way(
             first = Some((t, l.edge()));
         }
     }
-    let Some((_, e)) = first else { return };
+    let Some((_, e)) = first else { return false };
     let h = e.halfedge();
     let spokes =
         [mesh.origin(h), mesh.target(h)].map(|x| mesh.find_halfedge(a, x).map(|s| s.edge()));
@@ -141,9 +146,10 @@ pub(crate) fn clear_the_way(
         if mesh.can_flip(cand).is_ok() && may_flip(mesh, cand) {
             mesh.flip(cand);
             report.push(CutEvent::Flips(1));
-            return;
+            return true;
         }
     }
+    false
 }
 
 // ----- entry (Figure 5.6) ---------------------------------------------------------
