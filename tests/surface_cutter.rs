@@ -938,3 +938,23 @@ fn a_blade_still_in_the_skin_after_its_incision_is_withdrawn_cuts_on() {
         "{unguarded:?}"
     );
 }
+
+#[test]
+fn a_blade_going_back_along_its_cut_does_not_enter_the_slit_again() {
+    // A back-and-forth stroke of `stroke_kinds` over `bell:22` (seed 7,
+    // stroke 1; tests/data): a vertical blade forward and back three times
+    // along one line, a little farther each time. Going back, it met the
+    // sides of its own slit and entered them, a dent dragged along the slit
+    // and undone, step after step (23 incisions, 21 steps past 5°–170°,
+    // down to 0.55°). In its cut, it cuts nothing; past the cut's end it
+    // cuts on.
+    let (_, s, reports) = replay_recorded_on_bell22("bell22_back_and_forth.json");
+    let in_slit = reports
+        .iter()
+        .filter(|r| r.has(|e| matches!(e, CutEvent::InSlit)))
+        .count();
+    assert!(in_slit > 0, "{s:?}");
+    assert!(s.incisions <= 8, "{s:?}");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
+}

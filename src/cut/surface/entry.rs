@@ -15,6 +15,10 @@ use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
 use super::Blade;
+
+/// How near the direction of an incision, in degrees, a blade's move runs
+/// along it in its slit ([`SurfaceCutter::runs_in_a_slit`]).
+const SLIT_ALONG_DEG: f64 = 30.0;
 use super::blade::{Contact, strikes_exposed_edge};
 
 impl Contact {
@@ -220,6 +224,75 @@ impl SurfaceCutter {
             .filter(|(c, _)| !self.in_a_slit(c))
             .collect();
         self.enter_each(report, &fresh, &[], |_| true);
+    }
+
+    /// With [`CutParams::guards`](crate::cut::CutParams::guards): whether the
+    /// blade, meeting the slit side of an incision already made at
+    /// `contact` (a boundary or an exposed edge within
+    /// [`remesh::SLIT_REACH`] local edge lengths of its realized path) on
+    /// its move from `from` to `to`, runs along that incision: its move,
+    /// in the surface's tangent plane there, within [`SLIT_ALONG_DEG`] of
+    /// the incision's direction, and where it goes alongside the incision,
+    /// not past one of its ends. It is in that cut and cuts nothing
+    /// ([`CutEvent::InSlit`]): entered, it dented a side of the slit and
+    /// undid the dent, step after step (0.05°/179.8° on a blade going back
+    /// and forth over `bell:22`, 22–31 incisions a stroke). A blade that
+    /// crosses the old cut, or goes on past its end, enters as before (the
+    /// crossing of §5.3.2).
+    pub(super) fn runs_in_a_slit(&self, contact: &Contact, from: Blade, to: Blade) -> bool {
+        if !self.params.guards {
+            return false;
+        }
+        let (Contact::Boundary { h, at } | Contact::Edge { h, at }) = *contact else {
+            return false;
+        };
+        let reach = remesh::SLIT_REACH * self.mesh.edge_length(h.edge());
+        // The normal of the edge's triangle.
+        let n = self
+            .mesh
+            .face(h)
+            .or_else(|| self.mesh.face(h.twin()))
+            .map_or(DVec3::Z, |f| self.mesh.face_normal(f));
+        // The blade sweeps the plane of its direction and its move; it meets
+        // the surface along that plane's line through the tangent plane
+        // there (the direction an incision it cut would take).
+        let moved = 0.5 * ((to.head - from.head) + (to.tip - from.tip));
+        let d = n.cross((from.tip - from.head).cross(moved));
+        let d = if d.dot(moved) < 0.0 { -d } else { d };
+        // A move nearly across the surface there (the blade meeting a wall
+        // of the fold edge-on) does not run along anything.
+        if d.length() <= 0.0 || moved.length() <= 0.0 || d.normalize().dot(moved.normalize()) < 0.5
+        {
+            return false;
+        }
+        // Where it goes, looked at least `reach` ahead: a blade just short of
+        // the slit's end on a small move cuts on from there.
+        let d = d.normalize() * moved.length();
+        let ahead = at + d.normalize() * d.length().max(reach);
+        // The nearest piece of every realized incision to `q`: its distance,
+        // its direction, and whether `q` lies past an end of its incision.
+        let nearest = |q: DVec3| {
+            self.incisions
+                .iter()
+                .filter(|r| r.realized.len() >= 2)
+                .flat_map(|r| {
+                    let last = r.realized.len() - 2;
+                    r.realized.windows(2).enumerate().map(move |(i, w)| {
+                        let (dist, t) = crate::geom::point_segment_distance(q, w[0], w[1]);
+                        let past_end = (i == 0 && t <= 0.0) || (i == last && t >= 1.0);
+                        (dist, (w[1] - w[0]).normalize_or_zero(), past_end)
+                    })
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        };
+        let (Some((dx, along, _)), Some((da, _, past_end))) = (nearest(at), nearest(ahead)) else {
+            return false;
+        };
+        let cos_max = SLIT_ALONG_DEG.to_radians().cos();
+        !past_end
+            && dx <= reach
+            && da <= reach.max(d.length())
+            && d.normalize().dot(along).abs() >= cos_max
     }
 
     /// Whether a tip contact lies within [`remesh::SLIT_REACH`] local edge

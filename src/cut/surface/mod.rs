@@ -424,6 +424,10 @@ impl SurfaceCutter {
                     self.resume_inside(&mut report, blade);
                     break;
                 };
+                if self.runs_in_a_slit(&contact, from, blade) {
+                    report.push(CutEvent::InSlit);
+                    break;
+                }
                 entries += 1;
                 if entries > 2 || !self.enter(&mut report, contact) {
                     break;
