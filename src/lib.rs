@@ -9,20 +9,16 @@
 //! (the **incision split**), so the mesh stays small and well shaped where
 //! subdivision cutting would grow it about six times more.
 //!
-//! The crate has three layers:
+//! | bevy_incision | Bevy |
+//! |---|---|
+//! | 0.1 | 0.19 |
 //!
-//! - the **kernel**, [`mesh`] and [`geom`]: a half-edge surface mesh with
-//!   checked topological operations, exact predicates, loaders, generators,
-//!   metrics and SVG pictures (no Bevy);
-//! - the **algorithm**, [`cut`]: the Delaunay cutter of the paper in the
-//!   plane (a point scalpel) and on curved surfaces (a line scalpel), and the
-//!   subdivision baseline (no Bevy);
-//! - the **Bevy layer**, [`plugin`]: conversion between Bevy meshes and the
-//!   kernel, and the plugin.
+//! ## Quick start
 //!
 //! In a Bevy app: add the plugin, mark a mesh cuttable, spawn a scalpel and
 //! move it. Its blade runs from its origin to `-Y * length`; where it crosses
-//! the surface between two frames, the surface is cut.
+//! the surface between two frames, the surface is cut. Here, headless, as a
+//! test (a game adds `DefaultPlugins` instead of the three plugins):
 //!
 //! ```
 //! use bevy::prelude::*;
@@ -59,6 +55,26 @@
 //! assert_eq!(app.world().resource::<Cuts>().0, 1, "one incision, across the skin");
 //! ```
 //!
+//! The crate's README has the same with a window, and the observer that
+//! makes a glTF character cuttable when its scene is ready; its `docs/`
+//! folder holds the guide (game skin, the training API, the scenes) and the
+//! measurements (quality, the paper's figures, reliability, performance).
+//!
+//! ## Layers
+//!
+//! The crate has three layers:
+//!
+//! - the **kernel**, [`mesh`] and [`geom`]: a half-edge surface mesh with
+//!   checked topological operations, exact predicates, loaders, generators,
+//!   metrics and SVG pictures (no Bevy);
+//! - the **algorithm**, [`cut`]: the Delaunay cutter of the paper in the
+//!   plane (a point scalpel) and on curved surfaces (a line scalpel), and the
+//!   subdivision baseline (no Bevy);
+//! - the **Bevy layer**, [`plugin`]: conversion between Bevy meshes and the
+//!   kernel, and the plugin.
+//!
+//! Below them all, [`util`] holds containers they share.
+//!
 //! The kernel and the cutters are usable without Bevy:
 //!
 //! ```
@@ -79,10 +95,18 @@
 //!   (slow; for debugging).
 #![warn(missing_docs)]
 
+/// The README's Rust examples, compiled as doc tests (with the `viewer`
+/// feature, which has Bevy's windowing and glTF loader):
+/// `cargo test --features viewer --doc`.
+#[cfg(all(doctest, feature = "viewer"))]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
+
 pub mod cut;
 pub mod geom;
 pub mod mesh;
 pub mod plugin;
+pub mod util;
 
 /// The plugin's names a game writes: `use bevy_incision::prelude::*;`.
 pub mod prelude {

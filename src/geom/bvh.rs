@@ -7,7 +7,7 @@
 //! an ancestor a few levels up still holds it, and the boxes above are
 //! refitted only as far as they change, not up to the root.
 
-use crate::mesh::blocks::Blocks;
+use crate::util::blocks::Blocks;
 use glam::DVec3;
 
 /// How many levels above a moved leaf [`Bvh::update`] looks for a box that

@@ -51,7 +51,6 @@
 //! cannot finish), and [`lock_edge`](SurfaceMesh::lock_edge). After any of
 //! them [`validate`](SurfaceMesh::validate) holds.
 
-pub mod blocks;
 mod build;
 pub mod delaunay;
 mod error;
@@ -74,7 +73,7 @@ pub use ops::{
 pub use remove::{Removal, RemoveRefusal};
 pub use validate::ValidationError;
 
-use blocks::Blocks;
+use crate::util::blocks::Blocks;
 use glam::{DVec2, DVec3};
 
 const INVALID_HALFEDGE: HalfEdgeId = HalfEdgeId(u32::MAX);

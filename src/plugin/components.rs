@@ -305,12 +305,12 @@ pub struct SurfaceCutState {
 }
 
 /// A set of faces that grows without ever rehashing or copying itself (a
-/// mark per face slot and a list, in [`Blocks`](crate::mesh::blocks::Blocks)):
+/// mark per face slot and a list, in [`Blocks`](crate::util::blocks::Blocks)):
 /// a cut's frame adds to it in time of what it changed.
 #[derive(Debug, Default)]
 pub(crate) struct Touched {
-    marked: crate::mesh::blocks::Blocks<bool>,
-    list: crate::mesh::blocks::Blocks<crate::mesh::FaceId>,
+    marked: crate::util::blocks::Blocks<bool>,
+    list: crate::util::blocks::Blocks<crate::mesh::FaceId>,
 }
 
 impl Touched {
