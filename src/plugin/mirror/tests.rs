@@ -1,3 +1,4 @@
+use super::smallest_angle::GROUP;
 use super::*;
 use crate::cut::trajectory::{Sample, Trajectory};
 use crate::cut::{
@@ -5,6 +6,7 @@ use crate::cut::{
 };
 use crate::mesh::{generate, io, metrics};
 use bevy::asset::RenderAssetUsages;
+use bevy::mesh::Indices;
 use bevy::mesh::PrimitiveTopology;
 use glam::DVec2;
 
