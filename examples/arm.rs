@@ -436,6 +436,17 @@ fn draw(
     }
 }
 
+/// A label in the panel, after checking that the font can draw every one of
+/// its characters (a missing glyph is drawn as nothing; CI looks for this
+/// error in the scene's log).
+fn label(ui: &mut egui::Ui, text: String) {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    if !ui.ctx().fonts_mut(|f| f.has_glyphs(&font, &text)) {
+        error!("panel text {text:?} has characters the font cannot draw");
+    }
+    ui.label(text);
+}
+
 fn panel(mut contexts: EguiContexts, arm: Res<Arm>, states: Query<&SurfaceCutState>) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("arm")
@@ -443,12 +454,14 @@ fn panel(mut contexts: EguiContexts, arm: Res<Arm>, states: Query<&SurfaceCutSta
         .resizable(false)
         .show(ctx, |ui| {
             if let Ok(state) = states.get(arm.surface) {
-                ui.label(format!("{} triangles", state.mesh().face_count()));
-                ui.label(format!("{} incisions", state.incisions().len()));
+                label(ui, format!("{} triangles", state.mesh().face_count()));
+                label(ui, format!("{} incisions", state.incisions().len()));
             }
-            ui.label(format!("elbow at {:.0} degrees", arm.angle));
-            ui.label(
-                "the skin is posed on the CPU for the cut, skinned on the GPU for the picture",
+            label(ui, format!("elbow at {:.0} degrees", arm.angle));
+            label(
+                ui,
+                "the skin is posed on the CPU for the cut, skinned on the GPU for the picture"
+                    .into(),
             );
         });
     Ok(())

@@ -546,11 +546,13 @@ fn main() {
     if only.is_none() {
         std::panic::set_hook(Box::new(|_| {}));
     }
-    let spot = io::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/assets/spot/spot_triangulated.obj"
-    ))
-    .expect("assets/spot loads");
+    // Found as Bevy finds its assets (BEVY_ASSET_ROOT, the crate under
+    // `cargo run`, else beside the executable).
+    let spot = io::load(
+        bevy::asset::io::file::FileAssetReader::get_base_path()
+            .join("assets/spot/spot_triangulated.obj"),
+    )
+    .expect("assets/spot loads (set BEVY_ASSET_ROOT to the folder that holds assets/)");
     let mut tally = Tally {
         min_angle: f64::INFINITY,
         kind: "",

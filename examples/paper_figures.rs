@@ -330,7 +330,10 @@ fn main() -> ExitCode {
     };
     let t16 = fig5_16_stroke();
     let t8 = fig5_8_stroke();
-    let traj_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/trajectories");
+    // The crate's folder, found as Bevy finds its assets (BEVY_ASSET_ROOT,
+    // the crate under `cargo run`, else beside the executable).
+    let root = bevy::asset::io::file::FileAssetReader::get_base_path();
+    let traj_dir = root.join("docs/trajectories");
     if traj_dir.is_dir() {
         let _ = std::fs::write(traj_dir.join("fig5_16.json"), t16.to_json());
         let _ = std::fs::write(traj_dir.join("fig5_8.json"), t8.to_json());
@@ -340,7 +343,7 @@ fn main() -> ExitCode {
             bell_tilted_stroke().to_json(),
         );
     }
-    let spot_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/spot/spot_triangulated.obj");
+    let spot_path = root.join("assets/spot/spot_triangulated.obj");
     let spot = match bevy_incision::mesh::io::load(&spot_path) {
         Ok(m) => m,
         Err(e) => {

@@ -19,10 +19,7 @@ mod scene;
 fn main() -> bevy::app::AppExit {
     scene::run(scene::SceneSpec {
         name: "skin",
-        mesh: concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/assets/spot/spot_triangulated.obj"
-        ),
+        mesh: "assets/spot/spot_triangulated.obj",
         compare: false,
         plan: Some([[0.24, 0.27, -0.13], [0.37, 0.1, 0.64]]),
         opening: 0.15,

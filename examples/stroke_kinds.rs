@@ -221,11 +221,13 @@ fn mesh_of(name: &str, seed: u64) -> Result<SurfaceMesh, String> {
         "bell" => from_spec("bell:22").map_err(|e| e.to_string()),
         "fold" => from_spec("fold:48x16").map_err(|e| e.to_string()),
         "body" => from_spec("body:24").map_err(|e| e.to_string()),
-        _ => io::load(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/assets/spot/spot_triangulated.obj"
-        ))
-        .map_err(|e| e.to_string()),
+        // Found as Bevy finds its assets (BEVY_ASSET_ROOT, the crate under
+        // `cargo run`, else beside the executable).
+        _ => io::load(
+            bevy::asset::io::file::FileAssetReader::get_base_path()
+                .join("assets/spot/spot_triangulated.obj"),
+        )
+        .map_err(|e| format!("{e} (set BEVY_ASSET_ROOT to the folder that holds assets/)")),
     }
 }
 

@@ -45,7 +45,9 @@ pub mod cut_pixels;
 pub struct SceneSpec {
     /// The example's name, for messages and the window title.
     pub name: &'static str,
-    /// The mesh shown without `--mesh`.
+    /// The mesh shown without `--mesh`: a generator spec, or a file under
+    /// the asset folder (`assets/…`, found as Bevy finds its assets: see
+    /// [`asset_path`]).
     pub mesh: &'static str,
     /// Two copies side by side, cut by the Delaunay method (left) and by
     /// subdivision (right) along the same path.
@@ -143,7 +145,7 @@ struct Orbit {
 fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
     let mut o = Options {
         name: spec.name,
-        mesh: spec.mesh.to_string(),
+        mesh: asset_path(spec.mesh),
         script: None,
         screenshot: None,
         settle: 4.0,
@@ -171,6 +173,57 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
         }
     }
     Ok(o)
+}
+
+/// `path` under the folder Bevy's `AssetServer` loads from, if it starts
+/// with `assets/` (else `path` as it is: a generator spec or a file named on
+/// the command line): `BEVY_ASSET_ROOT` if set, else the crate's folder
+/// under `cargo run`, else the executable's folder. A scene built once and
+/// moved elsewhere finds its mesh and its texture the same way: beside the
+/// executable, or where `BEVY_ASSET_ROOT` says.
+pub fn asset_path(path: &str) -> String {
+    match path.strip_prefix("assets/") {
+        Some(_) => bevy::asset::io::file::FileAssetReader::get_base_path()
+            .join(path)
+            .to_string_lossy()
+            .into_owned(),
+        None => path.to_string(),
+    }
+}
+
+/// Checks that the panel's font can draw every character of `s`: a missing
+/// glyph is drawn as nothing (the macron of "h̄" was), so it is logged as an
+/// error, which CI looks for in the scenes' logs.
+pub fn check_drawable(ui: &egui::Ui, s: &str) {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let ctx = ui.ctx();
+    if !ctx.fonts_mut(|f| f.has_glyphs(&font, s)) {
+        let missing: String = s
+            .chars()
+            .filter(|&c| !ctx.fonts_mut(|f| f.has_glyph(&font, c)))
+            .collect();
+        // Once per text, not every frame.
+        static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+        let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+        if !seen.iter().any(|t| t == s) {
+            seen.push(s.to_string());
+            error!("panel text {s:?} has characters the font cannot draw: {missing:?}");
+        }
+    }
+}
+
+/// A label in the panel, its text checked by [`check_drawable`].
+fn label(ui: &mut egui::Ui, text: impl Into<egui::RichText>) {
+    let text: egui::RichText = text.into();
+    check_drawable(ui, text.text());
+    ui.label(text);
+}
+
+/// `x`, a length, distance, share or duration, shown without a sign: no
+/// "-0.0" for a path not yet walked (a zero computed with a sign, or a
+/// rounding below zero).
+pub fn nonnegative(x: f64) -> f64 {
+    if x > 0.0 { x } else { 0.0 }
 }
 
 fn script_from(t: &Trajectory) -> Script {
@@ -206,6 +259,14 @@ pub fn run(spec: SceneSpec) -> AppExit {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{}: cannot use {}: {e}", spec.name, options.mesh);
+            if spec.mesh.starts_with("assets/") && options.mesh == asset_path(spec.mesh) {
+                eprintln!(
+                    "The scene looks for its assets as Bevy does: under BEVY_ASSET_ROOT if set, \
+                     else the crate's folder under `cargo run`, else the executable's folder. \
+                     Copy the crate's `assets/` folder beside the executable, or set \
+                     BEVY_ASSET_ROOT to the folder that holds it."
+                );
+            }
             std::process::exit(2);
         }
     };
@@ -756,9 +817,9 @@ fn panel(
             for (e, state, copy, score, ..) in copies.iter().copied() {
                 let q = metrics::quality(state.mesh());
                 if !copy.label.is_empty() {
-                    ui.strong(copy.label);
+                    label(ui, egui::RichText::new(copy.label).strong());
                 }
-                ui.label(format!(
+                label(ui, format!(
                     "{} triangles, angles {:.1}°–{:.1}°",
                     q.triangles, q.min_angle_deg, q.max_angle_deg
                 ));
@@ -766,7 +827,7 @@ fn panel(
                     .iter()
                     .find(|(b, _)| *b == e)
                     .and_then(|(_, m)| metrics::changed_angles_deg(m, state.mesh()));
-                ui.label(match changed {
+                label(ui, match changed {
                     Some((lo, hi)) => format!("cut triangles: angles {lo:.1}°–{hi:.1}°"),
                     None => "cut triangles: none yet".to_string(),
                 });
@@ -783,31 +844,31 @@ fn panel(
                     .map(|r| metrics::hausdorff_polylines(&r.realized, &r.scalpel) / h)
                     .reduce(f64::max);
                 if let Some(d) = hausdorff {
-                    ui.label(format!("path to incision: at most {d:.2} h̄"));
+                    label(ui, format!("path to incision: at most {:.2} h", nonnegative(d)));
                 }
                 if let Some(s) = score {
                     let h = s.mean_edge;
-                    ui.strong("planned incision (dashed)");
-                    ui.label(format!(
-                        "covered {:.0}% (within {:.2} h̄), off it by {:.2} h̄ at most, {:.2} h̄ on average",
-                        100.0 * s.coverage,
-                        s.tolerance / h,
-                        s.max_distance / h,
-                        s.mean_distance / h
+                    label(ui, egui::RichText::new("planned incision (dashed)").strong());
+                    label(ui, format!(
+                        "covered {:.0}% (within {:.2} h), off it by {:.2} h at most, {:.2} h on average",
+                        nonnegative(100.0 * s.coverage),
+                        nonnegative(s.tolerance / h),
+                        nonnegative(s.max_distance / h),
+                        nonnegative(s.mean_distance / h)
                     ));
-                    ui.label(format!(
-                        "cut outside the plan: {:.1} h̄ of {:.1} h̄",
-                        s.outside_length / h,
-                        s.incision_length / h
+                    label(ui, format!(
+                        "cut outside the plan: {:.1} h of {:.1} h",
+                        nonnegative(s.outside_length / h),
+                        nonnegative(s.incision_length / h)
                     ));
-                    ui.label(format!(
-                        "{} strokes, {} incisions, path {:.1} h̄, {:.1} s",
+                    label(ui, format!(
+                        "{} strokes, {} incisions, path {:.1} h, {:.1} s",
                         s.strokes,
                         s.incisions,
-                        s.path_length / h,
-                        s.seconds
+                        nonnegative(s.path_length / h),
+                        nonnegative(s.seconds)
                     ));
-                    ui.label(match s.min_angle_deg {
+                    label(ui, match s.min_angle_deg {
                         Some(a) => format!(
                             "{:+} triangles from the cut, none under {a:.1}°",
                             s.triangles_added
@@ -816,13 +877,14 @@ fn panel(
                     });
                 }
                 let h = AngleHistogram::of(state.mesh(), 30);
-                ui.label("smallest angle per triangle, 0°–60°:");
+                label(ui, "smallest angle per triangle, 0°–60°:");
                 histogram(
                     ui,
                     &h.min_angle[..10.min(h.min_angle.len())],
                     egui::Color32::from_rgb(192, 57, 43),
                 );
             }
+            label(ui, "lengths in h: the mean edge length before cutting");
             ui.separator();
             ui.add(egui::Slider::new(&mut panel.eps_edge, 0.0..=0.6).text("eps_edge (h̄)"));
             ui.add(egui::Slider::new(&mut panel.eps_entry, 0.0..=0.5).text("eps_entry (h̄)"));
@@ -876,14 +938,14 @@ fn panel(
                 }
             });
             if let Some((.., Some(r), playing)) = copies.first() {
-                ui.label(if *playing {
+                label(ui, if *playing {
                     "replaying".to_string()
                 } else {
                     format!("{} frames recorded", r.frames())
                 });
             }
             if !panel.message.is_empty() {
-                ui.label(&panel.message);
+                label(ui, panel.message.clone());
             }
         });
     panel.pointer_over = ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input();
