@@ -269,3 +269,59 @@ fn a_million_sided_polygon_is_read_without_a_hang() {
         "{err:?}"
     );
 }
+
+#[test]
+fn a_labelled_mesh_loads_though_another_mesh_of_the_file_is_bad() {
+    // The square, placed 2 up by its node, beside a second mesh whose
+    // accessor reads past its buffer: the file as a whole is refused, the
+    // square named by Bevy's label loads, in its own coordinates.
+    let mut gltf: Value = serde_json::from_str(&common::gltf_json(
+        4,
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        &[0, 1, 2, 0, 2, 3],
+        [0.0, 0.0, 2.0],
+    ))
+    .unwrap();
+    let mut past = gltf["accessors"][0].clone();
+    past["count"] = json!(1000);
+    gltf["accessors"].as_array_mut().unwrap().push(past);
+    gltf["meshes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"primitives": [{"attributes": {"POSITION": 2}, "mode": 4}]}));
+    gltf["nodes"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"mesh": 1}));
+    gltf["scenes"][0]["nodes"] = json!([0, 1]);
+    let dir = folder("labelled");
+    let path = write(&dir, "two.gltf", &gltf);
+    let labelled = |label: &str| load_soup(format!("{}#{label}", path.display()));
+    assert!(matches!(
+        load_soup(&path),
+        Err(MeshError::AccessorOutOfBounds { .. })
+    ));
+    assert!(matches!(
+        labelled("Scene0"),
+        Err(MeshError::AccessorOutOfBounds { .. })
+    ));
+    for label in ["Mesh0", "Mesh0/Primitive0"] {
+        let soup = labelled(label).unwrap();
+        assert_eq!(soup.triangles.len(), 2, "{label}");
+        assert!(soup.positions.iter().all(|p| p.z == 0.0), "{label}");
+    }
+    assert!(matches!(
+        labelled("Mesh1"),
+        Err(MeshError::AccessorOutOfBounds { .. })
+    ));
+    for label in ["Mesh7", "Mesh0/Primitive3", "Scene2", "Node0", "Mesh"] {
+        let e = labelled(label).unwrap_err();
+        assert!(matches!(e, MeshError::NoSuchLabel { .. }), "{label}: {e}");
+        assert!(e.to_string().contains("Mesh0..Mesh1"), "{e}");
+    }
+}

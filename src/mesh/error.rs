@@ -198,6 +198,24 @@ pub enum MeshError {
         /// The node reached twice.
         node: usize,
     },
+    /// A glTF label (`file.glb#Mesh2/Primitive0`, `#Mesh2`, `#Scene0`) that
+    /// the file does not have, or that is not one of these forms.
+    #[error(
+        "{path}: no {label:?} in the file; name Scene0..Scene{last_scene}, Mesh0..Mesh{last_mesh} or MeshN/PrimitiveM (as Bevy's GltfAssetLabel writes them)",
+        path = path.display(),
+        last_scene = scenes.saturating_sub(1),
+        last_mesh = meshes.saturating_sub(1)
+    )]
+    NoSuchLabel {
+        /// The glTF file.
+        path: PathBuf,
+        /// The label asked for (after the `#`).
+        label: String,
+        /// How many scenes the file has.
+        scenes: usize,
+        /// How many meshes the file has.
+        meshes: usize,
+    },
     /// A glTF accessor reads past its buffer view or its buffer, or has no
     /// buffer view.
     #[error(

@@ -18,8 +18,21 @@ pub fn load(path: impl AsRef<Path>) -> Result<SurfaceMesh, MeshError> {
 }
 
 /// Loads a file into indexed triangles without building the mesh.
+///
+/// A glTF file may be followed by one of Bevy's labels (as
+/// `GltfAssetLabel` writes them) to name what to load: `file.glb#Scene1`
+/// (that scene's meshes, merged, placed by their nodes), `file.glb#Mesh2`
+/// (every primitive of mesh 2) or `file.glb#Mesh2/Primitive0` (one
+/// primitive); a mesh and a primitive are read in their own coordinates, as
+/// Bevy loads them. Only what is named is read, so a bad mesh elsewhere in
+/// the file does not stop it. Without a label, the default scene.
 pub fn load_soup(path: impl AsRef<Path>) -> Result<TriangleSoup, MeshError> {
     let path = path.as_ref();
+    if let Some((file, label)) = path.to_str().and_then(|s| s.rsplit_once('#'))
+        && is_gltf(Path::new(file))
+    {
+        return gltf_soup_of(Path::new(file), Some(label));
+    }
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -30,6 +43,37 @@ pub fn load_soup(path: impl AsRef<Path>) -> Result<TriangleSoup, MeshError> {
         _ => Err(MeshError::UnsupportedFormat {
             path: path.to_path_buf(),
         }),
+    }
+}
+
+/// Whether `path` names a `.gltf` or `.glb` file.
+fn is_gltf(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// What a glTF label names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum GltfPart {
+    Scene(usize),
+    Mesh(usize),
+    Primitive(usize, usize),
+}
+
+/// Parses a label of Bevy's `GltfAssetLabel` forms: `SceneN`, `MeshN`,
+/// `MeshN/PrimitiveM`.
+fn parse_label(label: &str) -> Option<GltfPart> {
+    let number = |s: &str, prefix: &str| s.strip_prefix(prefix)?.parse::<usize>().ok();
+    if let Some(n) = number(label, "Scene") {
+        return Some(GltfPart::Scene(n));
+    }
+    match label.split_once('/') {
+        Some((mesh, prim)) => Some(GltfPart::Primitive(
+            number(mesh, "Mesh")?,
+            number(prim, "Primitive")?,
+        )),
+        None => number(label, "Mesh").map(GltfPart::Mesh),
     }
 }
 
@@ -123,12 +167,37 @@ pub fn obj_soup_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, Me
 /// the file has no scene), placed by its node's world transform, merged into
 /// one soup. Texture coordinates come from `TEXCOORD_0`.
 pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
+    gltf_soup_of(path, None)
+}
+
+/// [`gltf_soup`] of what `label` names (see [`load_soup`]), or of the
+/// default scene.
+fn gltf_soup_of(path: &Path, label: Option<&str>) -> Result<TriangleSoup, MeshError> {
     let bytes = read_file(path)?;
     let malformed = |message: String| MeshError::Malformed {
         path: path.to_path_buf(),
         message,
     };
     let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| malformed(format!("glTF: {e}")))?;
+    let part = match label {
+        None => None,
+        Some(label) => {
+            let found = parse_label(label).filter(|part| match *part {
+                GltfPart::Scene(n) => n < gltf.scenes().len(),
+                GltfPart::Mesh(m) => m < gltf.meshes().len(),
+                GltfPart::Primitive(m, p) => gltf
+                    .meshes()
+                    .nth(m)
+                    .is_some_and(|mesh| p < mesh.primitives().len()),
+            });
+            Some(found.ok_or_else(|| MeshError::NoSuchLabel {
+                path: path.to_path_buf(),
+                label: label.to_string(),
+                scenes: gltf.scenes().len(),
+                meshes: gltf.meshes().len(),
+            })?)
+        }
+    };
     let base_dir = path.parent().unwrap_or(Path::new("."));
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for buffer in gltf.buffers() {
@@ -175,8 +244,15 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
     let mut soup = TriangleSoup::default();
     let mut uvs: Vec<[DVec2; 3]> = Vec::new();
     let mut all_have_uvs = true;
+    let only_primitive = match part {
+        Some(GltfPart::Primitive(_, p)) => Some(p),
+        _ => None,
+    };
     let mut add_mesh = |mesh: gltf::Mesh, transform: DMat4| -> Result<(), MeshError> {
-        for prim in mesh.primitives() {
+        for prim in mesh
+            .primitives()
+            .filter(|p| only_primitive.is_none_or(|only| p.index() == only))
+        {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 return Err(MeshError::NonTrianglePrimitive {
                     primitive: format!(
@@ -266,7 +342,16 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
         }
         Ok(())
     };
-    let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
+    if let Some(GltfPart::Mesh(m) | GltfPart::Primitive(m, _)) = part {
+        // In the mesh's own coordinates, as Bevy loads a labelled mesh.
+        let mesh = gltf.meshes().nth(m).expect("the label was checked");
+        add_mesh(mesh, DMat4::IDENTITY)?;
+    }
+    let scene = match part {
+        None => gltf.default_scene().or_else(|| gltf.scenes().next()),
+        Some(GltfPart::Scene(n)) => gltf.scenes().nth(n),
+        Some(_) => None,
+    };
     match scene {
         Some(scene) => {
             let mut stack: Vec<(gltf::Node, DMat4)> =
@@ -289,11 +374,12 @@ pub fn gltf_soup(path: &Path) -> Result<TriangleSoup, MeshError> {
                 stack.extend(node.children().map(|c| (c, world)));
             }
         }
-        None => {
+        None if part.is_none() => {
             for mesh in gltf.meshes() {
                 add_mesh(mesh, DMat4::IDENTITY)?;
             }
         }
+        None => {}
     }
     if soup.triangles.is_empty() {
         return Err(MeshError::Empty {
