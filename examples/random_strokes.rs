@@ -12,7 +12,10 @@
 //! whose cut keeps every angle at least that (issue 11's rule for Spot; what
 //! matters on a non-uniform mesh).
 //!
-//! With `--body N`, the blades cut `body:N`, a closed character-like mesh
+//! With `--mesh FILE` (a glTF mesh named by Bevy's label,
+//! `file.glb#Mesh2/Primitive0`, if the file holds more than one), the
+//! blades cut that mesh the way they cut the body, up being the longest
+//! axis of its bounding box. With `--body N`, the blades cut `body:N`, a closed character-like mesh
 //! (issue 28, item 4): each stroke comes from a random side, its blade level
 //! and pointing into the body, reaching 30% into the body's depth from that
 //! side, and the same wavy paths sweep it over the body's front (1.8 high):
@@ -26,6 +29,7 @@
 //! cargo run --release --example random_strokes -- --bell 22 --lean 60
 //! cargo run --release --example random_strokes -- --grid 19 --shaky 0.33
 //! cargo run --release --example random_strokes -- --body 24 --strokes 20
+//! cargo run --release --example random_strokes -- --mesh character.glb#Mesh0/Primitive0
 //! ```
 //!
 //! `--each` also prints each stroke's replay figures (to stderr); `--dump K
@@ -45,11 +49,11 @@ use bevy_incision::cut::{
 };
 use bevy_incision::mesh::SurfaceMesh;
 use bevy_incision::mesh::generate::{SplitMix64, bell, body, grid, random};
-use bevy_incision::mesh::metrics;
+use bevy_incision::mesh::{io, metrics};
 use glam::{DVec2, DVec3};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N | --body N] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG] [--shaky J] [--each] [--dump K FILE]";
+const USAGE: &str = "usage: random_strokes [--bell N | --grid N | --random N | --body N | --mesh FILE[#LABEL]] [--strokes K] [--seed S] [--paper] [--flip-deviation F] [--lean DEG] [--shaky J] [--each] [--dump K FILE]";
 
 fn main() -> ExitCode {
     match run() {
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
 fn run() -> Result<(), String> {
     let (mut n, mut strokes, mut seed, mut paper, mut flip) = (22usize, 40usize, 7u64, false, None);
     let (mut planar, mut random_mesh, mut on_body) = (false, false, false);
+    let mut file: Option<String> = None;
     let mut lean = 0.0f64;
     let mut shaky: Option<f64> = None;
     let mut each = false;
@@ -78,6 +83,7 @@ fn run() -> Result<(), String> {
                 on_body = a == "--body";
                 n = value("a size")?.parse().map_err(|e| format!("{a}: {e}"))?
             }
+            "--mesh" => file = Some(value("a file")?),
             "--strokes" => {
                 strokes = value("a count")?
                     .parse()
@@ -139,8 +145,17 @@ fn run() -> Result<(), String> {
     if let Some(f) = flip {
         params.flip_deviation = f;
     }
+    // A file (`--mesh`, a glTF mesh named by its label if need be), cut
+    // as the body is: level blades from random sides.
+    let file_mesh = match &file {
+        Some(f) => Some(io::load(f).map_err(|e| format!("--mesh {f}: {e}"))?),
+        None => None,
+    };
     // h̄ in the strokes' coordinates ([-1, 1]² onto the mesh), for --shaky.
-    let h_stroke = if on_body {
+    let h_stroke = if let Some(mesh) = &file_mesh {
+        let (lo, hi) = bounds(mesh);
+        metrics::mean_edge_length(mesh) / (0.45 * (hi - lo).max_element())
+    } else if on_body {
         // The strokes' [-1, 1]² is 0.9 of the body's height on each side.
         metrics::mean_edge_length(&body(n)) / 0.9
     } else if random_mesh {
@@ -178,6 +193,12 @@ fn run() -> Result<(), String> {
             write_dump(&dump, k, &t)?;
             let mut c = DelaunayCutter::new(mesh, params);
             replay(&mut c, &t, true, |_, _| {})
+        } else if let Some(mesh) = &file_mesh {
+            own_min = metrics::smallest_angle_deg(mesh);
+            let t = Trajectory::blades(vec![onto_mesh(&mut rng, mesh, &stroke)]);
+            write_dump(&dump, k, &t)?;
+            let mut c = SurfaceCutter::new(mesh.clone(), params);
+            replay_blade(&mut c, &t, true, |_, _| {})
         } else if on_body {
             let mesh = body(n);
             own_min = metrics::smallest_angle_deg(&mesh);
@@ -220,7 +241,9 @@ fn run() -> Result<(), String> {
     let worst = rows.iter().map(|r| away(r).0).fold(f64::INFINITY, f64::min);
     println!(
         "{{\"mesh\": \"{}\", \"method\": \"{}\", \"flip_deviation\": {}, \"shaky\": {}, \"strokes\": {strokes}, \"cut\": {}, \"mean_min_angle_deg\": {:.1}, \"worst_min_angle_deg\": {:.1}, \"mean_max_angle_deg\": {:.1}, \"share_min_20\": {:.2}, \"share_max_130\": {:.2}, \"share_hausdorff_quarter\": {:.2}, \"share_hausdorff_half\": {:.2}, \"max_hausdorff_over_h\": {:.3}, \"mean_hausdorff_over_h\": {:.3}, \"mean_growth\": {:.1}, \"max_surface_deviation_over_h\": {:.3}, \"mean_own_min_angle_deg\": {:.1}, \"share_keep_own_min\": {:.2}, \"max_hausdorff_over_local_h\": {:.3}, \"share_local_hausdorff_half\": {:.2}, \"max_uncut_over_local_h\": {:.3}, \"share_uncut_half\": {:.2}, \"worst_step_us\": {:.0}, \"step_breaches\": {}, \"share_strokes_step_bound\": {:.2}}}",
-        if on_body {
+        if let Some(f) = &file {
+            f.clone()
+        } else if on_body {
             format!("body:{n}")
         } else if random_mesh {
             format!("random:{n}")
@@ -332,6 +355,63 @@ fn onto_body(
         .map(|(head, _)| {
             let at = side * (0.9 * head.x) + DVec3::Z * (0.9 + 0.9 * head.y);
             (at + w * (hi + 0.3), at + w * reach)
+        })
+        .collect()
+}
+
+/// The corners of `mesh`'s bounding box.
+fn bounds(mesh: &SurfaceMesh) -> (DVec3, DVec3) {
+    mesh.vertices().map(|v| mesh.position(v)).fold(
+        (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    )
+}
+
+/// A bell stroke moved onto a mesh from a file (`--mesh`), as
+/// [`onto_body`] does for the body, with no knowledge of its parts: up is
+/// the bounding box's longest axis (a standing character's height, whether
+/// the file is z-up or y-up); from a random level side `w`, the stroke's
+/// [-1, 1]² covers the middle 0.9 of the box seen from there, and each blade
+/// is level, along `-w`, from outside the mesh to 30% of its depth along `w`.
+fn onto_mesh(
+    rng: &mut SplitMix64,
+    mesh: &SurfaceMesh,
+    stroke: &[(DVec3, DVec3)],
+) -> Vec<(DVec3, DVec3)> {
+    let (lo, hi) = bounds(mesh);
+    let size = hi - lo;
+    let centre = (lo + hi) * 0.5;
+    let up = if size.z >= size.x && size.z >= size.y {
+        DVec3::Z
+    } else if size.y >= size.x {
+        DVec3::Y
+    } else {
+        DVec3::X
+    };
+    // Two level directions, square to `up`.
+    let a = up.any_orthonormal_vector();
+    let b = up.cross(a);
+    let phi = rng.next_f64() * std::f64::consts::TAU;
+    let w = a * phi.cos() + b * phi.sin();
+    let side = up.cross(w);
+    let depth = |d: DVec3| {
+        mesh.vertices()
+            .map(|v| (mesh.position(v) - centre).dot(d))
+            .fold((f64::MAX, f64::MIN), |(l, h), x| (l.min(x), h.max(x)))
+    };
+    let (near_lo, near_hi) = depth(w);
+    let (side_lo, side_hi) = depth(side);
+    let width = 0.45 * (side_hi - side_lo);
+    let height = 0.45 * size.dot(up);
+    let reach = near_hi - 0.3 * (near_hi - near_lo);
+    stroke
+        .iter()
+        .map(|(head, _)| {
+            let at = centre + side * (width * head.x) + up * (height * head.y);
+            (
+                at + w * (near_hi + 0.3 * (near_hi - near_lo)),
+                at + w * reach,
+            )
         })
         .collect()
 }
