@@ -3,8 +3,16 @@
 //! fold, Spot and the character-like `body:24`: one table per kind.
 //!
 //! ```sh
-//! cargo run --release --example stroke_kinds -- [--strokes K] [--seed S] [--kinds a,b] [--meshes a,b] [--dump DIR]
+//! cargo run --release --example stroke_kinds -- [--strokes K] [--seed S] [--kinds a,b] [--meshes a,b] [--dump DIR] [--assert]
 //! ```
+//!
+//! `--assert` fails (exit code 1) unless, on every kind and mesh run,
+//! every stroke cuts, every point of its path in the mesh is within local
+//! h/2 of an incision and no step leaves a triangle outside 5°–170°
+//! (issue 28's items 2 and 3), naming each kind and mesh that does not.
+//! Not yet in CI: no kind holds it on every seed (smooth and back-and-forth
+//! strokes over the grid come nearest: seeds 11–13 pass, 14 has one step
+//! past the bound).
 //!
 //! `--dump DIR` writes every stroke's trajectory, in the mesh's coordinates,
 //! to `DIR/KIND_MESH_K.json` (for `replay --events`; the random mesh of
@@ -57,7 +65,7 @@ use std::f64::consts::TAU;
 use std::process::ExitCode;
 use std::time::Instant;
 
-const USAGE: &str = "usage: stroke_kinds [--strokes K] [--seed S] [--kinds smooth,shaky,back-and-forth,spiral,push,grazing,several] [--meshes grid,random,bell,fold,spot,body] [--dump DIR]";
+const USAGE: &str = "usage: stroke_kinds [--strokes K] [--seed S] [--kinds smooth,shaky,back-and-forth,spiral,push,grazing,several] [--meshes grid,random,bell,fold,spot,body] [--dump DIR] [--assert]";
 
 const KINDS: [&str; 7] = [
     "smooth",
@@ -101,8 +109,13 @@ fn run() -> Result<bool, String> {
     let (mut strokes, mut seed) = (8usize, 7u64);
     let (mut kinds, mut meshes) = (KINDS.to_vec(), MESHES.to_vec());
     let mut dump: Option<String> = None;
+    let mut assert = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
+        if a == "--assert" {
+            assert = true;
+            continue;
+        }
         let v = args.next().ok_or(format!("{a} needs a value"))?;
         match a.as_str() {
             "--strokes" => strokes = v.parse().map_err(|e| format!("--strokes: {e}"))?,
@@ -163,6 +176,18 @@ fn run() -> Result<bool, String> {
                 .filter_map(|(s, _)| s.uncut_path_over_local_h)
                 .fold(0.0, f64::max);
             let breaches: usize = rows.iter().map(|(s, _)| s.step_breaches).sum();
+            if assert && (cut.len() < rows.len() || within < 1.0 || breaches > 0) {
+                // Issue 28's items 2 and 3 on this kind and mesh: every
+                // stroke cuts, its path within local h/2 of an incision, no
+                // step past 5°–170°.
+                eprintln!(
+                    "stroke_kinds: {kind} on {mesh}: {} of {} strokes cut, {:.0}% within h/2, {breaches} steps past 5°–170°",
+                    cut.len(),
+                    rows.len(),
+                    100.0 * within
+                );
+                ok = false;
+            }
             let breaching = rows.iter().filter(|(s, _)| s.step_breaches > 0).count();
             let worst = rows.iter().map(|r| r.1).fold(0.0, f64::max);
             let own = metrics::smallest_angle_deg(&mesh_of(mesh, seed)?);
