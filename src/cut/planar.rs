@@ -40,7 +40,7 @@ use super::{CutParams, Cutter, EntryIndex, segment_crossing};
 use crate::geom::{self, orient2d};
 use crate::mesh::delaunay::legalize;
 use crate::mesh::{EdgeId, HalfEdgeId, SurfaceMesh, VertexId, metrics};
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 
 /// How many points of the stored path the bend test measures at most
 /// ([`CutParams::bend_tolerance`]).
@@ -73,10 +73,6 @@ const SLIT_RECORDS: usize = 8;
 /// How many flips in front of the active node one sub-move may make to clear
 /// its way ([`DelaunayCutter::drive`]).
 const CLEAR_TRIES: u32 = 3;
-
-/// How near the direction of an incision, in degrees, a scalpel's move
-/// runs along it in its slit ([`DelaunayCutter::runs_in_a_slit`]).
-const SLIT_ALONG_DEG: f64 = 30.0;
 
 /// The longest path whose every point the bend test measures to renew its
 /// bound; past it the test measures its probes each step, as without one.
@@ -740,7 +736,7 @@ impl DelaunayCutter {
     /// its way to `p`, runs along an incision already made (its own that
     /// ended, or another scalpel's): `x` and `p` within
     /// [`remesh::SLIT_REACH`] h̄ of it and the move within
-    /// [`SLIT_ALONG_DEG`] of its direction there. It is in that cut, and
+    /// [`remesh::SLIT_ALONG_DEG`] of its direction there. It is in that cut, and
     /// cuts nothing: entered, it dented a side of the slit that it never got
     /// `eps_entry` away from, dragging the node along the boundary (down to
     /// 0.23° on a stroke that went back over a cut through `grid:19x19`). A
@@ -753,31 +749,19 @@ impl DelaunayCutter {
         let reach = remesh::SLIT_REACH * self.h_mean;
         let (x3, p3) = (x.extend(0.0), p.extend(0.0));
         let along = (p3 - x3).normalize();
-        let cos_max = SLIT_ALONG_DEG.to_radians().cos();
-        self.incisions
-            .iter()
-            .rev()
-            .take(SLIT_RECORDS)
-            .filter(|r| r.realized.len() >= 2)
-            .any(|r| {
-                let last = r.realized.len() - 2;
-                let near = |q: DVec3| {
-                    r.realized
-                        .windows(2)
-                        .enumerate()
-                        .map(|(i, w)| (geom::point_segment_distance(q, w[0], w[1]), i, w))
-                        .min_by(|a, b| a.0.0.total_cmp(&b.0.0))
-                };
-                let (Some(((dx, _), _, _)), Some(((dp, t), i, w))) = (near(x3), near(p3)) else {
-                    return false;
-                };
-                // `p` alongside the cut, not past one of its ends: a scalpel
-                // that goes on beyond where the cut ended (its own, having
-                // crossed another incision) cuts on.
-                let past_end = (i == 0 && t <= 0.0) || (i == last && t >= 1.0);
-                let d = (w[1] - w[0]).normalize_or_zero();
-                !past_end && dx <= reach && dp <= reach && along.dot(d).abs() >= cos_max
-            })
+        let cos_max = remesh::SLIT_ALONG_DEG.to_radians().cos();
+        self.incisions.iter().rev().take(SLIT_RECORDS).any(|r| {
+            let (Some((dx, _, _)), Some((dp, d, past_end))) = (
+                remesh::nearest_piece(&r.realized, x3),
+                remesh::nearest_piece(&r.realized, p3),
+            ) else {
+                return false;
+            };
+            // `p` alongside the cut, not past one of its ends: a scalpel
+            // that goes on beyond where the cut ended (its own, having
+            // crossed another incision) cuts on.
+            !past_end && dx <= reach && dp <= reach && along.dot(d).abs() >= cos_max
+        })
     }
 
     /// Whether the scalpel at `p` is back in the incision whose tip is the

@@ -702,6 +702,26 @@ pub(crate) fn free_entry_edge(mesh: &mut SurfaceMesh, a: VertexId, entry_node: O
 /// in its own slit ([`in_own_slit`]).
 pub(crate) const SLIT_REACH: f64 = 0.5;
 
+/// How near the direction of an incision, in degrees, a scalpel's move runs
+/// along it in its slit (the cutters' `runs_in_a_slit`).
+pub(crate) const SLIT_ALONG_DEG: f64 = 30.0;
+
+/// The piece of the polyline `line` (a realized incision) nearest `q`: its
+/// distance from `q`, its direction, and whether `q` lies past an end of
+/// the line (nearest to an end point, beyond it). `None` for a line of fewer
+/// than two points.
+pub(crate) fn nearest_piece(line: &[DVec3], q: DVec3) -> Option<(f64, DVec3, bool)> {
+    let last = line.len().checked_sub(2)?;
+    line.windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let (dist, t) = geom::point_segment_distance(q, w[0], w[1]);
+            let past_end = (i == 0 && t <= 0.0) || (i == last && t >= 1.0);
+            (dist, (w[1] - w[0]).normalize_or_zero(), past_end)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 /// How many of the incision's last nodes the slit test looks at: the slit
 /// near the tip, at a cost that does not grow with the incision.
 const SLIT_POINTS: usize = 32;

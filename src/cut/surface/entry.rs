@@ -15,10 +15,6 @@ use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
 use super::Blade;
-
-/// How near the direction of an incision, in degrees, a blade's move runs
-/// along it in its slit ([`SurfaceCutter::runs_in_a_slit`]).
-const SLIT_ALONG_DEG: f64 = 30.0;
 use super::blade::{Contact, strikes_exposed_edge};
 
 impl Contact {
@@ -231,7 +227,7 @@ impl SurfaceCutter {
     /// `contact` (a boundary or an exposed edge within
     /// [`remesh::SLIT_REACH`] local edge lengths of its realized path) on
     /// its move from `from` to `to`, runs along that incision: its move,
-    /// in the surface's tangent plane there, within [`SLIT_ALONG_DEG`] of
+    /// in the surface's tangent plane there, within [`remesh::SLIT_ALONG_DEG`] of
     /// the incision's direction, and where it goes alongside the incision,
     /// not past one of its ends. It is in that cut and cuts nothing
     /// ([`CutEvent::InSlit`]): entered, it dented a side of the slit and
@@ -269,26 +265,17 @@ impl SurfaceCutter {
         // the slit's end on a small move cuts on from there.
         let d = d.normalize() * moved.length();
         let ahead = at + d.normalize() * d.length().max(reach);
-        // The nearest piece of every realized incision to `q`: its distance,
-        // its direction, and whether `q` lies past an end of its incision.
+        // The nearest piece of every realized incision to `q`.
         let nearest = |q: DVec3| {
             self.incisions
                 .iter()
-                .filter(|r| r.realized.len() >= 2)
-                .flat_map(|r| {
-                    let last = r.realized.len() - 2;
-                    r.realized.windows(2).enumerate().map(move |(i, w)| {
-                        let (dist, t) = crate::geom::point_segment_distance(q, w[0], w[1]);
-                        let past_end = (i == 0 && t <= 0.0) || (i == last && t >= 1.0);
-                        (dist, (w[1] - w[0]).normalize_or_zero(), past_end)
-                    })
-                })
+                .filter_map(|r| remesh::nearest_piece(&r.realized, q))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
         };
         let (Some((dx, along, _)), Some((da, _, past_end))) = (nearest(at), nearest(ahead)) else {
             return false;
         };
-        let cos_max = SLIT_ALONG_DEG.to_radians().cos();
+        let cos_max = remesh::SLIT_ALONG_DEG.to_radians().cos();
         !past_end
             && dx <= reach
             && da <= reach.max(d.length())
