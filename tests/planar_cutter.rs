@@ -976,6 +976,37 @@ fn a_dent_that_cannot_leave_its_entry_gives_way_to_a_puncture() {
     assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
 }
 
+#[test]
+fn a_tip_that_meets_the_start_of_an_old_cut_end_on_exits_there() {
+    // Stroke 1 of `stroke_kinds --seed 12 --kinds back-and-forth --meshes
+    // random` (tests/data), on `random:400:13`. The incision starts as a
+    // puncture just inside the boundary; the scalpel goes back over the cut,
+    // on out of the mesh, and forward again along the same line. Coming in,
+    // it cuts a new incision that runs into the start of the old one end-on:
+    // no boundary edge lies across its way there, only the old cut's first
+    // node, so no exit was predicted and the active node was driven onto
+    // that node (0.001°; 244 steps past the per-step bound, and the tip
+    // stuck there while the scalpel went on: 13.6 local h uncut). Now the
+    // exit is predicted at the node, the scalpel runs along the old cut and
+    // goes on cutting from its tip.
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let path = format!(
+        "{}/tests/data/random400_back_past_a_puncture.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let mesh = bevy_incision::mesh::generate::from_spec("random:400:13").expect("a mesh spec");
+    let mut c = DelaunayCutter::new(mesh, CutParams::default());
+    let mut exits = 0;
+    let s = replay(&mut c, &t, true, |_, r| {
+        exits += usize::from(r.has(|e| matches!(e, CutEvent::ExitPredicted { .. })));
+    });
+    assert!(s.valid, "{s:?}");
+    assert!(exits > 0, "{s:?}");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
+}
+
 /// Plays one of the `stroke_kinds` back-and-forth strokes over `grid:19x19`
 /// (tests/data), with or without the guards, and gives the replay's figures
 /// and how many steps reported `InSlit`.

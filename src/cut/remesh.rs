@@ -855,7 +855,39 @@ pub(crate) fn exit_crossing(
             best = Some((t, l, chart.on_edge(y, u, w, u3, w3)));
         }
     }
+    // Ours: a boundary node of the link that the extrapolation runs into,
+    // with none of its boundary edges in the link: the end of an old slit,
+    // met end-on (a scalpel gone back past where its incision started, and
+    // forward again). No boundary edge is crossed there, and the active node
+    // was driven onto the node (0.001° on `random:400`).
+    let snap = 0.5 * (ray_end - pa).length();
+    for h in mesh.outgoing(a) {
+        let v = mesh.target(h);
+        if mesh.face(h).is_none() || mesh.is_boundary_edge(h.edge()) || !mesh.is_boundary_vertex(v)
+        {
+            continue;
+        }
+        let (t, y) = along_ray(pa, ray_end, chart.p2(mesh.position(v)));
+        if t > 0.0 && t <= 1.0 && y <= snap && best.is_none_or(|(bt, _, _)| t < bt) {
+            let Some(l) = mesh.outgoing(v).find(|&o| mesh.face(o).is_none()) else {
+                continue;
+            };
+            best = Some((t, l, mesh.position(v)));
+        }
+    }
     best.map(|(_, l, y)| (l, y))
+}
+
+/// Where `v` lies along the ray from `p` to `q`: the parameter of its
+/// projection and its distance from the ray's line.
+fn along_ray(p: DVec2, q: DVec2, v: DVec2) -> (f64, f64) {
+    let d = q - p;
+    let len2 = d.length_squared();
+    if len2 == 0.0 {
+        return (f64::NAN, f64::INFINITY);
+    }
+    let t = (v - p).dot(d) / len2;
+    (t, (v - p).perp_dot(d).abs() / len2.sqrt())
 }
 
 /// The end of `l` nearest `y`, if within `reach` of it.
