@@ -32,7 +32,7 @@ use bevy_incision::cut::{
     BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, replay,
     replay_blade,
 };
-use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::io::load_or_generate_repaired;
 use bevy_incision::mesh::metrics;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
 use std::process::ExitCode;
@@ -105,7 +105,11 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let args = parse()?;
-    let mesh = load_or_generate(&args.mesh).map_err(|e| format!("{}: {e}", args.mesh))?;
+    let (mesh, repaired) =
+        load_or_generate_repaired(&args.mesh).map_err(|e| format!("{}: {e}", args.mesh))?;
+    if let Some(report) = repaired {
+        eprintln!("replay: {} repaired before cutting: {report}", args.mesh);
+    }
     let traj =
         Trajectory::load(&args.trajectory).map_err(|e| format!("{}: {e}", args.trajectory))?;
     let params = CutParams::with_eps_edge(args.eps_edge);

@@ -257,10 +257,11 @@ fn a_million_sided_polygon_is_read_without_a_hang() {
     text.push('\n');
     let path = obj(&dir, "polygon.obj", &text);
     // Fanned into a million triangles too thin for their area to round
-    // above zero: refused as such, with the triangle named.
+    // above zero: refused as such by the strict loader, with the triangle
+    // named.
     let soup = load_soup(&path).unwrap();
     assert_eq!(soup.triangles.len(), n - 2);
-    let err = bevy_incision::mesh::io::load(&path).unwrap_err();
+    let err = bevy_incision::mesh::io::load_strict(&path).unwrap_err();
     assert!(
         matches!(
             err,
@@ -324,4 +325,51 @@ fn a_labelled_mesh_loads_though_another_mesh_of_the_file_is_bad() {
         assert!(matches!(e, MeshError::NoSuchLabel { .. }), "{label}: {e}");
         assert!(e.to_string().contains("Mesh0..Mesh1"), "{e}");
     }
+}
+
+#[test]
+fn a_file_with_doubled_and_degenerate_triangles_loads_repaired_and_says_so() {
+    // Issue 29: the loaders repair what an exporter leaves, and the strict
+    // loader still names the first defect.
+    let dir = folder("repair");
+    let text = common::gltf_json(
+        4,
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        &[0, 1, 2, 0, 2, 3, 0, 2, 3, 1, 1, 2],
+        [0.0; 3],
+    );
+    let path = dir.join("doubled.gltf");
+    std::fs::write(&path, text).unwrap();
+    let strict = bevy_incision::mesh::io::load_strict(&path).unwrap_err();
+    assert!(
+        matches!(
+            strict,
+            MeshError::DuplicateTriangle {
+                first: 1,
+                second: 2
+            }
+        ),
+        "{strict:?}"
+    );
+    let (mesh, report) = bevy_incision::mesh::io::load_repaired(&path).unwrap();
+    mesh.validate().unwrap();
+    assert_eq!(mesh.face_count(), 2);
+    let report = report.expect("a repair");
+    assert_eq!(
+        (report.duplicates.count, report.duplicates.first),
+        (1, Some(2))
+    );
+    assert_eq!(
+        (report.degenerate.count, report.degenerate.first),
+        (1, Some(3))
+    );
+    assert_eq!(
+        bevy_incision::mesh::io::load(&path).unwrap().face_count(),
+        2
+    );
 }

@@ -5,7 +5,7 @@ use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings};
 use bevy::mesh::Indices;
 use bevy::prelude::*;
 use bevy_incision::cut::{CutParams, Cutter, DelaunayCutter};
-use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
+use bevy_incision::mesh::SurfaceMesh;
 use bevy_incision::plugin::convert::{bevy_mesh_from_surface, flatten, surface_from_bevy_mesh};
 use bevy_incision::plugin::{SurfaceCutState, Uncuttable};
 use bevy_incision::prelude::*;
@@ -302,36 +302,131 @@ fn removing_cuttable_surface_stops_cutting_and_keeps_the_cut() {
     assert_eq!(triangle_count(&mesh_of(&app, surface)), cut);
 }
 
-#[test]
-fn a_non_manifold_mesh_is_rejected_once_and_left_as_it_was() {
-    let mut app = app();
-    // Three triangles on one edge.
-    let soup = TriangleSoup {
-        positions: vec![
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(1.0, 0.0, 0.0),
-            DVec3::new(0.5, 0.0, 1.0),
-            DVec3::new(0.5, 0.0, -1.0),
-            DVec3::new(0.5, 1.0, 0.0),
-        ],
-        triangles: vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
-        corner_uvs: None,
-    };
+/// A Bevy mesh of `positions` and `triangles`, with a vertex colour that
+/// tells each vertex apart (its index in the red channel).
+fn coloured_mesh(positions: &[Vec3], triangles: &[[u32; 3]]) -> Mesh {
     let mut mesh = Mesh::new(
         bevy::mesh::PrimitiveTopology::TriangleList,
         bevy::asset::RenderAssetUsages::default(),
     );
     mesh.insert_attribute(
         Mesh::ATTRIBUTE_POSITION,
-        soup.positions
-            .iter()
-            .map(|p| p.as_vec3().to_array())
+        positions.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+    );
+    mesh.insert_attribute(
+        Mesh::ATTRIBUTE_COLOR,
+        (0..positions.len())
+            .map(|i| [i as f32, 0.0, 0.0, 1.0])
             .collect::<Vec<_>>(),
     );
-    mesh.insert_indices(Indices::U32(
-        soup.triangles.iter().flatten().copied().collect(),
-    ));
+    mesh.insert_indices(Indices::U32(triangles.iter().flatten().copied().collect()));
+    mesh
+}
+
+fn positions_of(mesh: &Mesh) -> Vec<Vec3> {
+    match mesh.attribute(Mesh::ATTRIBUTE_POSITION) {
+        Some(bevy::mesh::VertexAttributeValues::Float32x3(p)) => {
+            p.iter().map(|&p| Vec3::from(p)).collect()
+        }
+        _ => panic!("positions"),
+    }
+}
+
+fn triangles_of(mesh: &Mesh) -> Vec<[u32; 3]> {
+    let ix: Vec<u32> = mesh.indices().unwrap().iter().map(|i| i as u32).collect();
+    ix.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()
+}
+
+#[test]
+fn a_mesh_with_duplicate_and_degenerate_triangles_is_repaired_reported_once_and_cut() {
+    // Issue 29: what an exporter leaves (a doubled triangle, a triangle with
+    // a repeated corner, a needle) no longer makes the surface uncuttable.
+    let grid = flat_grid_mesh(5);
+    let mut positions = positions_of(&grid);
+    let mut triangles = triangles_of(&grid);
+    let n = triangles.len();
+    triangles.push(triangles[7]);
+    triangles.push([triangles[3][0], triangles[3][0], triangles[3][1]]);
+    // A needle on a boundary edge: a vertex a hair from a corner.
+    let [a, b, _] = triangles[0];
+    positions.push(positions[a as usize] + Vec3::new(1e-7, 0.0, 0.0));
+    triangles.push([(positions.len() - 1) as u32, a, b]);
+    let mut app = app();
+    let surface = spawn_surface(&mut app, coloured_mesh(&positions, &triangles), Vec3::ZERO);
+    for _ in 0..3 {
+        app.update();
+    }
+    assert!(app.world().get::<Uncuttable>(surface).is_none());
+    assert!(drain::<CutRejected>(&mut app).is_empty());
+    let repaired = drain::<SurfaceRepaired>(&mut app);
+    assert_eq!(repaired.len(), 1);
+    assert_eq!(repaired[0].surface, surface);
+    let report = &repaired[0].report;
+    assert_eq!(report.duplicates.count, 1, "{report}");
+    assert_eq!(report.duplicates.first, Some(n));
+    assert!(report.degenerate.count >= 2, "{report}");
+    // Drawn: the repaired mesh, every vertex with its colour.
+    let drawn = mesh_of(&app, surface);
+    assert_eq!(triangle_count(&drawn), n);
+    let colours = drawn
+        .attribute(Mesh::ATTRIBUTE_COLOR)
+        .expect("colours kept");
+    assert_eq!(colours.len(), drawn.count_vertices());
+    // And cut, the kernel valid after every step.
+    let scalpel = spawn_scalpel(&mut app, above(-1.0, 2.5, Vec3::ZERO));
+    app.update();
+    for (x, y) in stroke(2.5) {
+        move_to(&mut app, scalpel, above(x, y, Vec3::ZERO));
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().expect("valid after every step");
+    }
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert_eq!(state.incisions().len(), 1);
+    let drawn = mesh_of(&app, surface);
+    assert!(triangle_count(&drawn) > n);
+    let colours = drawn
+        .attribute(Mesh::ATTRIBUTE_COLOR)
+        .expect("colours kept");
+    assert_eq!(colours.len(), drawn.count_vertices());
+    // Said once: nothing more on later frames.
+    app.update();
+    assert!(drain::<SurfaceRepaired>(&mut app).is_empty());
+}
+
+#[test]
+fn a_non_manifold_mesh_is_split_into_sheets_and_cuttable() {
+    // Three triangles on one edge (a fin): each becomes its own sheet along
+    // it; the surface is cut as a curved one.
+    let positions = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.5, 0.0, 1.0),
+        Vec3::new(0.5, 0.0, -1.0),
+        Vec3::new(0.5, 1.0, 0.0),
+    ];
+    let mut app = app();
+    let mesh = coloured_mesh(&positions, &[[0, 1, 2], [1, 0, 3], [0, 1, 4]]);
+    let surface = spawn_surface(&mut app, mesh, Vec3::ZERO);
+    for _ in 0..3 {
+        app.update();
+    }
+    assert!(app.world().get::<Uncuttable>(surface).is_none());
+    let repaired = drain::<SurfaceRepaired>(&mut app);
+    assert_eq!(repaired.len(), 1);
+    assert_eq!(repaired[0].report.non_manifold_edges.count, 1);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    state.mesh().validate().expect("a valid kernel mesh");
+    assert_eq!(state.mesh().face_count(), 3);
+    // The fin's vertices are split: more drawn vertices than given.
+    assert!(mesh_of(&app, surface).count_vertices() > positions.len());
+}
+
+#[test]
+fn a_mesh_of_degenerate_triangles_only_is_rejected_once_and_left_as_it_was() {
+    let positions = [Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0), Vec3::Z];
+    let mesh = coloured_mesh(&positions, &[[0, 1, 2], [1, 1, 3]]);
     let original = mesh.clone();
+    let mut app = app();
     let surface = spawn_surface(&mut app, mesh, Vec3::ZERO);
     for _ in 0..5 {
         app.update();
@@ -340,9 +435,11 @@ fn a_non_manifold_mesh_is_rejected_once_and_left_as_it_was() {
     assert_eq!(rejected.len(), 1);
     assert_eq!(rejected[0].surface, surface);
     assert!(
-        matches!(&rejected[0].reason, RejectReason::BadMesh(why) if why.contains("shared by 3 triangles"))
+        matches!(&rejected[0].reason, RejectReason::BadMesh(why) if why.contains("no triangles left")),
+        "{rejected:?}"
     );
     assert!(app.world().get::<Uncuttable>(surface).is_some());
+    assert!(drain::<SurfaceRepaired>(&mut app).is_empty());
     assert_eq!(
         mesh_of(&app, surface).indices().unwrap().len(),
         original.indices().unwrap().len()

@@ -31,7 +31,7 @@ use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_incision::cut::trajectory::{Sample, ScalpelKind, Trajectory};
 use bevy_incision::geom::closest_point_on_triangle;
 use bevy_incision::mesh::SurfaceMesh;
-use bevy_incision::mesh::io::load_or_generate;
+use bevy_incision::mesh::io::load_or_generate_repaired;
 use bevy_incision::mesh::metrics::{self, AngleHistogram};
 use bevy_incision::plugin::SurfaceCutState;
 use bevy_incision::plugin::convert::bevy_mesh_from_surface;
@@ -255,8 +255,16 @@ pub fn run(spec: SceneSpec) -> AppExit {
             std::process::exit(2);
         }
     };
-    let mesh = match load_or_generate(&options.mesh) {
-        Ok(s) => s,
+    let mesh = match load_or_generate_repaired(&options.mesh) {
+        Ok((s, repaired)) => {
+            if let Some(report) = repaired {
+                eprintln!(
+                    "{}: {} repaired before cutting: {report}",
+                    spec.name, options.mesh
+                );
+            }
+            s
+        }
         Err(e) => {
             eprintln!("{}: cannot use {}: {e}", spec.name, options.mesh);
             if spec.mesh.starts_with("assets/") && options.mesh == asset_path(spec.mesh) {

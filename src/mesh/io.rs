@@ -5,16 +5,33 @@
 //! texture coordinates are kept per corner (see [`BuildOptions`]). Every
 //! problem is a [`MeshError`] naming the file and what is wrong.
 
-use super::{BuildOptions, MeshError, SurfaceMesh, TriangleSoup, generate};
+use super::{BuildOptions, MeshError, RepairReport, SurfaceMesh, TriangleSoup, generate};
 use base64::Engine;
 use glam::{DMat4, DVec2, DVec3, Mat4};
 use std::path::Path;
 
 /// Loads a mesh from a file, choosing the reader by extension (`.obj`,
-/// `.gltf`, `.glb`).
+/// `.gltf`, `.glb`), and repairs what an exporter left in it (see
+/// [`load_repaired`], which also says what was repaired).
 pub fn load(path: impl AsRef<Path>) -> Result<SurfaceMesh, MeshError> {
+    load_repaired(path).map(|(mesh, _)| mesh)
+}
+
+/// Loads a mesh from a file as [`load`] does, and says what
+/// [`repair`](super::repair()) did when the strict constructor refused the
+/// file's triangles (duplicate or degenerate triangles, non-manifold edges
+/// or vertices): `None` when nothing was repaired.
+pub fn load_repaired(
+    path: impl AsRef<Path>,
+) -> Result<(SurfaceMesh, Option<RepairReport>), MeshError> {
     let soup = load_soup(path)?;
-    SurfaceMesh::from_soup(&soup, BuildOptions::default())
+    let (mesh, repaired) = SurfaceMesh::from_soup_repaired(&soup)?;
+    Ok((mesh, repaired.map(|r| r.report)))
+}
+
+/// Loads a file with the strict constructor: any defect is an error.
+pub fn load_strict(path: impl AsRef<Path>) -> Result<SurfaceMesh, MeshError> {
+    SurfaceMesh::from_soup(&load_soup(path)?, BuildOptions::default())
 }
 
 /// Loads a file into indexed triangles without building the mesh.
@@ -80,13 +97,21 @@ fn parse_label(label: &str) -> Option<GltfPart> {
 /// A mesh from a generator spec (`grid:5x5`, `bell:14`, `random:500:7`, …;
 /// see [`generate`]) or, when the argument is not a spec, from a file.
 pub fn load_or_generate(arg: &str) -> Result<SurfaceMesh, MeshError> {
+    load_or_generate_repaired(arg).map(|(mesh, _)| mesh)
+}
+
+/// [`load_or_generate`], saying what was repaired in a file (see
+/// [`load_repaired`]).
+pub fn load_or_generate_repaired(
+    arg: &str,
+) -> Result<(SurfaceMesh, Option<RepairReport>), MeshError> {
     let looks_like_spec = arg
         .split_once(':')
         .is_some_and(|(kind, _)| generate::SPEC_KINDS.contains(&kind));
     if looks_like_spec {
-        Ok(generate::from_spec(arg)?)
+        Ok((generate::from_spec(arg)?, None))
     } else {
-        load(arg)
+        load_repaired(arg)
     }
 }
 

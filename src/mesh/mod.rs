@@ -61,6 +61,7 @@ pub mod metrics;
 mod ops;
 pub mod reference;
 mod remove;
+pub mod repair;
 pub mod svg;
 mod validate;
 
@@ -71,6 +72,7 @@ pub use ops::{
     CollapseRefusal, DissectRefusal, Dissection, FlipRefusal, InsertRefusal, SplitRefusal,
 };
 pub use remove::{Removal, RemoveRefusal};
+pub use repair::{RepairReport, RepairedSoup, repair};
 pub use validate::ValidationError;
 
 use crate::util::blocks::Blocks;

@@ -513,12 +513,12 @@ macro_rules! empty_arms {
 
 /// Sets (or, at the end, pushes) element `slot` of `out` to element `i` of
 /// `src` (the same format).
-fn copy_element(out: &mut V, slot: usize, src: &V, i: usize) {
+pub(crate) fn copy_element(out: &mut V, slot: usize, src: &V, i: usize) {
     each_variant!(copy_arms, out, slot, src, i);
 }
 
 /// An empty buffer of the format of `src`.
-fn empty_like(src: &V) -> V {
+pub(crate) fn empty_like(src: &V) -> V {
     each_variant!(empty_arms, src)
 }
 

@@ -346,8 +346,25 @@ impl SurfaceCutState {
         mesh: &Mesh,
         original: Handle<Mesh>,
     ) -> Result<Self, String> {
-        use super::convert::{Flatten, flatten, surface_from_bevy_mesh};
-        let kernel = surface_from_bevy_mesh(mesh).map_err(|e| e.to_string())?;
+        let prepared = super::convert::prepare_bevy_mesh(mesh).map_err(|e| e.to_string())?;
+        match &prepared.repaired {
+            Some((repaired, _)) => {
+                Self::build_prepared(surface, repaired, prepared.kernel, original)
+            }
+            None => Self::build_prepared(surface, mesh, prepared.kernel, original),
+        }
+    }
+
+    /// [`SurfaceCutState::build`] from a mesh made ready to cut
+    /// ([`super::convert::prepare_bevy_mesh`]): `mesh` is the one drawn (the
+    /// repaired copy, if any) and `kernel` its kernel mesh.
+    pub(crate) fn build_prepared(
+        surface: &CuttableSurface,
+        mesh: &Mesh,
+        kernel: SurfaceMesh,
+        original: Handle<Mesh>,
+    ) -> Result<Self, String> {
+        use super::convert::{Flatten, flatten};
         let params = surface.params();
         let (engine, frame) = match flatten(kernel.clone()) {
             Ok((flat, frame)) => {

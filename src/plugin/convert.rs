@@ -4,7 +4,9 @@
 
 use super::components::PlaneFrame;
 use super::mirror::{Look, Mirror};
-use crate::mesh::{BuildOptions, MeshError, SurfaceMesh, TriangleSoup, VertexId};
+use crate::mesh::{
+    BuildOptions, MeshError, RepairReport, RepairedSoup, SurfaceMesh, TriangleSoup, VertexId,
+};
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues};
 use glam::{DVec2, DVec3};
@@ -15,6 +17,78 @@ use glam::{DVec2, DVec3};
 /// coordinates are kept per corner.
 pub fn surface_from_bevy_mesh(mesh: &Mesh) -> Result<SurfaceMesh, MeshError> {
     SurfaceMesh::from_soup(&soup_from_bevy_mesh(mesh)?, BuildOptions::default())
+}
+
+/// A Bevy mesh made ready to cut: its kernel mesh, and, when the strict
+/// constructor refused the mesh as given (duplicate or degenerate
+/// triangles, non-manifold edges or vertices: what exporters leave), the
+/// repaired copy that is drawn and cut instead, with what was repaired.
+#[derive(Debug)]
+pub struct Prepared {
+    /// The kernel mesh; its faces are the triangles of the mesh that is
+    /// drawn (the repaired one, if any), in order.
+    pub kernel: SurfaceMesh,
+    /// The repaired Bevy mesh and what was done, if the mesh needed it.
+    pub repaired: Option<(Mesh, RepairReport)>,
+}
+
+/// Builds the kernel mesh of a Bevy mesh as [`surface_from_bevy_mesh`]
+/// does, and if that refuses it, repairs a copy (see
+/// [`crate::mesh::repair()`]): the repaired Bevy mesh keeps every vertex
+/// attribute of the corners that survive (a vertex split between two
+/// sheets is copied whole). The error is the strict one when there was
+/// nothing to repair, else why nothing cuttable is left.
+pub fn prepare_bevy_mesh(mesh: &Mesh) -> Result<Prepared, MeshError> {
+    let soup = soup_from_bevy_mesh(mesh)?;
+    let (kernel, repaired) = SurfaceMesh::from_soup_repaired(&soup)?;
+    let repaired = repaired.map(|r| (repaired_bevy_mesh(mesh, &r), r.report));
+    Ok(Prepared { kernel, repaired })
+}
+
+/// The Bevy mesh of repaired triangles: one vertex per (repaired vertex,
+/// original vertex) pair, with the original's attributes (positions from
+/// the repair: a collapsed needle's vertex moves onto its neighbour).
+/// Attributes without one value per vertex are left out, as the cut leaves
+/// them out.
+fn repaired_bevy_mesh(mesh: &Mesh, r: &RepairedSoup) -> Mesh {
+    use super::attributes::{copy_element, empty_like};
+    let n = mesh.count_vertices();
+    let mut slot_of: std::collections::HashMap<(u32, u32), u32> = Default::default();
+    let mut order: Vec<(u32, u32)> = Vec::new();
+    let mut indices: Vec<u32> = Vec::with_capacity(3 * r.soup.triangles.len());
+    for (tri, corners) in r.soup.triangles.iter().zip(&r.corners) {
+        for k in 0..3 {
+            let key = (tri[k], corners[k]);
+            let slot = *slot_of.entry(key).or_insert_with(|| {
+                order.push(key);
+                (order.len() - 1) as u32
+            });
+            indices.push(slot);
+        }
+    }
+    let mut out = Mesh::new(PrimitiveTopology::TriangleList, mesh.asset_usage);
+    for (id, values) in mesh.attributes() {
+        if values.len() != n {
+            continue;
+        }
+        let buffer = if id.id == Mesh::ATTRIBUTE_POSITION.id {
+            VertexAttributeValues::Float32x3(
+                order
+                    .iter()
+                    .map(|&(v, _)| r.soup.positions[v as usize].as_vec3().to_array())
+                    .collect(),
+            )
+        } else {
+            let mut b = empty_like(values);
+            for (slot, &(_, i)) in order.iter().enumerate() {
+                copy_element(&mut b, slot, values, i as usize);
+            }
+            b
+        };
+        out.insert_attribute(*id, buffer);
+    }
+    out.insert_indices(Indices::U32(indices));
+    out
 }
 
 /// The indexed triangles of a Bevy mesh.

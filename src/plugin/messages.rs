@@ -78,6 +78,20 @@ pub struct CutRejected {
     pub reason: RejectReason,
 }
 
+/// A surface's mesh had what exporters leave in it (duplicate or degenerate
+/// triangles, edges or vertices shared by more than one sheet), and a
+/// repaired copy is drawn and cut instead (see [`crate::mesh::repair()`]).
+/// Sent once, when the surface is first built, with a warning in the log.
+#[derive(Message, EntityEvent, Clone, Debug, PartialEq, Eq)]
+pub struct SurfaceRepaired {
+    /// The surface entity.
+    #[event_target]
+    pub surface: Entity,
+    /// What was repaired: counts, and the first triangle or vertex (indices
+    /// of the mesh as given) of each kind.
+    pub report: crate::mesh::RepairReport,
+}
+
 /// The [`CutScore`] of a surface with a [`PlannedIncision`](super::PlannedIncision)
 /// changed (the scalpel moved, the plan changed, the surface was reset).
 #[derive(Message, EntityEvent, Clone, Debug, PartialEq)]

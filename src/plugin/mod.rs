@@ -126,6 +126,7 @@ pub use components::{
 pub use deform::{DeformedSurface, skinned_positions};
 pub use messages::{
     CutRejected, IncisionFinished, IncisionStarted, RejectReason, ScoreChanged, SurfaceRemeshed,
+    SurfaceRepaired,
 };
 pub use mirror::CHUNK_TRIANGLES;
 pub use record::{PlayCut, RecordCut, ResetCut, RestoreCut};
@@ -195,6 +196,7 @@ impl Plugin for IncisionPlugin {
             .add_message::<IncisionFinished>()
             .add_message::<SurfaceRemeshed>()
             .add_message::<CutRejected>()
+            .add_message::<SurfaceRepaired>()
             .add_message::<ScoreChanged>()
             .add_observer(systems::finish_dropped_incisions)
             .configure_sets(
@@ -234,7 +236,7 @@ pub mod prelude {
         CutRejected, CutScore, CuttableSurface, CutterChoice, DeformedSurface, IncisionFinished,
         IncisionPlugin, IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut,
         RejectReason, ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceChunk, SurfaceCutState,
-        SurfaceRemeshed, Uncuttable,
+        SurfaceRemeshed, SurfaceRepaired, Uncuttable,
     };
     pub use crate::cut::IncisionId;
     pub use crate::cut::trajectory::Trajectory;

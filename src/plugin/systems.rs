@@ -5,7 +5,7 @@ use super::components::{
     SurfaceCutState, SurfaceEngine, Uncuttable,
 };
 use super::messages::{
-    CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed,
+    CutRejected, IncisionFinished, IncisionStarted, RejectReason, SurfaceRemeshed, SurfaceRepaired,
 };
 use super::mirror::{Look, Mirror};
 use super::record::{PlayCut, RecordCut};
@@ -154,6 +154,7 @@ pub(crate) fn init_surfaces(
     mut meshes: ResMut<Assets<Mesh>>,
     server: Option<Res<AssetServer>>,
     mut rejected: MessageWriter<CutRejected>,
+    mut repaired_messages: MessageWriter<SurfaceRepaired>,
 ) {
     for (e, surface, mesh3d, origin) in &surfaces {
         let (source, mesh, copy) = match origin {
@@ -181,7 +182,37 @@ pub(crate) fn init_surfaces(
             }
             continue;
         };
-        let mut state = match SurfaceCutState::build(surface, &mesh, source.clone()) {
+        // Repaired if it must be (once: a surface built again starts from
+        // the repaired copy, and says nothing more).
+        let prepared = match super::convert::prepare_bevy_mesh(&mesh) {
+            Ok(p) => p,
+            Err(why) => {
+                let why = why.to_string();
+                reject(e, RejectReason::BadMesh(why), &mut commands, &mut rejected);
+                continue;
+            }
+        };
+        let mesh = match prepared.repaired {
+            Some((repaired, report)) => {
+                if origin.is_none_or(|o| o.copy != mesh3d.0) {
+                    warn!(
+                        "bevy_incision: the mesh of entity {e} was repaired before cutting: \
+                         {report}; the repaired mesh is drawn and cut"
+                    );
+                    let message = SurfaceRepaired { surface: e, report };
+                    repaired_messages.write(message.clone());
+                    commands.trigger(message);
+                }
+                repaired
+            }
+            None => mesh,
+        };
+        let mut state = match SurfaceCutState::build_prepared(
+            surface,
+            &mesh,
+            prepared.kernel,
+            source.clone(),
+        ) {
             Ok(state) => state,
             Err(why) => {
                 reject(e, RejectReason::BadMesh(why), &mut commands, &mut rejected);

@@ -23,6 +23,7 @@ pub fn app_with(plugin: IncisionPlugin) -> App {
         .init_resource::<Collected<IncisionFinished>>()
         .init_resource::<Collected<CutRejected>>()
         .init_resource::<Collected<SurfaceRemeshed>>()
+        .init_resource::<Collected<SurfaceRepaired>>()
         .add_systems(
             Last,
             (
@@ -30,6 +31,7 @@ pub fn app_with(plugin: IncisionPlugin) -> App {
                 collect::<IncisionFinished>,
                 collect::<CutRejected>,
                 collect::<SurfaceRemeshed>,
+                collect::<SurfaceRepaired>,
             ),
         );
     app
