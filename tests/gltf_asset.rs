@@ -197,3 +197,163 @@ fn a_mesh_bevy_loads_from_gltf_is_cut_once_it_has_loaded() {
     assert!(mesh.attribute(Mesh::ATTRIBUTE_UV_0).is_some());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// What the observer needs to start the walk.
+#[derive(Component)]
+struct Walk(Handle<AnimationGraph>, AnimationNodeIndex);
+
+/// What a game does when its glTF scene is ready: every mesh cuttable, the
+/// animation playing (the pattern of `examples/character.rs`).
+fn make_cuttable_and_walk(
+    ready: On<bevy::world_serialization::WorldInstanceReady>,
+    children: Query<&Children>,
+    meshes: Query<(), With<Mesh3d>>,
+    walks: Query<&Walk>,
+    mut players: Query<&mut AnimationPlayer>,
+    mut commands: Commands,
+) {
+    let Ok(walk) = walks.get(ready.entity) else {
+        return;
+    };
+    for e in children.iter_descendants(ready.entity) {
+        if meshes.contains(e) {
+            commands.entity(e).insert(CuttableSurface::default());
+        }
+        if let Ok(mut player) = players.get_mut(e) {
+            player.play(walk.1).repeat();
+            commands
+                .entity(e)
+                .insert(AnimationGraphHandle(walk.0.clone()));
+        }
+    }
+}
+
+#[test]
+fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
+    // Issue 29: assets/character/character.glb (examples/write_character.rs):
+    // a skinned body with a walk cycle, and a crate of two materials whose
+    // sides have a doubled triangle and whose caps a triangle with a
+    // repeated corner. Loaded through the AssetServer as a scene, every
+    // mesh made cuttable by an observer as a game would, the walk playing:
+    // no mesh is refused, the two repairs are reported, a blade across the
+    // back cuts the body and one down through the lid and out of a side
+    // cuts both of the crate's parts, each valid after every step, every
+    // attribute of every drawn mesh one per vertex.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let mut app = app(&dir);
+    let file = "character/character.glb";
+    let server = app.world().resource::<AssetServer>().clone();
+    let (graph, node) =
+        AnimationGraph::from_clip(server.load(GltfAssetLabel::Animation(0).from_asset(file)));
+    let graph = app
+        .world_mut()
+        .resource_mut::<Assets<AnimationGraph>>()
+        .add(graph);
+    app.world_mut()
+        .spawn((
+            WorldAssetRoot(server.load(GltfAssetLabel::Scene(0).from_asset(file))),
+            Walk(graph, node),
+        ))
+        .observe(make_cuttable_and_walk);
+    let mut repaired = Vec::new();
+    let mut surfaces: Vec<Entity> = Vec::new();
+    for frame in 0.. {
+        app.update();
+        repaired.extend(drain::<SurfaceRepaired>(&mut app));
+        assert!(drain::<CutRejected>(&mut app).is_empty());
+        let mut q = app
+            .world_mut()
+            .query_filtered::<Entity, With<CuttableSurface>>();
+        surfaces = q.iter(app.world()).collect();
+        let ready = surfaces
+            .iter()
+            .filter(|&&e| app.world().get::<SurfaceCutState>(e).is_some())
+            .count();
+        if surfaces.len() == 3 && ready == 3 {
+            break;
+        }
+        assert!(frame < 2000, "{} surfaces, {ready} ready", surfaces.len());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    for &e in &surfaces {
+        assert!(app.world().get::<Uncuttable>(e).is_none());
+    }
+    let mut reported: Vec<Entity> = repaired.iter().map(|r| r.surface).collect();
+    reported.sort();
+    reported.dedup();
+    assert_eq!(reported.len(), 2, "{repaired:?}");
+    assert!(repaired.iter().any(|r| r.report.duplicates.count == 1));
+    assert!(repaired.iter().any(|r| r.report.degenerate.count == 1));
+    // Which surface is which: the body is the skinned one.
+    let body = *surfaces
+        .iter()
+        .find(|&&e| {
+            app.world()
+                .get::<bevy::mesh::skinning::SkinnedMesh>(e)
+                .is_some()
+        })
+        .expect("the skinned body");
+    // The walk plays: a thigh turns.
+    let mut names = app.world_mut().query::<(&Name, &Transform)>();
+    let thigh = |app: &mut App, names: &mut QueryState<(&Name, &Transform)>| {
+        names
+            .iter(app.world())
+            .find(|(n, _)| n.as_str() == "thigh.L")
+            .map(|(_, t)| t.rotation)
+            .expect("the left thigh")
+    };
+    let before = thigh(&mut app, &mut names);
+    for _ in 0..20 {
+        app.update();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(thigh(&mut app, &mut names).angle_between(before) > 1e-3);
+    // Two blades: across the back at chest height, and down through the
+    // crate's lid and out of its +x side.
+    let (s, t) = Scalpel::between(Vec3::new(-0.12, 1.2, -0.25), Vec3::new(-0.12, 1.2, -0.05));
+    let back = app.world_mut().spawn((s, t)).id();
+    let (s, t) = Scalpel::between(Vec3::new(0.62, 0.5, 0.25), Vec3::new(0.62, 0.3, 0.25));
+    let lid = app.world_mut().spawn((s, t)).id();
+    for k in 0..=90 {
+        let x = k as f32 / 90.0;
+        app.world_mut()
+            .get_mut::<Transform>(back)
+            .unwrap()
+            .translation
+            .x = -0.12 + 0.24 * x;
+        app.world_mut()
+            .get_mut::<Transform>(lid)
+            .unwrap()
+            .translation
+            .x = 0.62 + 0.45 * x;
+        app.update();
+        for &e in &surfaces {
+            let state = app.world().get::<SurfaceCutState>(e).unwrap();
+            if let Err(err) = state.mesh().validate() {
+                panic!("step {k}: {err}");
+            }
+        }
+    }
+    for scalpel in [back, lid] {
+        app.world_mut()
+            .get_mut::<Transform>(scalpel)
+            .unwrap()
+            .translation
+            .z -= 1.0;
+    }
+    app.update();
+    for &e in &surfaces {
+        let state = app.world().get::<SurfaceCutState>(e).unwrap();
+        state.mesh().validate().unwrap();
+        assert!(!state.incisions().is_empty(), "surface {e} was not cut");
+        let shown = app.world().get::<Mesh3d>(e).unwrap().0.clone();
+        let meshes = app.world().resource::<Assets<Mesh>>();
+        let mesh = meshes.get(&shown).unwrap();
+        for (id, values) in mesh.attributes() {
+            assert_eq!(values.len(), mesh.count_vertices(), "{}", id.name);
+        }
+        if e == body {
+            assert!(mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT).is_some());
+        }
+    }
+}

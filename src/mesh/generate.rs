@@ -17,7 +17,7 @@
 
 mod body;
 
-pub use body::body;
+pub use body::{body, body_soup};
 
 use super::delaunay;
 use super::{FaceId, MeshError, SurfaceMesh, TriangleSoup, VertexId};

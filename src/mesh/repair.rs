@@ -87,42 +87,61 @@ impl RepairReport {
 impl fmt::Display for RepairReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut parts: Vec<String> = Vec::new();
-        let mut say = |found: &Found, what: &str, of: &str| {
+        let mut say = |found: &Found, one: &str, many: &str, done: &str, of: &str| {
             if found.count > 0 {
+                let what = if found.count == 1 { one } else { many };
                 let first = found
                     .first
-                    .map_or(String::new(), |i| format!(", first {of} {i}"));
-                parts.push(format!("{} {what}{first}", found.count));
+                    .map_or(String::new(), |i| format!(" (first: {of} {i})"));
+                parts.push(format!("{} {what} {done}{first}", found.count));
             }
         };
-        say(&self.invalid, "invalid triangles dropped", "triangle");
-        say(&self.duplicates, "duplicate triangles dropped", "triangle");
+        say(
+            &self.invalid,
+            "invalid triangle",
+            "invalid triangles",
+            "dropped",
+            "triangle",
+        );
+        say(
+            &self.duplicates,
+            "duplicate triangle",
+            "duplicate triangles",
+            "dropped",
+            "triangle",
+        );
+        let how = format!(
+            "dissolved: {} collapsed, {} flipped, {} dropped",
+            self.collapsed, self.flipped, self.dropped
+        );
         say(
             &self.degenerate,
-            "degenerate triangles dissolved",
+            "degenerate triangle",
+            "degenerate triangles",
+            &how,
             "triangle",
         );
         say(
             &self.non_manifold_edges,
-            "non-manifold edges split",
-            "triangle",
+            "non-manifold edge",
+            "non-manifold edges",
+            "split",
+            "at triangle",
         );
         say(
             &self.non_manifold_vertices,
-            "non-manifold vertices split",
+            "non-manifold vertex",
+            "non-manifold vertices",
+            "split",
             "vertex",
         );
         say(
             &self.isolated_vertices,
-            "unused vertices left out",
+            "unused vertex",
+            "unused vertices",
+            "left out",
             "vertex",
         );
-        if self.degenerate.count > 0 {
-            parts.push(format!(
-                "(degenerate: {} collapsed, {} flipped, {} dropped)",
-                self.collapsed, self.flipped, self.dropped
-            ));
-        }
         if parts.is_empty() {
             write!(f, "nothing to repair")
         } else {
@@ -538,13 +557,13 @@ fn split_sheets(
         }
         let mut id_of_root: HashMap<u32, u32> = HashMap::new();
         let mut assigned = Vec::with_capacity(corners.len());
-        for x in 0..corners.len() {
+        for (x, &(i, k)) in corners.iter().enumerate() {
             let r = find(&mut group, x as u32);
             let id = *id_of_root.entry(r).or_insert_with(|| {
                 positions.push(pos[v as usize]);
                 (positions.len() - 1) as u32
             });
-            assigned.push((corners[x].0, corners[x].1, id));
+            assigned.push((i, k, id));
         }
         if id_of_root.len() > 1 {
             report
@@ -654,7 +673,7 @@ mod tests {
                 first: Some(n)
             }
         );
-        let said = format!("2 duplicate triangles dropped, first triangle {n}");
+        let said = format!("2 duplicate triangles dropped (first: triangle {n})");
         assert!(r.report.to_string().contains(&said), "{}", r.report);
     }
 

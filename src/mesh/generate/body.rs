@@ -343,6 +343,12 @@ impl Builder {
 ///
 /// `n` is rounded up to a multiple of 4, at least 12.
 pub fn body(n: usize) -> SurfaceMesh {
+    build(body_soup(n))
+}
+
+/// The triangles of [`body`] as a file would hold them: vertices split at
+/// every texture seam, texture coordinates per corner.
+pub fn body_soup(n: usize) -> TriangleSoup {
     let n = n.max(12).div_ceil(4) * 4;
     let mut bld = Builder {
         positions: Vec::new(),
@@ -489,5 +495,5 @@ pub fn body(n: usize) -> SurfaceMesh {
         let ankle = bld.branch(&lp, &frame, &leg, count);
         bld.cap(&ankle, &frame, 0.84, 0.036, 0.036);
     }
-    build(bld.soup())
+    bld.soup()
 }
