@@ -11,7 +11,7 @@ use bevy_incision::cut::{
 use bevy_incision::mesh::generate::{grid, random};
 use bevy_incision::mesh::{SurfaceMesh, metrics};
 use common::total_area;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 fn v(x: f64, y: f64) -> DVec2 {
     DVec2::new(x, y)
@@ -1069,4 +1069,44 @@ fn a_flip_that_did_not_clear_the_way_is_followed_by_the_next_in_the_same_step() 
     let (s, _) = grid19_back_and_forth("grid19_way_cleared_into_a_cap.json", true);
     assert_eq!(s.incisions, 1, "{s:?}");
     assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+}
+
+#[test]
+fn a_puncture_through_a_coarse_mesh_is_an_incision_when_the_scalpel_lifts() {
+    // A crate's lid: a square of two triangles, h = 0.44. A scalpel pushed
+    // in at one side, dragged 0.26 across and lifted: the puncture's
+    // constrained edge never fails the empty-circle test on so coarse a
+    // mesh, so the puncture stayed a dent and the cut vanished when the
+    // scalpel was lifted. Now the fixed-up puncture is opened.
+    let p = [
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(0.4, 0.0, 0.0),
+        DVec3::new(0.4, 0.4, 0.0),
+        DVec3::new(0.0, 0.4, 0.0),
+    ];
+    let lid = SurfaceMesh::from_triangles(&p, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+    let mut c = DelaunayCutter::new(lid, CutParams::default());
+    for k in 0..=26 {
+        c.move_scalpel(DVec2::new(0.07 + 0.01 * f64::from(k), 0.2));
+        c.mesh().validate().unwrap();
+    }
+    let r = c.lift();
+    c.mesh().validate().unwrap();
+    assert!(r.has(|e| matches!(e, CutEvent::Dissected { .. })), "{r:?}");
+    let line = &c.incisions()[0].realized;
+    assert!(line.len() >= 2, "{line:?}");
+    let reach = line.first().unwrap().distance(*line.last().unwrap());
+    assert!(reach > 0.25, "{line:?}");
+    // A slit: the mesh has boundary edges inside the square now.
+    let inner = c
+        .mesh()
+        .edges()
+        .filter(|&e| c.mesh().is_boundary_edge(e))
+        .filter(|&e| {
+            let [a, b] = c.mesh().edge_vertices(e);
+            let m = (c.mesh().position(a) + c.mesh().position(b)) * 0.5;
+            m.x > 0.01 && m.x < 0.39 && m.y > 0.01 && m.y < 0.39
+        })
+        .count();
+    assert!(inner >= 4, "{inner}");
 }

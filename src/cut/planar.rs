@@ -1165,8 +1165,30 @@ impl DelaunayCutter {
                 report.push(CutEvent::Finished);
             }
             Phase::Puncture {
-                active, entry_node, ..
+                active,
+                entry_node,
+                entry,
+                ..
             } => {
+                // Ours: a puncture fixed up (its node `eps_entry` from the
+                // entry) is an incision from the entry to the active node,
+                // though its constrained edge never failed the empty-circle
+                // test (on a coarse mesh, a crate's two-triangle lid, it
+                // never does): opened as §5.3.2 opens it, at its midpoint.
+                // Left as a dent, the scalpel's cut vanished.
+                if let Some(e) = entry_node {
+                    let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
+                    let x = (pe + pa) * 0.5;
+                    if remesh::open_puncture(report, &mut self.mesh, e, active, x, |_, _| {})
+                        .is_some()
+                    {
+                        let rec = self.record();
+                        rec.realized = vec![entry.extend(0.0), x, pa];
+                        rec.finished = true;
+                        report.push(CutEvent::Finished);
+                        return;
+                    }
+                }
                 remesh::free_entry_edge(&mut self.mesh, active, entry_node);
                 report.push(CutEvent::DentLeft { node: active });
                 let rec = self.record();

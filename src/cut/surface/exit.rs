@@ -54,8 +54,28 @@ impl SurfaceCutter {
                 report.push(CutEvent::Finished);
             }
             SurfacePhase::Puncture {
-                active, entry_node, ..
+                active,
+                entry_node,
+                entry,
+                ..
             } => {
+                // Ours, as in the plane: a puncture fixed up is opened as an
+                // incision from the entry to the active node (at its
+                // midpoint), not left as a dent.
+                if let Some(e) = entry_node {
+                    let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
+                    let x = (pe + pa) * 0.5;
+                    let uv = (self.mesh.vertex_uv(e) + self.mesh.vertex_uv(active)) * 0.5;
+                    let placed = |mesh: &mut crate::mesh::SurfaceMesh, m| mesh.set_vertex_uv(m, uv);
+                    if remesh::open_puncture(report, &mut self.mesh, e, active, x, placed).is_some()
+                    {
+                        let rec = self.record();
+                        rec.realized = vec![entry.at, x, pa];
+                        rec.finished = true;
+                        report.push(CutEvent::Finished);
+                        return;
+                    }
+                }
                 remesh::free_entry_edge(&mut self.mesh, active, entry_node);
                 report.push(CutEvent::DentLeft { node: active });
                 self.record().finished = true;
