@@ -308,44 +308,73 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert!(thigh(&mut app, &mut names).angle_between(before) > 1e-3);
-    // Two blades: across the back at chest height, and down through the
-    // crate's lid and out of its +x side.
-    let (s, t) = Scalpel::between(Vec3::new(-0.12, 1.2, -0.25), Vec3::new(-0.12, 1.2, -0.05));
-    let back = app.world_mut().spawn((s, t)).id();
-    let (s, t) = Scalpel::between(Vec3::new(0.62, 0.5, 0.25), Vec3::new(0.62, 0.3, 0.25));
-    let lid = app.world_mut().spawn((s, t)).id();
-    for k in 0..=90 {
-        let x = k as f32 / 90.0;
-        app.world_mut()
-            .get_mut::<Transform>(back)
-            .unwrap()
-            .translation
-            .x = -0.12 + 0.24 * x;
-        app.world_mut()
-            .get_mut::<Transform>(lid)
-            .unwrap()
-            .translation
-            .x = 0.62 + 0.45 * x;
-        app.update();
+    // Blades, each pushed in from outside, drawn along and pulled out: across
+    // the back at chest height and, at once, across the crate's lid from a
+    // puncture; then down the crate's +x side.
+    let valid = |app: &App, step: &str| {
         for &e in &surfaces {
             let state = app.world().get::<SurfaceCutState>(e).unwrap();
             if let Err(err) = state.mesh().validate() {
-                panic!("step {k}: {err}");
+                panic!("{step}: {err}");
             }
         }
+    };
+    let strokes: [(Vec3, Vec3, Vec3, Vec3); 3] = [
+        // (head, tip at the start; the move along; the push in)
+        (
+            Vec3::new(-0.12, 1.2, -0.37),
+            Vec3::new(-0.12, 1.2, -0.17),
+            Vec3::new(0.24, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 0.12),
+        ),
+        (
+            Vec3::new(0.62, 0.65, 0.25),
+            Vec3::new(0.62, 0.47, 0.25),
+            Vec3::new(0.26, 0.0, 0.0),
+            Vec3::new(0.0, -0.1, 0.0),
+        ),
+        (
+            Vec3::new(1.25, 0.32, 0.25),
+            Vec3::new(1.0, 0.32, 0.25),
+            Vec3::new(0.0, -0.24, 0.0),
+            Vec3::new(-0.1, 0.0, 0.0),
+        ),
+    ];
+    for group in [&strokes[..2], &strokes[2..]] {
+        let blades: Vec<Entity> = group
+            .iter()
+            .map(|&(head, tip, _, _)| app.world_mut().spawn(Scalpel::between(head, tip)).id())
+            .collect();
+        app.update();
+        // In, along, out.
+        for phase in 0..3 {
+            let n = if phase == 1 { 60 } else { 10 };
+            for k in 1..=n {
+                for (&b, &(_, _, along, push)) in blades.iter().zip(group) {
+                    let step = if phase == 1 {
+                        along
+                    } else if phase == 0 {
+                        push
+                    } else {
+                        -push
+                    };
+                    app.world_mut().get_mut::<Transform>(b).unwrap().translation += step / n as f32;
+                }
+                app.update();
+                valid(&app, &format!("phase {phase} step {k}"));
+            }
+        }
+        for b in blades {
+            app.world_mut().despawn(b);
+        }
+        app.update();
     }
-    for scalpel in [back, lid] {
-        app.world_mut()
-            .get_mut::<Transform>(scalpel)
-            .unwrap()
-            .translation
-            .z -= 1.0;
-    }
-    app.update();
     for &e in &surfaces {
         let state = app.world().get::<SurfaceCutState>(e).unwrap();
         state.mesh().validate().unwrap();
         assert!(!state.incisions().is_empty(), "surface {e} was not cut");
+        // A real cut, from where the blade went in to where it came out.
+        assert!(state.incisions().iter().all(|r| r.realized.len() >= 2));
         let shown = app.world().get::<Mesh3d>(e).unwrap().0.clone();
         let meshes = app.world().resource::<Assets<Mesh>>();
         let mesh = meshes.get(&shown).unwrap();
