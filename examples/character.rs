@@ -63,6 +63,13 @@ struct Scene {
     repairs: Vec<String>,
 }
 
+/// Surfaces made cuttable whose cutting state is not built yet.
+type Pending = (
+    With<CuttableSurface>,
+    Without<SurfaceCutState>,
+    Without<Uncuttable>,
+);
+
 /// The walk to play on the character once its scene is ready.
 #[derive(Component)]
 struct Walk(Handle<AnimationGraph>, AnimationNodeIndex);
@@ -313,11 +320,12 @@ fn drive_scalpel(
     meshes: Res<Assets<Mesh>>,
     bindposes: Res<Assets<SkinnedMeshInverseBindposes>>,
     joints: Query<&GlobalTransform>,
+    pending: Query<(), Pending>,
     mut scalpels: Query<(&mut Transform, &mut Scalpel)>,
 ) {
     if !options.script.is_empty() {
         // Not before every surface is ready (the scene loads in frames).
-        if surfaces.iter().count() < 3 {
+        if surfaces.is_empty() || !pending.is_empty() {
             return;
         }
         match (options.script.get(scene.next), scene.scalpel) {
@@ -484,6 +492,7 @@ fn screenshot_when_settled(
     cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
     windows: Query<&Window, With<bevy::window::PrimaryWindow>>,
     states: Query<(&SurfaceCutState, &GlobalTransform)>,
+    pending: Query<(), Pending>,
     mut requested: Local<Option<Duration>>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -494,7 +503,7 @@ fn screenshot_when_settled(
         return;
     }
     let now = time.elapsed();
-    let ready = now.as_secs_f32() >= options.settle && states.iter().count() >= 3;
+    let ready = now.as_secs_f32() >= options.settle && !states.is_empty() && pending.is_empty();
     match cut_pixels::screenshot_step(&mut commands, path, now, ready, &mut requested) {
         cut_pixels::Shot::Take => {
             if let (Some((camera, at)), Ok(window)) = (cameras.iter().next(), windows.single()) {

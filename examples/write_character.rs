@@ -1,9 +1,9 @@
 //! Writes `assets/character/character.glb`, the skinned, animated character
 //! the `character` scene and the glTF tests load through Bevy's
 //! `AssetServer` (issue 29): the crate's `body:24` mesh (9,008 triangles,
-//! its vertices split at the texture seams as exporters split them) skinned
-//! to an eleven-joint skeleton with a one-second walk cycle and a texture,
-//! and beside it a crate of two materials (sides; top and bottom) with the
+//! its vertices split at the texture seams as exporters split them) in two
+//! materials (a textured skin, and a shirt on the torso), skinned to an
+//! eleven-joint skeleton with a one-second walk cycle, and beside it a crate of two materials (sides; top and bottom) with the
 //! defects exporters leave: a doubled triangle in the sides, a triangle with
 //! a repeated corner in the caps.
 //!
@@ -14,7 +14,7 @@
 //! The file is made here, so it is the crate's own (same licence); run
 //! again, it is written byte for byte the same.
 
-use bevy_incision::mesh::generate::body_soup;
+use bevy_incision::mesh::generate::body_soup_with_parts;
 use glam::{DVec3, Quat, Vec3};
 use serde_json::{Value, json};
 use std::process::ExitCode;
@@ -329,7 +329,7 @@ fn quad_primitive(bin: &mut Bin, quads: &[([Vec3; 4], Vec3)], extra: &[[u32; 3]]
 fn write(out: &str) -> Result<(), String> {
     let mut bin = Bin::default();
     // The body, skinned.
-    let soup = body_soup(24);
+    let (soup, parts) = body_soup_with_parts(24);
     let positions: Vec<Vec3> = soup.positions.iter().map(|&p| gltf(p)).collect();
     let mut uvs = vec![[0.0f32; 2]; positions.len()];
     if let Some(corner_uvs) = &soup.corner_uvs {
@@ -339,19 +339,57 @@ fn write(out: &str) -> Result<(), String> {
             }
         }
     }
+    // Normals over the whole body, smooth across the shirt's edge too.
+    let all_normals = normals(&positions, &soup.triangles);
     let joints = skeleton();
-    let (mut jv, mut wv) = (Vec::new(), Vec::new());
-    for &p in &soup.positions {
-        let (j, w) = weights(p, &joints);
-        jv.extend(j.iter().flat_map(|x| x.to_le_bytes()));
-        wv.extend(w);
+    let skin: Vec<([u16; 4], [f32; 4])> = soup
+        .positions
+        .iter()
+        .map(|&p| weights(p, &joints))
+        .collect();
+    // Two primitives, as an exporter writes a mesh of two materials: the
+    // skin (head, arms, hands, legs) and the shirt (the torso, chart 0),
+    // each with its own copy of the vertices along the shirt's edge.
+    let mut body_primitives = Vec::new();
+    for (material, shirt) in [(0, false), (3, true)] {
+        let mut index = vec![u32::MAX; positions.len()];
+        let mut used: Vec<usize> = Vec::new();
+        let triangles: Vec<[u32; 3]> = soup
+            .triangles
+            .iter()
+            .zip(&parts)
+            .filter(|&(_, &part)| (part == 0) == shirt)
+            .map(|(t, _)| {
+                t.map(|i| {
+                    let i = i as usize;
+                    if index[i] == u32::MAX {
+                        index[i] = used.len() as u32;
+                        used.push(i);
+                    }
+                    index[i]
+                })
+            })
+            .collect();
+        let p: Vec<Vec3> = used.iter().map(|&i| positions[i]).collect();
+        let n: Vec<Vec3> = used.iter().map(|&i| all_normals[i]).collect();
+        let uv: Vec<f32> = used.iter().flat_map(|&i| uvs[i]).collect();
+        let jv: Vec<u8> = used
+            .iter()
+            .flat_map(|&i| skin[i].0)
+            .flat_map(u16::to_le_bytes)
+            .collect();
+        let wv: Vec<f32> = used.iter().flat_map(|&i| skin[i].1).collect();
+        let pa = bin.vec3(&p);
+        let na = bin.vec3(&n);
+        let ua = bin.floats(&uv, "VEC2", p.len(), true);
+        let ja = bin.accessor(&jv, 5123, p.len(), "VEC4", Some(34962));
+        let wa = bin.floats(&wv, "VEC4", p.len(), true);
+        let ia = bin.indices(&triangles);
+        body_primitives.push(json!({
+            "attributes": {"POSITION": pa, "NORMAL": na, "TEXCOORD_0": ua,
+                           "JOINTS_0": ja, "WEIGHTS_0": wa},
+            "indices": ia, "material": material}));
     }
-    let pa = bin.vec3(&positions);
-    let na = bin.vec3(&normals(&positions, &soup.triangles));
-    let ua = bin.floats(&uvs.concat(), "VEC2", positions.len(), true);
-    let ja = bin.accessor(&jv, 5123, positions.len(), "VEC4", Some(34962));
-    let wa = bin.floats(&wv, "VEC4", positions.len(), true);
-    let ia = bin.indices(&soup.triangles);
     // The skeleton's nodes (1 + k for joint k), placed relative to their
     // parents; the inverse bind matrices undo each joint's place.
     let first_joint = 2;
@@ -452,10 +490,7 @@ fn write(out: &str) -> Result<(), String> {
         "scenes": [{"nodes": [0]}],
         "nodes": nodes,
         "meshes": [
-            {"name": "body", "primitives": [{
-                "attributes": {"POSITION": pa, "NORMAL": na, "TEXCOORD_0": ua,
-                               "JOINTS_0": ja, "WEIGHTS_0": wa},
-                "indices": ia, "material": 0}]},
+            {"name": "body", "primitives": body_primitives},
             {"name": "crate", "primitives": [sides_prim, caps_prim]},
         ],
         "skins": [{"joints": (0..joints.len()).map(|k| first_joint + k).collect::<Vec<_>>(),
@@ -468,6 +503,8 @@ fn write(out: &str) -> Result<(), String> {
              "metallicFactor": 0.0, "roughnessFactor": 0.9}},
             {"name": "lid", "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.42, 0.25, 1.0],
              "metallicFactor": 0.0, "roughnessFactor": 0.9}},
+            {"name": "shirt", "pbrMetallicRoughness": {"baseColorFactor": [0.32, 0.42, 0.62, 1.0],
+             "metallicFactor": 0.0, "roughnessFactor": 0.8}},
         ],
         "textures": [{"source": 0}],
         "images": [{"bufferView": texture_view, "mimeType": "image/png"}],
@@ -495,7 +532,7 @@ fn write(out: &str) -> Result<(), String> {
     }
     std::fs::write(out, &glb).map_err(|e| format!("{out}: {e}"))?;
     println!(
-        "wrote {out}: {} bytes, body {} triangles over {} vertices, {} joints, crate of 2 materials",
+        "wrote {out}: {} bytes, body {} triangles over {} vertices (skin and shirt), {} joints, crate of 2 materials",
         glb.len(),
         soup.triangles.len(),
         positions.len(),

@@ -231,14 +231,16 @@ fn make_cuttable_and_walk(
 #[test]
 fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
     // Issue 29: assets/character/character.glb (examples/write_character.rs):
-    // a skinned body with a walk cycle, and a crate of two materials whose
-    // sides have a doubled triangle and whose caps a triangle with a
-    // repeated corner. Loaded through the AssetServer as a scene, every
-    // mesh made cuttable by an observer as a game would, the walk playing:
-    // no mesh is refused, the two repairs are reported, a blade across the
-    // back cuts the body and one down through the lid and out of a side
-    // cuts both of the crate's parts, each valid after every step, every
-    // attribute of every drawn mesh one per vertex.
+    // a skinned body of two materials (skin, and a shirt on the torso) with
+    // a walk cycle, and a crate of two materials whose sides have a doubled
+    // triangle and whose caps a triangle with a repeated corner. Loaded
+    // through the AssetServer as a scene, every mesh made cuttable by an
+    // observer as a game would, the walk playing: no mesh is refused, the
+    // two repairs are reported; a blade across the back cuts the shirt, one
+    // from the shirt down onto a leg cuts both of the body's materials, two
+    // more cut the crate's lid and side: each surface valid after every
+    // step and keeping its material, every attribute of every drawn mesh
+    // one per vertex.
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets");
     let mut app = app(&dir);
     let file = "character/character.glb";
@@ -269,7 +271,7 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
             .iter()
             .filter(|&&e| app.world().get::<SurfaceCutState>(e).is_some())
             .count();
-        if surfaces.len() == 3 && ready == 3 {
+        if surfaces.len() == 4 && ready == 4 {
             break;
         }
         assert!(frame < 2000, "{} surfaces, {ready} ready", surfaces.len());
@@ -284,15 +286,25 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
     assert_eq!(reported.len(), 2, "{repaired:?}");
     assert!(repaired.iter().any(|r| r.report.duplicates.count == 1));
     assert!(repaired.iter().any(|r| r.report.degenerate.count == 1));
-    // Which surface is which: the body is the skinned one.
-    let body = *surfaces
+    // The body is two skinned surfaces (skin and shirt), each its own
+    // material, kept through the cut.
+    let skinned: Vec<Entity> = surfaces
         .iter()
-        .find(|&&e| {
+        .copied()
+        .filter(|&e| {
             app.world()
                 .get::<bevy::mesh::skinning::SkinnedMesh>(e)
                 .is_some()
         })
-        .expect("the skinned body");
+        .collect();
+    assert_eq!(skinned.len(), 2);
+    let material = |app: &App, e: Entity| {
+        app.world()
+            .get::<MeshMaterial3d<StandardMaterial>>(e)
+            .map(|m| m.0.id())
+    };
+    let materials: Vec<_> = surfaces.iter().map(|&e| material(&app, e)).collect();
+    assert!(materials.iter().all(Option::is_some));
     // The walk plays: a thigh turns.
     let mut names = app.world_mut().query::<(&Name, &Transform)>();
     let thigh = |app: &mut App, names: &mut QueryState<(&Name, &Transform)>| {
@@ -319,7 +331,7 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
             }
         }
     };
-    let strokes: [(Vec3, Vec3, Vec3, Vec3); 3] = [
+    let strokes: [(Vec3, Vec3, Vec3, Vec3); 4] = [
         // (head, tip at the start; the move along; the push in)
         (
             Vec3::new(-0.12, 1.2, -0.37),
@@ -338,6 +350,14 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
             Vec3::new(1.0, 0.32, 0.25),
             Vec3::new(0.0, -0.24, 0.0),
             Vec3::new(-0.1, 0.0, 0.0),
+        ),
+        // Down the back from the shirt onto the right leg's skin: across
+        // the edge between the two materials.
+        (
+            Vec3::new(0.09, 1.0, -0.37),
+            Vec3::new(0.09, 1.0, -0.17),
+            Vec3::new(0.0, -0.25, 0.0),
+            Vec3::new(0.0, 0.0, 0.12),
         ),
     ];
     for group in [&strokes[..2], &strokes[2..]] {
@@ -381,8 +401,10 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
         for (id, values) in mesh.attributes() {
             assert_eq!(values.len(), mesh.count_vertices(), "{}", id.name);
         }
-        if e == body {
+        if skinned.contains(&e) {
             assert!(mesh.attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT).is_some());
         }
     }
+    let after: Vec<_> = surfaces.iter().map(|&e| material(&app, e)).collect();
+    assert_eq!(after, materials);
 }

@@ -17,7 +17,7 @@
 
 mod body;
 
-pub use body::{body, body_soup};
+pub use body::{body, body_soup, body_soup_with_parts};
 
 use super::delaunay;
 use super::{FaceId, MeshError, SurfaceMesh, TriangleSoup, VertexId};

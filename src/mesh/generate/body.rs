@@ -264,7 +264,7 @@ impl Builder {
     /// The triangle soup, with a texture chart per part (u around, v along;
     /// each chart a band of the texture) and the vertices split where charts
     /// meet or a chart wraps round, as an exporter writes them.
-    fn soup(self) -> TriangleSoup {
+    fn soup(self) -> (TriangleSoup, Vec<usize>) {
         let bands = self.charts.len() as f64;
         let mut split: HashMap<(u32, [u64; 2]), u32> = HashMap::new();
         let mut positions = Vec::new();
@@ -313,11 +313,15 @@ impl Builder {
             triangles.push(tri);
             corner_uvs.push(uv);
         }
-        TriangleSoup {
-            positions,
-            triangles,
-            corner_uvs: Some(corner_uvs),
-        }
+        let charts = self.triangles.iter().map(|&(_, c)| c).collect();
+        (
+            TriangleSoup {
+                positions,
+                triangles,
+                corner_uvs: Some(corner_uvs),
+            },
+            charts,
+        )
     }
 }
 
@@ -349,6 +353,13 @@ pub fn body(n: usize) -> SurfaceMesh {
 /// The triangles of [`body`] as a file would hold them: vertices split at
 /// every texture seam, texture coordinates per corner.
 pub fn body_soup(n: usize) -> TriangleSoup {
+    body_soup_with_parts(n).0
+}
+
+/// [`body_soup`], and the texture chart of each triangle: 0 is the torso
+/// with the neck, then the head and its cap, each arm, hand and its cap,
+/// each leg and its cap (a game would give the torso a shirt's material).
+pub fn body_soup_with_parts(n: usize) -> (TriangleSoup, Vec<usize>) {
     let n = n.max(12).div_ceil(4) * 4;
     let mut bld = Builder {
         positions: Vec::new(),
