@@ -19,12 +19,15 @@
 //! walk stands still at its first frame); `--screenshot PATH` saves a
 //! picture once the script has played and `--settle SECONDS` (6 by
 //! default) have passed, writes where the incisions are in it (`PATH` with
-//! extension `.cut.json`) and exits.
+//! extension `.cut.json`) and exits. `--gltf FILE.glb` shows a glTF file of
+//! your own the same way (its first scene; its first animation, if any; PNG
+//! and JPEG textures), every mesh in it cut with the mouse.
 
 #[path = "scene/cut_pixels.rs"]
 #[allow(dead_code)]
 mod cut_pixels;
 
+use bevy::gltf::Gltf;
 use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
 use bevy::prelude::*;
 use bevy::world_serialization::WorldInstanceReady;
@@ -38,6 +41,8 @@ const FILE: &str = "character/character.glb";
 
 #[derive(Resource, Default)]
 struct Options {
+    /// A glTF file of the user's instead of the character (`--gltf`).
+    gltf: Option<PathBuf>,
     /// Blade samples, `None` where a stroke ends (the scalpel lifted).
     script: Vec<Option<(Vec3, Vec3)>>,
     screenshot: Option<PathBuf>,
@@ -70,9 +75,14 @@ type Pending = (
     Without<Uncuttable>,
 );
 
-/// The walk to play on the character once its scene is ready.
+/// The file's first animation (the character's walk) is played once its
+/// scene is ready.
 #[derive(Component)]
-struct Walk(Handle<AnimationGraph>, AnimationNodeIndex);
+struct Walk(Handle<Gltf>);
+
+/// The glTF file shown, under the asset folder.
+#[derive(Resource)]
+struct Source(String);
 
 fn parse() -> Result<Options, String> {
     let mut o = Options {
@@ -97,6 +107,13 @@ fn parse() -> Result<Options, String> {
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
+            "--gltf" => {
+                let path = PathBuf::from(it.next().ok_or("--gltf needs a .glb or .gltf file")?);
+                let path = path
+                    .canonicalize()
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                o.gltf = Some(path);
+            }
             "--settle" => {
                 o.settle = it
                     .next()
@@ -114,20 +131,39 @@ fn main() -> AppExit {
         Ok(o) => o,
         Err(e) => {
             eprintln!(
-                "character: {e}\nusage: character [--script FILE] [--screenshot OUT.png] [--settle SECONDS]"
+                "character: {e}\nusage: character [--gltf FILE.glb] [--script FILE] [--screenshot OUT.png] [--settle SECONDS]"
             );
             std::process::exit(2);
         }
     };
-    App::new()
-        .add_plugins(DefaultPlugins.set(WindowPlugin {
-            primary_window: Some(Window {
-                title: "bevy_incision: character".into(),
-                resolution: (960u32, 720u32).into(),
+    // The character, or a file of the user's read from its own folder.
+    let (asset_plugin, file) = match &options.gltf {
+        Some(path) => (
+            AssetPlugin {
+                file_path: path
+                    .parent()
+                    .map_or_else(String::new, |d| d.to_string_lossy().into_owned()),
                 ..default()
-            }),
-            ..default()
-        }))
+            },
+            path.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        ),
+        None => (AssetPlugin::default(), FILE.to_string()),
+    };
+    App::new()
+        .add_plugins(
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: Some(Window {
+                        title: "bevy_incision: character".into(),
+                        resolution: (960u32, 720u32).into(),
+                        ..default()
+                    }),
+                    ..default()
+                })
+                .set(asset_plugin),
+        )
+        .insert_resource(Source(file))
         .add_plugins((EguiPlugin::default(), IncisionPlugin::default()))
         .insert_resource(ClearColor(Color::srgb(0.11, 0.12, 0.14)))
         .insert_resource(options)
@@ -137,7 +173,7 @@ fn main() -> AppExit {
             (
                 (toggle_walk, drive_scalpel).before(IncisionSystems::Sweep),
                 (note_repairs, draw_scalpel).after(IncisionSystems::Regenerate),
-                (stop_if_not_loaded, screenshot_when_settled),
+                (stop_if_not_loaded, frame_a_file, screenshot_when_settled),
             ),
         )
         .add_systems(EguiPrimaryContextPass, panel)
@@ -147,24 +183,25 @@ fn main() -> AppExit {
 fn setup(
     mut commands: Commands,
     options: Res<Options>,
+    source: Res<Source>,
     assets: Res<AssetServer>,
-    mut graphs: ResMut<Assets<AnimationGraph>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    let (graph, walk) =
-        AnimationGraph::from_clip(assets.load(GltfAssetLabel::Animation(0).from_asset(FILE)));
+    let file = source.0.clone();
     commands
         .spawn((
-            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(FILE))),
-            Walk(graphs.add(graph), walk),
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(file.clone()))),
+            Walk(assets.load(file)),
         ))
         .observe(make_cuttable_and_walk);
     // The floor (not cuttable: it is not in the character's scene).
-    commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(6.0, 6.0))),
-        MeshMaterial3d(materials.add(Color::srgb(0.22, 0.24, 0.27))),
-    ));
+    if options.gltf.is_none() {
+        commands.spawn((
+            Mesh3d(meshes.add(Plane3d::default().mesh().size(6.0, 6.0))),
+            MeshMaterial3d(materials.add(Color::srgb(0.22, 0.24, 0.27))),
+        ));
+    }
     let scalpel = (!options.still()).then(|| {
         commands
             .spawn((Scalpel { length: 0.2 }, Transform::from_xyz(0.0, 10.0, 0.0)))
@@ -197,6 +234,7 @@ fn setup(
 /// When the character's scene is ready: every mesh in it cuttable (the
 /// incisions drawn a little open), the walk playing (standing still at its
 /// first frame for a scripted cut or a picture).
+#[allow(clippy::too_many_arguments)]
 fn make_cuttable_and_walk(
     ready: On<WorldInstanceReady>,
     children: Query<&Children>,
@@ -204,11 +242,21 @@ fn make_cuttable_and_walk(
     walks: Query<&Walk>,
     mut players: Query<&mut AnimationPlayer>,
     options: Res<Options>,
+    files: Res<Assets<Gltf>>,
+    mut graphs: ResMut<Assets<AnimationGraph>>,
     mut commands: Commands,
 ) {
     let Ok(walk) = walks.get(ready.entity) else {
         return;
     };
+    // The file's first animation, if it has one.
+    let clip = files
+        .get(&walk.0)
+        .and_then(|f| f.animations.first().cloned());
+    let graph = clip.map(|clip| {
+        let (graph, node) = AnimationGraph::from_clip(clip);
+        (graphs.add(graph), node)
+    });
     for e in children.iter_descendants(ready.entity) {
         if let Ok(skinned) = meshes.get(e) {
             // The sides of a cut drawn apart by a fraction of the mesh's
@@ -218,14 +266,14 @@ fn make_cuttable_and_walk(
                 ..default()
             });
         }
-        if let Ok(mut player) = players.get_mut(e) {
-            let active = player.play(walk.1).repeat();
+        if let (Ok(mut player), Some((graph, node))) = (players.get_mut(e), &graph) {
+            let active = player.play(*node).repeat();
             if options.still() {
                 active.seek_to(0.0).pause();
             }
             commands
                 .entity(e)
-                .insert(AnimationGraphHandle(walk.0.clone()));
+                .insert(AnimationGraphHandle(graph.clone()));
         }
     }
 }
@@ -393,19 +441,59 @@ fn drive_scalpel(
 fn stop_if_not_loaded(
     roots: Query<&WorldAssetRoot>,
     server: Res<AssetServer>,
+    options: Res<Options>,
     mut exit: MessageWriter<AppExit>,
 ) {
     for root in &roots {
-        if let Some(bevy::asset::LoadState::Failed(err)) = server.get_load_state(&root.0) {
+        let Some(bevy::asset::LoadState::Failed(err)) = server.get_load_state(&root.0) else {
+            continue;
+        };
+        if let Some(path) = &options.gltf {
+            eprintln!("character: cannot load {}: {err}", path.display());
+        } else {
             eprintln!(
                 "character: cannot load assets/{FILE}: {err}\nThe scene looks for its assets as \
                  Bevy does: under BEVY_ASSET_ROOT if set, else the crate's folder under `cargo \
                  run`, else the executable's folder. Make the file with `cargo run --example \
                  write_character`, or set BEVY_ASSET_ROOT to the folder that holds assets/."
             );
-            exit.write(AppExit::from_code(2));
         }
+        exit.write(AppExit::from_code(2));
     }
+}
+
+/// A file of the user's: once its surfaces are ready, the camera looks at
+/// all of them from behind and above (as it looks at the character).
+#[allow(clippy::too_many_arguments)]
+fn frame_a_file(
+    options: Res<Options>,
+    surfaces: Query<(&Mesh3d, &GlobalTransform, Option<&SkinnedMesh>), With<SurfaceCutState>>,
+    pending: Query<(), Pending>,
+    meshes: Res<Assets<Mesh>>,
+    bindposes: Res<Assets<SkinnedMeshInverseBindposes>>,
+    joints: Query<&GlobalTransform>,
+    mut cameras: Query<&mut Transform, With<Camera3d>>,
+    mut framed: Local<bool>,
+) {
+    if options.gltf.is_none() || *framed || surfaces.is_empty() || !pending.is_empty() {
+        return;
+    }
+    let corners: Vec<Vec3> = drawn_triangles(&surfaces, &meshes, &bindposes, &joints)
+        .into_iter()
+        .flatten()
+        .collect();
+    if corners.is_empty() {
+        return;
+    }
+    let (lo, hi) = corners.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    });
+    let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length().max(1e-3) * 0.5);
+    for mut t in &mut cameras {
+        let eye = centre + Vec3::new(0.55, 0.45, -0.7).normalize() * 2.6 * radius;
+        *t = Transform::from_translation(eye).looking_at(centre, Vec3::Y);
+    }
+    *framed = true;
 }
 
 /// The repairs the plugin reported (it also logs them).
