@@ -67,6 +67,8 @@ struct Arm {
     surface: Entity,
     scalpel: Entity,
     triangles: Vec<[u32; 3]>,
+    /// The tube's vertices in the bind pose.
+    rest: Vec<Vec3>,
 }
 
 fn weight_of_elbow(x: f32) -> f32 {
@@ -251,6 +253,10 @@ fn setup(
             .collect(),
         None => Vec::new(),
     };
+    let rest: Vec<Vec3> = match mesh.attribute(Mesh::ATTRIBUTE_POSITION) {
+        Some(VertexAttributeValues::Float32x3(p)) => p.iter().map(|&q| Vec3::from(q)).collect(),
+        _ => Vec::new(),
+    };
     let shoulder = commands.spawn(Transform::default()).id();
     let elbow = commands.spawn(elbow_transform(PICTURE_ANGLE)).id();
     let inverse = bindposes.add(SkinnedMeshInverseBindposes::from(vec![
@@ -308,6 +314,7 @@ fn setup(
         surface,
         scalpel,
         triangles,
+        rest,
     });
 }
 
@@ -341,7 +348,6 @@ fn drive_scalpel(
     buttons: Res<ButtonInput<MouseButton>>,
     windows: Query<&Window>,
     cameras: Query<(&Camera, &GlobalTransform)>,
-    shapes: Query<&DeformedSurface>,
     mut scalpels: Query<(&mut Transform, &mut Scalpel)>,
 ) {
     let Ok((mut t, mut s)) = scalpels.get_mut(arm.scalpel) else {
@@ -360,12 +366,12 @@ fn drive_scalpel(
         arm.next += 1;
         return;
     }
-    // The cursor's ray against the posed skin (the plugin's own posing).
-    let (Ok(window), Ok((camera, at)), Ok(shape)) =
-        (windows.single(), cameras.single(), shapes.get(arm.surface))
-    else {
+    // The cursor's ray against the skin posed as it is drawn (the uncut
+    // tube is near enough to place the scalpel).
+    let (Ok(window), Ok((camera, at))) = (windows.single(), cameras.single()) else {
         return;
     };
+    let posed_rest: Vec<Vec3> = arm.rest.iter().map(|&p| posed(p, arm.angle)).collect();
     let Some(ray) = window
         .cursor_position()
         .and_then(|c| camera.viewport_to_world(at, c).ok())
@@ -374,7 +380,7 @@ fn drive_scalpel(
     };
     let mut best: Option<(f32, Vec3, Vec3)> = None;
     for tri in &arm.triangles {
-        let [a, b, c] = tri.map(|i| shape.positions[i as usize]);
+        let [a, b, c] = tri.map(|i| posed_rest[i as usize]);
         let n = (b - a).cross(c - a);
         let denom = n.dot(*ray.direction);
         if denom.abs() < 1e-9 {

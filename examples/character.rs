@@ -68,6 +68,13 @@ struct Scene {
     repairs: Vec<String>,
 }
 
+/// The mouse's hand: it holds a [`Scalpel`] while the button is down.
+#[derive(Component)]
+struct Hand;
+
+/// The length of the hand's blade.
+const HAND: f32 = 0.2;
+
 /// Surfaces made cuttable whose cutting state is not built yet.
 type Pending = (
     With<CuttableSurface>,
@@ -202,9 +209,9 @@ fn setup(
             MeshMaterial3d(materials.add(Color::srgb(0.22, 0.24, 0.27))),
         ));
     }
-    let scalpel = (!options.still()).then(|| {
+    let scalpel = options.script.is_empty().then(|| {
         commands
-            .spawn((Scalpel { length: 0.2 }, Transform::from_xyz(0.0, 10.0, 0.0)))
+            .spawn((Hand, Transform::from_xyz(0.0, 10.0, 0.0)))
             .id()
     });
     commands.spawn((
@@ -298,10 +305,6 @@ fn toggle_walk(
     }
 }
 
-fn place(t: &mut Transform, scalpel: &mut Scalpel, head: Vec3, tip: Vec3) {
-    (*scalpel, *t) = Scalpel::between(head, tip);
-}
-
 /// The triangles of every cuttable surface as they are drawn: a skinned one
 /// posed by its joints (as the GPU poses it), the others placed by their
 /// transforms.
@@ -369,7 +372,6 @@ fn drive_scalpel(
     bindposes: Res<Assets<SkinnedMeshInverseBindposes>>,
     joints: Query<&GlobalTransform>,
     pending: Query<(), Pending>,
-    mut scalpels: Query<(&mut Transform, &mut Scalpel)>,
 ) {
     if !options.script.is_empty() {
         // Not before every surface is ready (the scene loads in frames).
@@ -378,9 +380,7 @@ fn drive_scalpel(
         }
         match (options.script.get(scene.next), scene.scalpel) {
             (Some(Some((head, tip))), Some(e)) => {
-                if let Ok((mut t, mut s)) = scalpels.get_mut(e) {
-                    place(&mut t, &mut s, *head, *tip);
-                }
+                commands.entity(e).insert(Scalpel::between(*head, *tip));
             }
             (Some(Some((head, tip))), None) => {
                 scene.scalpel = Some(commands.spawn(Scalpel::between(*head, *tip)).id());
@@ -394,21 +394,24 @@ fn drive_scalpel(
         scene.next += 1;
         return;
     }
-    let Some(Ok((mut t, mut s))) = scene.scalpel.map(|e| scalpels.get_mut(e)) else {
+    // The mouse: the hand stands on what is under the cursor; it holds a
+    // blade only while the button is down (a blade carried between two
+    // places cuts whatever it sweeps on the way).
+    let Some(hand) = scene.scalpel else {
         return;
     };
-    let away = Vec3::new(0.0, 10.0, 0.0);
     let (Ok(window), Some((camera, at))) = (windows.single(), cameras.iter().next()) else {
         return;
     };
-    let Some(ray) = window
+    let ray = window
         .cursor_position()
-        .and_then(|c| camera.viewport_to_world(at, c).ok())
-    else {
-        return;
-    };
+        .and_then(|c| camera.viewport_to_world(at, c).ok());
     let mut best: Option<(f32, Vec3, Vec3)> = None;
-    for [a, b, c] in drawn_triangles(&surfaces, &meshes, &bindposes, &joints) {
+    for [a, b, c] in ray
+        .map(|_| drawn_triangles(&surfaces, &meshes, &bindposes, &joints))
+        .unwrap_or_default()
+    {
+        let Some(ray) = ray else { break };
         let n = (b - a).cross(c - a);
         let denom = n.dot(*ray.direction);
         if denom.abs() < 1e-12 {
@@ -423,17 +426,27 @@ fn drive_scalpel(
             best = Some((d, q, n.normalize()));
         }
     }
+    let pressed = buttons.pressed(MouseButton::Left);
     let Some((_, q, n)) = best else {
-        t.translation = away;
+        // Off the surfaces: the blade is lifted where it is.
+        commands.entity(hand).remove::<Scalpel>();
         return;
     };
-    let depth = if buttons.pressed(MouseButton::Left) {
+    // Above the skin while hovering and on the frame the button goes down
+    // (the blade appears there), in it while the button is held.
+    let depth = if pressed && !buttons.just_pressed(MouseButton::Left) {
         -0.03
     } else {
         0.02
     };
     let tip = q + n * depth;
-    place(&mut t, &mut s, tip + n * 0.2, tip);
+    let (blade, t) = Scalpel::between(tip + n * HAND, tip);
+    commands.entity(hand).insert(t);
+    if pressed {
+        commands.entity(hand).insert(blade);
+    } else {
+        commands.entity(hand).remove::<Scalpel>();
+    }
 }
 
 /// A character file that fails to load stops the scene with a message
@@ -508,6 +521,7 @@ fn draw_scalpel(
     options: Res<Options>,
     scene: Res<Scene>,
     scalpels: Query<(&GlobalTransform, &Scalpel)>,
+    hands: Query<&GlobalTransform, (With<Hand>, Without<Scalpel>)>,
 ) {
     // (Not once a scripted picture's script has played.)
     if !options.script.is_empty() && scene.next >= options.script.len() {
@@ -518,6 +532,14 @@ fn draw_scalpel(
             g.transform_point(Vec3::ZERO),
             g.transform_point(Vec3::NEG_Y * s.length),
             Color::srgb(0.85, 0.88, 0.92),
+        );
+    }
+    // The hand's blade while it hovers, dimmer.
+    for g in &hands {
+        gizmos.line(
+            g.transform_point(Vec3::ZERO),
+            g.transform_point(Vec3::NEG_Y * HAND),
+            Color::srgb(0.55, 0.58, 0.62),
         );
     }
 }
