@@ -70,6 +70,9 @@ pub struct RepairReport {
     pub non_manifold_vertices: Found,
     /// Vertices no triangle uses, left out.
     pub isolated_vertices: Found,
+    /// Triangles wound against their neighbours (their sheet's minority),
+    /// turned over to agree.
+    pub reoriented: Found,
 }
 
 impl RepairReport {
@@ -81,6 +84,7 @@ impl RepairReport {
             && self.degenerate.count == 0
             && self.non_manifold_edges.count == 0
             && self.non_manifold_vertices.count == 0
+            && self.reoriented.count == 0
     }
 }
 
@@ -452,6 +456,7 @@ pub fn repair(soup: &TriangleSoup) -> Result<RepairedSoup, MeshError> {
             what: "no triangles left once the invalid and degenerate ones are dropped",
         });
     }
+    let live = orient(live, &mut report);
     let (positions, live) = split_sheets(&pos, live, &welded, &mut report);
     let triangles: Vec<[u32; 3]> = live.iter().map(|t| t.v).collect();
     Ok(RepairedSoup {
@@ -467,6 +472,72 @@ pub fn repair(soup: &TriangleSoup) -> Result<RepairedSoup, MeshError> {
         sources: live.iter().map(|t| t.source).collect(),
         report,
     })
+}
+
+/// Winds every sheet one way: across each edge of exactly two triangles,
+/// the second is turned over if it runs the edge the same way as the
+/// first; then, in each sheet, the winding most of its triangles had wins
+/// (a few triangles an exporter flipped are turned, not the sheet). A
+/// sheet that cannot be wound one way (a Möbius band) keeps its conflicts,
+/// which [`split_sheets`] then cuts apart.
+fn orient(mut tris: Vec<Tri>, report: &mut RepairReport) -> Vec<Tri> {
+    let mut at_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (i, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t.v[k], t.v[(k + 1) % 3]);
+            at_edge.entry((a.min(b), a.max(b))).or_default().push(i);
+        }
+    }
+    let runs = |t: &Tri, a: u32, b: u32| (0..3).any(|k| t.v[k] == a && t.v[(k + 1) % 3] == b);
+    let mut turned = vec![false; tris.len()];
+    let mut seen = vec![false; tris.len()];
+    for start in 0..tris.len() {
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        let mut sheet = vec![start];
+        let mut queue = vec![start];
+        while let Some(i) = queue.pop() {
+            for k in 0..3 {
+                // The edge as triangle i runs it, once turned if it is.
+                let (mut a, mut b) = (tris[i].v[k], tris[i].v[(k + 1) % 3]);
+                if turned[i] {
+                    (a, b) = (b, a);
+                }
+                let Some(ts) = at_edge
+                    .get(&(a.min(b), a.max(b)))
+                    .filter(|ts| ts.len() == 2)
+                else {
+                    continue;
+                };
+                let j = if ts[0] == i { ts[1] } else { ts[0] };
+                if seen[j] {
+                    continue;
+                }
+                seen[j] = true;
+                // Agreeing, j runs the edge b → a.
+                turned[j] = runs(&tris[j], a, b);
+                sheet.push(j);
+                queue.push(j);
+            }
+        }
+        let flipped = sheet.iter().filter(|&&i| turned[i]).count();
+        if 2 * flipped > sheet.len() {
+            for &i in &sheet {
+                turned[i] = !turned[i];
+            }
+        }
+    }
+    for (t, &turn) in tris.iter_mut().zip(&turned) {
+        if turn {
+            t.v.swap(1, 2);
+            t.corner.swap(1, 2);
+            t.uv.swap(1, 2);
+            report.reoriented.add(t.source as usize);
+        }
+    }
+    tris
 }
 
 /// Splits non-manifold edges and vertices into sheets: two triangles are
@@ -755,6 +826,31 @@ mod tests {
         assert_eq!(r.report.non_manifold_edges.count, 1);
         assert!(r.report.non_manifold_vertices.count >= 2, "{}", r.report);
         assert!(m.vertex_count() > p.len());
+    }
+
+    #[test]
+    fn triangles_wound_against_their_neighbours_are_turned_over() {
+        // Two of a grid's triangles written clockwise: the strict build
+        // refuses the mesh; repaired, they agree with the rest.
+        let mut s = plain(grid(4, 4));
+        let n = s.triangles.len();
+        for t in [3, 11] {
+            s.triangles[t].swap(1, 2);
+        }
+        assert!(SurfaceMesh::from_soup(&s, BuildOptions::default()).is_err());
+        let (m, r) = repaired(&s, 0.0);
+        assert_eq!(m.face_count(), n);
+        assert_eq!(
+            r.report.reoriented,
+            Found {
+                count: 2,
+                first: Some(3)
+            }
+        );
+        assert_eq!(r.report.non_manifold_vertices.count, 0, "{}", r.report);
+        // One sheet, as before: no boundary inside the grid.
+        let boundary = m.edges().filter(|&e| m.is_boundary_edge(e)).count();
+        assert_eq!(boundary, 16);
     }
 
     #[test]
