@@ -1135,6 +1135,7 @@ impl DelaunayCutter {
             pa,
             ray_end,
             &self.scalpels[self.cur].forbidden,
+            self.params.guards,
         ) else {
             return;
         };
@@ -1174,13 +1175,18 @@ impl DelaunayCutter {
                 // entry) is an incision from the entry to the active node,
                 // though its constrained edge never failed the empty-circle
                 // test (on a coarse mesh, a crate's two-triangle lid, it
-                // never does): opened as §5.3.2 opens it, at its midpoint.
+                // never does): opened as §5.3.2 opens it, at its midpoint,
+                // when it is long enough and opens into sound triangles.
                 // Left as a dent, the scalpel's cut vanished.
-                if let Some(e) = entry_node {
+                if let Some(e) = entry_node
+                    && self.params.guards
+                    && self.long_enough_to_open(e, active)
+                {
                     let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
                     let x = (pe + pa) * 0.5;
-                    if remesh::open_puncture(report, &mut self.mesh, e, active, x, |_, _| {})
-                        .is_some()
+                    if remesh::opens_well(&self.mesh, e, active, x)
+                        && remesh::open_puncture(report, &mut self.mesh, e, active, x, |_, _| {})
+                            .is_some()
                     {
                         let rec = self.record();
                         rec.realized = vec![entry.extend(0.0), x, pa];
@@ -1203,6 +1209,14 @@ impl DelaunayCutter {
                 report.push(CutEvent::Finished);
             }
         }
+    }
+
+    /// Whether a puncture from `e` to `a` that ends is opened: at least
+    /// [`remesh::OPEN_AT_END`] local edge lengths long (a shorter one
+    /// stays a dent: opened, its slit left slivers for later steps).
+    fn long_enough_to_open(&self, e: VertexId, a: VertexId) -> bool {
+        (self.mesh.position(e) - self.mesh.position(a)).length()
+            >= remesh::OPEN_AT_END * self.scale_at(a)
     }
 
     /// [`CutEvent::DentUndone`]: the dented node `a` goes back to its entry

@@ -685,6 +685,39 @@ pub(crate) fn open_puncture(
     Some(m)
 }
 
+/// How long, in local edge lengths, a fixed-up puncture must be to be
+/// opened when its contact ends (ours): a shorter one stays a dent. (A
+/// whole local edge would keep the fuzz's planar steps past the per-step
+/// bound at 99 instead of 252, but leaves a 0.6 h cut across a crate's
+/// two-triangle lid a dent that vanishes.)
+pub(crate) const OPEN_AT_END: f64 = 0.5;
+
+/// Whether opening the puncture edge `e`–`a` at `x` (as [`open_puncture`]
+/// does, when its contact ends) keeps the triangles on it within 5°–170°,
+/// or no worse than they are (ours: a puncture held against an edge,
+/// opened, left a 178.8° cap on the bell).
+pub(crate) fn opens_well(mesh: &SurfaceMesh, e: VertexId, a: VertexId, x: DVec3) -> bool {
+    let Some(ea) = mesh.find_halfedge(e, a) else {
+        return false;
+    };
+    let (pe, pa) = (mesh.position(e), mesh.position(a));
+    let (lo, hi) = (5f64.to_radians(), 170f64.to_radians());
+    [ea, ea.twin()].into_iter().all(|h| {
+        if mesh.face(h).is_none() {
+            return true;
+        }
+        let o = mesh.position(mesh.origin(mesh.prev(h)));
+        let before = geom::triangle_angles(pe, pa, o);
+        let floor = before.iter().copied().fold(lo, f64::min);
+        let ceiling = before.iter().copied().fold(hi, f64::max);
+        [[pe, x, o], [x, pa, o]].iter().all(|t| {
+            geom::triangle_angles(t[0], t[1], t[2])
+                .iter()
+                .all(|&g| g >= floor && g <= ceiling)
+        })
+    })
+}
+
 /// A puncture that ends before it opened (the scalpel lifted or withdrawn):
 /// the active node `a` stays where it was dragged, as a dent does, and its
 /// constrained edge to the entry node, if there is one yet, is free again.
@@ -837,6 +870,7 @@ pub(crate) fn exit_crossing(
     pa: DVec2,
     ray_end: DVec2,
     forbidden: &[EdgeId],
+    slit_ends: bool,
 ) -> Option<(HalfEdgeId, DVec3)> {
     let mut best: Option<(f64, HalfEdgeId, DVec3)> = None;
     for h in mesh.outgoing(a) {
@@ -860,8 +894,9 @@ pub(crate) fn exit_crossing(
     // met end-on (a scalpel gone back past where its incision started, and
     // forward again). No boundary edge is crossed there, and the active node
     // was driven onto the node (0.001° on `random:400`).
+    // (With `slit_ends`: the cutters' guards, off for the paper's method.)
     let snap = 0.5 * (ray_end - pa).length();
-    for h in mesh.outgoing(a) {
+    for h in mesh.outgoing(a).filter(|_| slit_ends) {
         let v = mesh.target(h);
         if mesh.face(h).is_none() || mesh.is_boundary_edge(h.edge()) || !mesh.is_boundary_vertex(v)
         {

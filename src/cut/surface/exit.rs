@@ -22,8 +22,15 @@ impl SurfaceCutter {
         let reach = self.params.eps_exit * self.scale_at(a);
         let ray_end = pa + d * reach;
         let forbidden = &self.scalpels[self.sc].forbidden;
-        let Some((l, y)) = remesh::exit_crossing(&self.mesh, a, &chart, pa, ray_end, forbidden)
-        else {
+        let Some((l, y)) = remesh::exit_crossing(
+            &self.mesh,
+            a,
+            &chart,
+            pa,
+            ray_end,
+            forbidden,
+            self.params.guards,
+        ) else {
             return;
         };
         let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
@@ -62,12 +69,18 @@ impl SurfaceCutter {
                 // Ours, as in the plane: a puncture fixed up is opened as an
                 // incision from the entry to the active node (at its
                 // midpoint), not left as a dent.
-                if let Some(e) = entry_node {
+                if let Some(e) = entry_node
+                    && self.params.guards
+                    && (self.mesh.position(e) - self.mesh.position(active)).length()
+                        >= remesh::OPEN_AT_END * self.scale_at(active)
+                {
                     let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
                     let x = (pe + pa) * 0.5;
                     let uv = (self.mesh.vertex_uv(e) + self.mesh.vertex_uv(active)) * 0.5;
                     let placed = |mesh: &mut crate::mesh::SurfaceMesh, m| mesh.set_vertex_uv(m, uv);
-                    if remesh::open_puncture(report, &mut self.mesh, e, active, x, placed).is_some()
+                    if remesh::opens_well(&self.mesh, e, active, x)
+                        && remesh::open_puncture(report, &mut self.mesh, e, active, x, placed)
+                            .is_some()
                     {
                         let rec = self.record();
                         rec.realized = vec![entry.at, x, pa];
