@@ -23,6 +23,9 @@
 #[path = "scene/cut_pixels.rs"]
 #[allow(dead_code)]
 mod cut_pixels;
+#[path = "scene/panel_text.rs"]
+mod panel_text;
+use panel_text::label;
 
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::NoFrustumCulling;
@@ -442,17 +445,6 @@ fn draw(
     }
 }
 
-/// A label in the panel, after checking that the font can draw every one of
-/// its characters (a missing glyph is drawn as nothing; CI looks for this
-/// error in the scene's log).
-fn label(ui: &mut egui::Ui, text: String) {
-    let font = egui::TextStyle::Body.resolve(ui.style());
-    if !ui.ctx().fonts_mut(|f| f.has_glyphs(&font, &text)) {
-        error!("panel text {text:?} has characters the font cannot draw");
-    }
-    ui.label(text);
-}
-
 fn panel(mut contexts: EguiContexts, arm: Res<Arm>, states: Query<&SurfaceCutState>) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("arm")
@@ -466,8 +458,7 @@ fn panel(mut contexts: EguiContexts, arm: Res<Arm>, states: Query<&SurfaceCutSta
             label(ui, format!("elbow at {:.0} degrees", arm.angle));
             label(
                 ui,
-                "the skin is posed on the CPU for the cut, skinned on the GPU for the picture"
-                    .into(),
+                "the skin is posed on the CPU for the cut, skinned on the GPU for the picture",
             );
         });
     Ok(())

@@ -26,6 +26,9 @@
 #[path = "scene/cut_pixels.rs"]
 #[allow(dead_code)]
 mod cut_pixels;
+#[path = "scene/panel_text.rs"]
+mod panel_text;
+use panel_text::label;
 
 use bevy::gltf::Gltf;
 use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
@@ -544,16 +547,6 @@ fn draw_scalpel(
     }
 }
 
-/// A label in the panel, after checking that the font can draw every one of
-/// its characters (CI looks for this error in the scene's log).
-fn label(ui: &mut egui::Ui, text: String) {
-    let font = egui::TextStyle::Body.resolve(ui.style());
-    if !ui.ctx().fonts_mut(|f| f.has_glyphs(&font, &text)) {
-        error!("panel text {text:?} has characters the font cannot draw");
-    }
-    ui.label(text);
-}
-
 fn panel(
     mut contexts: EguiContexts,
     scene: Res<Scene>,
@@ -586,7 +579,7 @@ fn panel(
             } else {
                 "standing (space walks)"
             };
-            label(ui, walk.into());
+            label(ui, walk);
         });
     Ok(())
 }

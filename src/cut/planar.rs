@@ -1180,20 +1180,17 @@ impl DelaunayCutter {
                 // Left as a dent, the scalpel's cut vanished.
                 if let Some(e) = entry_node
                     && self.params.guards
-                    && self.long_enough_to_open(e, active)
+                    && let Some(x) =
+                        remesh::opens_at_end(&self.mesh, e, active, self.scale_at(active))
+                    && remesh::open_puncture(report, &mut self.mesh, e, active, x, |_, _| {})
+                        .is_some()
                 {
-                    let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
-                    let x = (pe + pa) * 0.5;
-                    if remesh::opens_well(&self.mesh, e, active, x)
-                        && remesh::open_puncture(report, &mut self.mesh, e, active, x, |_, _| {})
-                            .is_some()
-                    {
-                        let rec = self.record();
-                        rec.realized = vec![entry.extend(0.0), x, pa];
-                        rec.finished = true;
-                        report.push(CutEvent::Finished);
-                        return;
-                    }
+                    let pa = self.mesh.position(active);
+                    let rec = self.record();
+                    rec.realized = vec![entry.extend(0.0), x, pa];
+                    rec.finished = true;
+                    report.push(CutEvent::Finished);
+                    return;
                 }
                 remesh::free_entry_edge(&mut self.mesh, active, entry_node);
                 report.push(CutEvent::DentLeft { node: active });
@@ -1209,14 +1206,6 @@ impl DelaunayCutter {
                 report.push(CutEvent::Finished);
             }
         }
-    }
-
-    /// Whether a puncture from `e` to `a` that ends is opened: at least
-    /// [`remesh::OPEN_AT_END`] local edge lengths long (a shorter one
-    /// stays a dent: opened, its slit left slivers for later steps).
-    fn long_enough_to_open(&self, e: VertexId, a: VertexId) -> bool {
-        (self.mesh.position(e) - self.mesh.position(a)).length()
-            >= remesh::OPEN_AT_END * self.scale_at(a)
     }
 
     /// [`CutEvent::DentUndone`]: the dented node `a` goes back to its entry

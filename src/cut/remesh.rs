@@ -692,11 +692,26 @@ pub(crate) fn open_puncture(
 /// two-triangle lid a dent that vanishes.)
 pub(crate) const OPEN_AT_END: f64 = 0.5;
 
+/// Where a fixed-up puncture from `e` to the active node `a` whose contact
+/// ends is opened (ours, with the guards): at its midpoint, when it is at
+/// least [`OPEN_AT_END`] local edge lengths (`scale`) long and opens into
+/// sound triangles ([`opens_well`]); `None` leaves it a dent.
+pub(crate) fn opens_at_end(
+    mesh: &SurfaceMesh,
+    e: VertexId,
+    a: VertexId,
+    scale: f64,
+) -> Option<DVec3> {
+    let (pe, pa) = (mesh.position(e), mesh.position(a));
+    let x = (pe + pa) * 0.5;
+    ((pe - pa).length() >= OPEN_AT_END * scale && opens_well(mesh, e, a, x)).then_some(x)
+}
+
 /// Whether opening the puncture edge `e`–`a` at `x` (as [`open_puncture`]
 /// does, when its contact ends) keeps the triangles on it within 5°–170°,
 /// or no worse than they are (ours: a puncture held against an edge,
 /// opened, left a 178.8° cap on the bell).
-pub(crate) fn opens_well(mesh: &SurfaceMesh, e: VertexId, a: VertexId, x: DVec3) -> bool {
+fn opens_well(mesh: &SurfaceMesh, e: VertexId, a: VertexId, x: DVec3) -> bool {
     let Some(ea) = mesh.find_halfedge(e, a) else {
         return false;
     };

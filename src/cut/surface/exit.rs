@@ -71,17 +71,14 @@ impl SurfaceCutter {
                 // midpoint), not left as a dent.
                 if let Some(e) = entry_node
                     && self.params.guards
-                    && (self.mesh.position(e) - self.mesh.position(active)).length()
-                        >= remesh::OPEN_AT_END * self.scale_at(active)
+                    && let Some(x) =
+                        remesh::opens_at_end(&self.mesh, e, active, self.scale_at(active))
                 {
-                    let (pe, pa) = (self.mesh.position(e), self.mesh.position(active));
-                    let x = (pe + pa) * 0.5;
                     let uv = (self.mesh.vertex_uv(e) + self.mesh.vertex_uv(active)) * 0.5;
                     let placed = |mesh: &mut crate::mesh::SurfaceMesh, m| mesh.set_vertex_uv(m, uv);
-                    if remesh::opens_well(&self.mesh, e, active, x)
-                        && remesh::open_puncture(report, &mut self.mesh, e, active, x, placed)
-                            .is_some()
+                    if remesh::open_puncture(report, &mut self.mesh, e, active, x, placed).is_some()
                     {
+                        let pa = self.mesh.position(active);
                         let rec = self.record();
                         rec.realized = vec![entry.at, x, pa];
                         rec.finished = true;
