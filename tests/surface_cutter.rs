@@ -958,3 +958,46 @@ fn a_blade_going_back_along_its_cut_does_not_enter_the_slit_again() {
     assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
     assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 0.5), "{s:?}");
 }
+
+#[test]
+fn a_shaky_blade_that_creeps_back_over_its_cut_keeps_every_step_in_bounds() {
+    // A shaky stroke of `stroke_kinds` over `bell:22` (seed 7, stroke 1;
+    // tests/data): a vertical blade along a wavy line, each sample moved by
+    // up to a third of h̄ along and across, so that it often goes back. Going
+    // back a little at each move, it dragged the tip back onto the last
+    // incision node (now held from the front, `SLIT_BEHIND_FRONT`, and by
+    // the cut edges' floor); it went between the two sides of its own slit,
+    // meeting no triangle at all (now in its slit); and flips toward the
+    // surface flattened the triangle between two cut edges. 18 steps left
+    // a triangle outside 5°–170°, down to 2.8°.
+    let (_, s, _) = replay_recorded_on_bell22("bell22_shaky_through_the_slit.json");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u < 1.0), "{s:?}");
+    assert!(
+        s.cut_angles_away_deg
+            .is_some_and(|(lo, hi)| lo >= 20.0 && hi <= 130.0),
+        "{s:?}"
+    );
+}
+
+#[test]
+fn a_shaky_blade_gets_no_incision_split_right_behind_its_tip() {
+    // Another shaky stroke over `bell:22` (seed 7, stroke 2): an incision
+    // split was put where the path crossed the link, 0.085 h behind the tip,
+    // and the flips after it made a 4.3° triangle on that short cut edge
+    // (5 steps outside 5°–170°). The split now waits until the tip has gone
+    // `CUT_EDGE_FLOOR` on; the cut is one incision all the way.
+    let (_, s, reports) = replay_recorded_on_bell22("bell22_shaky_split_behind_the_tip.json");
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert_eq!(s.incisions, 1, "{s:?}");
+    assert!(
+        reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::IncisionSplit { .. })))
+    );
+    assert!(
+        s.cut_angles_away_deg
+            .is_some_and(|(lo, hi)| lo >= 20.0 && hi <= 130.0),
+        "{s:?}"
+    );
+}

@@ -478,6 +478,18 @@ fn min_deg(t: [f64; 3]) -> f64 {
 /// so such a move is halved by the step-size control, as an inverting one
 /// is (and the exit through that boundary is looked for farther ahead).
 pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bool {
+    move_keeps_shape_with(mesh, a, to, |_, _| true)
+}
+
+/// [`move_keeps_shape`], where the remeshing flips an interior, unlocked
+/// edge only when `may_flip` allows it (on a curved surface: a flip that
+/// keeps its shape, of an edge no restriction of §5.3.2 holds).
+pub(crate) fn move_keeps_shape_with(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    to: DVec3,
+    may_flip: impl Fn(&SurfaceMesh, EdgeId) -> bool,
+) -> bool {
     let from = mesh.position(a);
     mesh.outgoing(a).all(|h| {
         if mesh.face(h).is_none() {
@@ -516,8 +528,53 @@ pub(crate) fn move_keeps_shape(mesh: &SurfaceMesh, a: VertexId, to: DVec3) -> bo
             1 => mesh.prev(h).edge(),
             _ => h.edge(),
         };
-        !mesh.is_boundary_edge(e) && !mesh.is_locked(e)
+        !mesh.is_boundary_edge(e) && !mesh.is_locked(e) && may_flip(mesh, e)
     })
+}
+
+/// The smallest angle (degrees) of the two triangles of interior edge `e`
+/// now, and after a flip of it: `[before, after]`.
+pub(crate) fn flip_min_angles_deg(mesh: &SurfaceMesh, e: EdgeId) -> [f64; 2] {
+    let h = e.halfedge();
+    let p = |v: VertexId| mesh.position(v);
+    let (u, w) = (p(mesh.origin(h)), p(mesh.target(h)));
+    let c = p(mesh.origin(mesh.prev(h)));
+    let d = p(mesh.origin(mesh.prev(h.twin())));
+    let lo = |t: [[DVec3; 3]; 2]| {
+        t.iter()
+            .map(|&[x, y, z]| min_deg(geom::triangle_angles(x, y, z)))
+            .fold(f64::INFINITY, f64::min)
+    };
+    [lo([[u, w, c], [w, u, d]]), lo([[c, d, w], [d, c, u]])]
+}
+
+/// Ours (issue 28): whether a flip of `e` leaves both of its triangles at
+/// [`MOVE_FLOOR_DEG`] or more, or no worse than they are.
+pub(crate) fn flip_keeps_floor(mesh: &SurfaceMesh, e: EdgeId) -> bool {
+    let [before, after] = flip_min_angles_deg(mesh, e);
+    after >= MOVE_FLOOR_DEG || after >= before
+}
+
+/// Ours (issue 28): the shortest a cut edge at the active node may be made
+/// by its move ([`keeps_cut_edges`]), or left by an incision split between
+/// its new nodes and the active node, in local edge lengths.
+pub(crate) const CUT_EDGE_FLOOR: f64 = 0.2;
+
+/// Ours (issue 28): whether moving the active node `a` (on the boundary:
+/// an incision's tip) to `to` keeps each boundary edge at it (its cut
+/// edges) at least `floor` long, or no shorter than it is. A scalpel that
+/// turns back at the last incision split drags the tip back onto the split
+/// node; no flip lengthens a cut edge, so every triangle on it goes thin
+/// (3.6° on `bell:22` with a cut edge of 0.07 h, under a shaky blade).
+pub(crate) fn keeps_cut_edges(mesh: &SurfaceMesh, a: VertexId, to: DVec3, floor: f64) -> bool {
+    let from = mesh.position(a);
+    mesh.outgoing(a)
+        .filter(|&h| mesh.is_boundary_edge(h.edge()))
+        .all(|h| {
+            let c = mesh.position(mesh.target(h));
+            let d = (to - c).length();
+            d >= floor || d >= (from - c).length()
+        })
 }
 
 /// Ours (issue 28): how near a seam edge's ends, as a fraction of its
@@ -790,16 +847,42 @@ pub(crate) fn in_own_slit(
     reach: f64,
     behind: f64,
 ) -> bool {
+    in_own_slit_from(mesh, a, mesh.position(a), realized, p, reach, behind)
+}
+
+/// [`in_own_slit`], with "behind" measured from `front` (the farthest the
+/// tip has gone from the last incision node, `c`, since that node was put)
+/// rather than from where the tip is: a scalpel that creeps back, a little
+/// at each move, is then in its slit once it is `behind` behind the front,
+/// not dragging the tip back along its cut by `behind` at every move.
+pub(crate) fn in_own_slit_from(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    front: DVec3,
+    realized: &[DVec3],
+    p: DVec3,
+    reach: f64,
+    behind: f64,
+) -> bool {
     let Some(quad) = cut_quad(mesh, a) else {
         return false;
     };
     let pa = mesh.position(a);
     let c = (mesh.position(quad.c1) + mesh.position(quad.c2)) * 0.5;
-    if (p - pa).dot((pa - c).normalize_or_zero()) >= -behind {
+    let front = if (front - c).length() > (pa - c).length() {
+        front
+    } else {
+        pa
+    };
+    if (p - front).dot((front - c).normalize_or_zero()) >= -behind {
         return false;
     }
     let from = realized.len().saturating_sub(SLIT_POINTS);
-    let tail: Vec<DVec3> = realized[from..].iter().copied().chain([c, pa]).collect();
+    let tail: Vec<DVec3> = realized[from..]
+        .iter()
+        .copied()
+        .chain([c, front, pa])
+        .collect();
     tail.windows(2)
         .any(|w| geom::point_segment_distance(p, w[0], w[1]).0 <= reach)
 }
@@ -1072,5 +1155,48 @@ mod tests {
         // that follows mends the needles.
         let a = at(2.0, 2.0);
         assert!(move_keeps_shape(&g, a, DVec3::new(2.99, 2.0, 0.0)));
+    }
+
+    #[test]
+    fn a_boundary_node_is_not_moved_onto_its_boundary_neighbour_but_may_move_away() {
+        let g = grid(4, 4);
+        let at = |x: f64, y: f64| {
+            g.vertices()
+                .find(|&v| g.position(v) == DVec3::new(x, y, 0.0))
+                .expect("a grid node")
+        };
+        // (2, 0) on the bottom side, its boundary edges to (1, 0) and (3, 0)
+        // of length 1, stands for an incision's tip and its cut edges.
+        let a = at(2.0, 0.0);
+        assert!(keeps_cut_edges(&g, a, DVec3::new(1.5, 0.2, 0.0), 0.2));
+        assert!(!keeps_cut_edges(&g, a, DVec3::new(1.1, 0.05, 0.0), 0.2));
+        // Below the floor already, a move that does not go nearer is allowed.
+        let mut h = g.clone();
+        h.set_position(a, DVec3::new(1.1, 0.05, 0.0));
+        assert!(keeps_cut_edges(&h, a, DVec3::new(1.12, 0.1, 0.0), 0.2));
+        assert!(!keeps_cut_edges(&h, a, DVec3::new(1.05, 0.05, 0.0), 0.2));
+    }
+
+    #[test]
+    fn a_flip_into_a_sliver_is_told_apart_from_one_out_of_it() {
+        // A long, flat kite: u = (0, 0), w = (30, 0), c = (15, 1) and
+        // d = (15, -1). Across the short diagonal c–d its smallest angle is
+        // 7.6° (at u and w); across the long one, u–w, 3.8° (at u and w).
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(30.0, 0.0, 0.0),
+            DVec3::new(15.0, 1.0, 0.0),
+            DVec3::new(15.0, -1.0, 0.0),
+        ];
+        let diagonal = |m: &SurfaceMesh| m.edges().find(|&e| !m.is_boundary_edge(e)).unwrap();
+        let short = SurfaceMesh::from_triangles(&p, &[[2, 3, 1], [3, 2, 0]]).unwrap();
+        let [before, after] = flip_min_angles_deg(&short, diagonal(&short));
+        assert!(
+            (before - 7.6).abs() < 0.1 && (after - 3.8).abs() < 0.1,
+            "{before} {after}"
+        );
+        assert!(!flip_keeps_floor(&short, diagonal(&short)));
+        let long = SurfaceMesh::from_triangles(&p, &[[0, 1, 2], [1, 0, 3]]).unwrap();
+        assert!(flip_keeps_floor(&long, diagonal(&long)));
     }
 }

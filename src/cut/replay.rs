@@ -337,7 +337,7 @@ impl ReplayStats {
         let opt = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
         let angle = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.3}"));
         format!(
-            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"cut_min_angle_away_deg\": {}, \"cut_max_angle_away_deg\": {}, \"cut_min_angle_near_ends_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}, \"hausdorff_over_local_h\": {}, \"uncut_path_over_local_h\": {}, \"step_breaches\": {}",
+            "\"start_triangles\": {}, \"end_triangles\": {}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}, \"hausdorff_over_h\": {}, \"max_surface_deviation_over_h\": {:.4}, \"incisions\": {}, \"steps\": {}, \"valid\": {}, \"cut_min_angle_deg\": {}, \"cut_max_angle_deg\": {}, \"cut_min_angle_away_deg\": {}, \"cut_max_angle_away_deg\": {}, \"cut_min_angle_near_ends_deg\": {}, \"step_us_median\": {:.2}, \"step_us_max\": {:.2}, \"hausdorff_over_local_h\": {}, \"uncut_path_over_local_h\": {}, \"step_breaches\": {}, \"first_step_breach\": {}",
             self.start_triangles,
             self.end_triangles,
             self.min_angle_deg,
@@ -358,6 +358,12 @@ impl ReplayStats {
             // No incision at all where the scalpel was in the mesh: 1e9.
             opt(self.uncut_path_over_local_h.map(|x| x.min(1e9))),
             self.step_breaches,
+            self.first_step_breach
+                .as_ref()
+                .map_or("null".to_string(), |(k, b)| format!(
+                    "{{\"call\": {k}, \"min_angle_deg\": {:.3}, \"max_angle_deg\": {:.3}}}",
+                    b.min_angle_deg, b.max_angle_deg
+                )),
         )
     }
 }

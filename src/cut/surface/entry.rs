@@ -9,8 +9,8 @@ use crate::cut::incision::IncisionRecord;
 use crate::cut::remesh;
 use crate::cut::report::{CutEvent, Refusal, StepReport};
 use crate::cut::restrictions;
-use crate::geom::segment_triangle_intersection;
 use crate::geom::sweep::{SweepOutcome, sweep_edge};
+use crate::geom::{self, segment_triangle_intersection};
 use crate::mesh::{FaceId, HalfEdgeId, VertexId};
 use glam::DVec3;
 
@@ -189,7 +189,13 @@ impl SurfaceCutter {
         before: &[DVec3],
     ) {
         self.index.sync(&mut self.mesh);
-        let found = self.contacts(from, to);
+        let found: Vec<(Contact, f64)> = self
+            .contacts(from, to)
+            .into_iter()
+            // A blade waiting in its own slit meets that slit's sides; it
+            // runs along them and enters nothing there (with the guards).
+            .filter(|(c, _)| !self.runs_in_a_slit(c, from, to))
+            .collect();
         self.enter_each(report, &found, before, |_| true);
     }
 
@@ -448,6 +454,9 @@ impl SurfaceCutter {
     /// entry point if there is one, else a node on the edge the tip landed on,
     /// else a node inserted in the pierced triangle.
     fn enter_tip(&mut self, report: &mut StepReport, f: FaceId, x: DVec3, w: [f64; 3]) -> bool {
+        if let Some((h, y)) = self.boundary_within_eps_entry(f, x) {
+            return self.enter_boundary(report, h, y);
+        }
         let corners = self.mesh.face_vertices(f);
         let uv = self.uv_in(f, w);
         let snap = self.interior_node_within_eps_entry(corners, x);
@@ -458,7 +467,41 @@ impl SurfaceCutter {
             return false;
         };
         self.start_puncture(report, node, PathPoint { at: x, uv }, x, snapped);
+        if self.params.guards && !snapped {
+            // Our addition (issue 28): the new node's triangles are made
+            // Delaunay at once, not at the next move: a tip that went in
+            // 0.03 h from an edge left a 2.8°/172° triangle for a step.
+            self.legalize_around(report, node);
+        }
         true
+    }
+
+    /// With [`CutParams::guards`](crate::cut::CutParams::guards): a boundary
+    /// edge of triangle `f` within `eps_entry` (local) of the tip's entry
+    /// point `x`, as the boundary half-edge and the point on it nearest `x`.
+    /// A tip that goes in there enters through the boundary (Figure 5.6)
+    /// rather than as a puncture: a node put in `f` so near its boundary
+    /// edge makes a triangle as flat as the gap (2.3° on `bell:22`, a shaky
+    /// blade back in the skin 0.02 h from the edge it had left by).
+    fn boundary_within_eps_entry(&self, f: FaceId, x: DVec3) -> Option<(HalfEdgeId, DVec3)> {
+        if !self.params.guards {
+            return None;
+        }
+        self.mesh
+            .face_halfedges(f)
+            .into_iter()
+            .filter(|&h| self.mesh.face(h.twin()).is_none())
+            .filter_map(|h| {
+                let (p, q) = (
+                    self.mesh.position(self.mesh.origin(h)),
+                    self.mesh.position(self.mesh.target(h)),
+                );
+                let (d, t) = geom::point_segment_distance(x, p, q);
+                let eps = self.params.eps_entry * self.mesh.edge_length(h.edge());
+                (d < eps).then(|| (d, h.twin(), p.lerp(q, t)))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, h, y)| (h, y))
     }
 
     /// Figure 5.6: nodes are added at the entry point and the dent becomes an

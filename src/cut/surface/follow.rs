@@ -25,6 +25,16 @@ const PINNED_BACK_DEG: f64 = 6.0;
 /// 20.6°; at 0.2 every paper_figures line is as without the slit).
 const SLIT_BEHIND: f64 = 0.2;
 
+/// How far behind the front (the farthest the tip has gone since the last
+/// incision node), in local edge lengths, the blade is in its own slit
+/// however near the tip it is ([`SurfaceCutter::blade_in_own_slit`]): a
+/// blade that creeps back along its cut by less than [`SLIT_BEHIND`] at
+/// each move dragged the tip back onto the last incision node (3.6° on
+/// `bell:22` under a shaky blade). Twice [`SLIT_BEHIND`]: at that the
+/// tilted blade of the README wanders about its tip as before (at
+/// [`SLIT_BEHIND`] its smallest angle fell from 20.6° to 16.3°).
+const SLIT_BEHIND_FRONT: f64 = 0.4;
+
 /// Where the blade meets the surface around the active node.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Target {
@@ -102,7 +112,7 @@ impl SurfaceCutter {
         }
         let reach = remesh::SLIT_REACH * self.scale_at(a);
         let behind = SLIT_BEHIND * self.scale_at(a);
-        let points: Vec<DVec3> = match target {
+        let mut points: Vec<DVec3> = match target {
             Some(t) => vec![t.at],
             None => self
                 .blade_through(to)
@@ -113,10 +123,66 @@ impl SurfaceCutter {
                 })
                 .collect(),
         };
+        if points.is_empty()
+            && let Some(at) = self.blade_meets_tangent_plane(a, to)
+            && self.alongside_realized(at)
+        {
+            // Through the slit itself: a blade that runs along a cut edge
+            // goes between its two sides and, by rounding, meets neither
+            // triangle nor any other (a shaky blade back over its cut on
+            // `bell:22` was withdrawn there, 0.26 h behind the tip, and
+            // entered its own slit again as a dent that never fixed up).
+            points.push(at);
+        }
+        // The front: the path point farthest from the last incision node.
+        let front = match &self.inc().phase {
+            SurfacePhase::Incising { path, .. } => path.first().and_then(|back| {
+                path.iter()
+                    .max_by(|x, y| {
+                        (x.at - back.at)
+                            .length_squared()
+                            .total_cmp(&(y.at - back.at).length_squared())
+                    })
+                    .map(|p| p.at)
+            }),
+            _ => None,
+        }
+        .unwrap_or(self.mesh.position(a));
         let realized = &self.incisions[self.inc().id.index()].realized;
-        points
-            .into_iter()
-            .any(|p| remesh::in_own_slit(&self.mesh, a, realized, p, reach, behind))
+        let pa = self.mesh.position(a);
+        points.into_iter().any(|p| {
+            remesh::in_own_slit_from(&self.mesh, a, pa, realized, p, reach, behind)
+                || remesh::in_own_slit_from(
+                    &self.mesh,
+                    a,
+                    front,
+                    realized,
+                    p,
+                    reach,
+                    SLIT_BEHIND_FRONT * self.scale_at(a),
+                )
+        })
+    }
+
+    /// Whether `at` lies alongside the realized incision being worked on
+    /// (with the tip), not past either of its ends
+    /// ([`remesh::nearest_piece`]): past its start, a blade that meets
+    /// nothing is out of the mesh there, not in its slit.
+    fn alongside_realized(&self, at: DVec3) -> bool {
+        let mut line = self.incisions[self.inc().id.index()].realized.clone();
+        if let Some(a) = self.cur_active() {
+            line.push(self.mesh.position(a));
+        }
+        remesh::nearest_piece(&line, at).is_some_and(|(_, _, past_end)| !past_end)
+    }
+
+    /// Where `blade` crosses the tangent plane at `a` (the plane through it
+    /// normal to its vertex normal), if its ends lie on both sides.
+    fn blade_meets_tangent_plane(&self, a: VertexId, blade: Blade) -> Option<DVec3> {
+        let pa = self.mesh.position(a);
+        let n = vertex_normal(&self.mesh, a).normalize_or_zero();
+        let (sh, st) = ((blade.head - pa).dot(n), (blade.tip - pa).dot(n));
+        (sh * st < 0.0).then(|| blade.head + (blade.tip - blade.head) * (sh / (sh - st)))
     }
 
     /// Our addition (with `bend_tolerance`, following the path): before the
@@ -216,10 +282,7 @@ impl SurfaceCutter {
                     self.mesh.is_boundary_edge(l) && !forbidden.contains(&l)
                 }
             });
-        let n = vertex_normal(&self.mesh, a).normalize_or_zero();
-        let (sh, st) = ((blade.head - pa).dot(n), (blade.tip - pa).dot(n));
-        if sh * st < 0.0 {
-            let at = blade.head + (blade.tip - blade.head) * (sh / (sh - st));
+        if let Some(at) = self.blade_meets_tangent_plane(a, blade) {
             let d = (at - pa).length();
             // Beyond the boundary (for the exit), or through the active node
             // itself, where rounding can make every triangle test miss.
@@ -292,6 +355,7 @@ impl SurfaceCutter {
     /// `bell:22`). The snapped node waits for the blade instead.
     fn behind_pinned(&self, a: VertexId, at: DVec3) -> bool {
         let pa = self.mesh.position(a);
+
         self.mesh
             .outgoing(a)
             .filter(|&h| self.mesh.is_boundary_edge(h.edge()))
@@ -387,26 +451,47 @@ impl SurfaceCutter {
             }
             _ => None,
         };
-        let mut t = 1.0;
         let active = self.active_nodes();
-        for _ in 0..13 {
-            let x = cur.lerp(target.at, t);
-            if self.can_move(a, x, &chart)
-                && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
-            {
-                self.mesh.set_position(a, x);
-                if let Some(uv) = new_uv
-                    && !self.mesh.is_seam_vertex(a)
+        let cut_floor = (self.params.guards
+            && matches!(self.inc().phase, SurfacePhase::Incising { .. }))
+        .then(|| remesh::CUT_EDGE_FLOOR * self.scale_at(a));
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let limit = self.params.flip_deviation * self.h_mean;
+        let may_flip = |m: &crate::mesh::SurfaceMesh, e| {
+            !forbidden.contains(&e)
+                && self.reference.flip_keeps_shape(m, e, limit)
+                && !restrictions::separates_active(m, e, &active)
+        };
+        // With the guards, a second try without the cut edges' floor when
+        // the first finds no move: the floor holds the tip where the blade
+        // wanders about it, but a tip cut on back from a node it snapped to
+        // comes forward past that node (on `bell:14` it stayed behind it).
+        let tries = if cut_floor.is_some() { 2 } else { 1 };
+        for attempt in 0..tries {
+            let floor = cut_floor.filter(|_| attempt == 0);
+            let mut t = 1.0;
+            for _ in 0..13 {
+                let x = cur.lerp(target.at, t);
+                if self.can_move(a, x, &chart)
+                    && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
+                    && (!self.params.guards
+                        || remesh::move_keeps_shape_with(&self.mesh, a, x, may_flip))
+                    && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
                 {
-                    self.mesh.set_vertex_uv(a, old_uv.lerp(uv, t));
+                    self.mesh.set_position(a, x);
+                    if let Some(uv) = new_uv
+                        && !self.mesh.is_seam_vertex(a)
+                    {
+                        self.mesh.set_vertex_uv(a, old_uv.lerp(uv, t));
+                    }
+                    let uv = self.mesh.vertex_uv(a);
+                    if let Some(path) = self.path_mut() {
+                        path.push(PathPoint { at: x, uv });
+                    }
+                    return;
                 }
-                let uv = self.mesh.vertex_uv(a);
-                if let Some(path) = self.path_mut() {
-                    path.push(PathPoint { at: x, uv });
-                }
-                return;
+                t *= 0.5;
             }
-            t *= 0.5;
         }
         if let SurfacePhase::Dent { entry, .. } = self.inc().phase
             && cur != entry.at

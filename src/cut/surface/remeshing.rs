@@ -81,7 +81,8 @@ impl SurfaceCutter {
             } => match entry_node {
                 None => {
                     let eps = self.params.eps_entry * self.scale_at(a);
-                    if (self.mesh.position(a) - entry.at).length() >= eps {
+                    let d = (self.mesh.position(a) - entry.at).length();
+                    if d >= eps && (d >= 2.0 * eps || self.entry_edge_keeps_floor(a, entry.at)) {
                         self.puncture_fix_up(report, a, entry);
                     }
                 }
@@ -95,6 +96,28 @@ impl SurfaceCutter {
         } else if matches!(self.inc().phase, SurfacePhase::Dent { .. }) {
             self.predict_exit(report, a, dir);
         }
+    }
+
+    /// With [`CutParams::guards`](crate::cut::CutParams::guards) (issue 28):
+    /// whether the constrained entry edge of a puncture, from `entry` to the
+    /// active node `a`, would have on each side a neighbour of `a` that sees
+    /// it at [`remesh::MOVE_FLOOR_DEG`] or more (the corner its Delaunay
+    /// triangle there would have). Until it does, the fix-up waits, at most
+    /// until the node is 2 `eps_entry` from the entry (on `body:24` an entry
+    /// edge of 0.15 h fixed up at once had a 4.3° triangle on it).
+    fn entry_edge_keeps_floor(&self, a: VertexId, entry: DVec3) -> bool {
+        if !self.params.guards {
+            return true;
+        }
+        let pa = self.mesh.position(a);
+        let normal = vertex_normal(&self.mesh, a);
+        let mut best = [0.0f64; 2];
+        for n in self.mesh.neighbours(a) {
+            let pn = self.mesh.position(n);
+            let side = usize::from((pa - entry).cross(pn - entry).dot(normal) < 0.0);
+            best[side] = best[side].max(crate::geom::angle_at(pn, entry, pa).to_degrees());
+        }
+        best.iter().all(|&b| b >= remesh::MOVE_FLOOR_DEG)
     }
 
     /// Relaxation behind the scalpel ([`relax`](crate::cut::relax), our
@@ -164,7 +187,12 @@ impl SurfaceCutter {
                 let d = self
                     .mesh
                     .position(self.mesh.origin(self.mesh.prev(h.twin())));
-                if self.reference.distance((c + d) * 0.5) < 0.5 * now {
+                // With the guards, not into a sliver: flipped toward the
+                // surface, a triangle with two cut edges went to 2.6°/173°
+                // on `bell:22` under a shaky blade.
+                if self.reference.distance((c + d) * 0.5) < 0.5 * now
+                    && (!self.params.guards || remesh::flip_keeps_floor(&self.mesh, e))
+                {
                     self.mesh.flip(e);
                     flips += 1;
                     any = true;

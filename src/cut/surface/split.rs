@@ -188,6 +188,15 @@ impl SurfaceCutter {
                 }
             }
         }
+        if gap.is_some()
+            && (x.at - self.mesh.position(a)).length() < remesh::CUT_EDGE_FLOOR * self.scale_at(a)
+        {
+            // Our addition (issue 28): nor right behind the tip, whose cut
+            // edge to the new nodes would be as short (0.085 h on `bell:22`
+            // under a shaky blade: 4.3° after the flips); the split comes
+            // when the tip has gone on.
+            return false;
+        }
         let normal = chart.dir3((c - pa).perp().normalize_or_zero());
         let delta = self.params.split_dilation * self.h_mean;
         let dilated = [x.at + normal * delta, x.at - normal * delta];
