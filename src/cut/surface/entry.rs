@@ -194,7 +194,13 @@ impl SurfaceCutter {
             .into_iter()
             // A blade waiting in its own slit meets that slit's sides; it
             // runs along them and enters nothing there (with the guards).
-            .filter(|(c, _)| !self.runs_in_a_slit(c, from, to))
+            // (Asked only of contacts away from the incisions in progress,
+            // which `enter_each` passes over anyway: the test looks at every
+            // realized incision, and the sweep meets the sides next to the
+            // tip at every sub-move.)
+            .filter(|(c, _)| {
+                self.near_an_incision(c.at(), before) || !self.runs_in_a_slit(c, from, to)
+            })
             .collect();
         self.enter_each(report, &found, before, |_| true);
     }
