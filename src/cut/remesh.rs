@@ -1136,6 +1136,13 @@ mod tests {
     use super::*;
     use crate::mesh::generate::grid;
 
+    /// The node of grid `g` at (`x`, `y`).
+    fn grid_node(g: &SurfaceMesh, x: f64, y: f64) -> VertexId {
+        g.vertices()
+            .find(|&v| g.position(v) == DVec3::new(x, y, 0.0))
+            .expect("a grid node")
+    }
+
     #[test]
     fn a_move_onto_a_boundary_neighbour_is_refused_and_onto_an_interior_one_allowed() {
         let g = grid(4, 4);
@@ -1143,11 +1150,7 @@ mod tests {
         // with (0, 0) becomes a needle on the spoke to (0, 1), which no flip
         // mends (a flip of the edge opposite its largest angle would have
         // been taken for a cure) and no removal takes.
-        let at = |x: f64, y: f64| {
-            g.vertices()
-                .find(|&v| g.position(v) == DVec3::new(x, y, 0.0))
-                .expect("a grid node")
-        };
+        let at = |x: f64, y: f64| grid_node(&g, x, y);
         let a = at(1.0, 1.0);
         assert!(move_keeps_shape(&g, a, DVec3::new(0.5, 1.0, 0.0)));
         assert!(!move_keeps_shape(&g, a, DVec3::new(0.01, 1.0, 0.0)));
@@ -1160,11 +1163,7 @@ mod tests {
     #[test]
     fn a_boundary_node_is_not_moved_onto_its_boundary_neighbour_but_may_move_away() {
         let g = grid(4, 4);
-        let at = |x: f64, y: f64| {
-            g.vertices()
-                .find(|&v| g.position(v) == DVec3::new(x, y, 0.0))
-                .expect("a grid node")
-        };
+        let at = |x: f64, y: f64| grid_node(&g, x, y);
         // (2, 0) on the bottom side, its boundary edges to (1, 0) and (3, 0)
         // of length 1, stands for an incision's tip and its cut edges.
         let a = at(2.0, 0.0);

@@ -110,8 +110,7 @@ impl SurfaceCutter {
         if !self.params.guards || !matches!(self.inc().phase, SurfacePhase::Incising { .. }) {
             return false;
         }
-        let reach = remesh::SLIT_REACH * self.scale_at(a);
-        let behind = SLIT_BEHIND * self.scale_at(a);
+        let scale = self.scale_at(a);
         let mut points: Vec<DVec3> = match target {
             Some(t) => vec![t.at],
             None => self
@@ -134,6 +133,9 @@ impl SurfaceCutter {
             // entered its own slit again as a dent that never fixed up).
             points.push(at);
         }
+        if points.is_empty() {
+            return false;
+        }
         // The front: the path point farthest from the last incision node.
         let front = match &self.inc().phase {
             SurfacePhase::Incising { path, .. } => path.first().and_then(|back| {
@@ -149,18 +151,11 @@ impl SurfaceCutter {
         }
         .unwrap_or(self.mesh.position(a));
         let realized = &self.incisions[self.inc().id.index()].realized;
-        let pa = self.mesh.position(a);
+        let (reach, behind) = (remesh::SLIT_REACH * scale, SLIT_BEHIND * scale);
+        let behind_front = SLIT_BEHIND_FRONT * scale;
         points.into_iter().any(|p| {
-            remesh::in_own_slit_from(&self.mesh, a, pa, realized, p, reach, behind)
-                || remesh::in_own_slit_from(
-                    &self.mesh,
-                    a,
-                    front,
-                    realized,
-                    p,
-                    reach,
-                    SLIT_BEHIND_FRONT * self.scale_at(a),
-                )
+            remesh::in_own_slit(&self.mesh, a, realized, p, reach, behind)
+                || remesh::in_own_slit_from(&self.mesh, a, front, realized, p, reach, behind_front)
         })
     }
 
@@ -355,7 +350,6 @@ impl SurfaceCutter {
     /// `bell:22`). The snapped node waits for the blade instead.
     fn behind_pinned(&self, a: VertexId, at: DVec3) -> bool {
         let pa = self.mesh.position(a);
-
         self.mesh
             .outgoing(a)
             .filter(|&h| self.mesh.is_boundary_edge(h.edge()))
