@@ -314,10 +314,22 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
             .map(|(_, t)| t.rotation)
             .expect("the left thigh")
     };
+    // From here on the clock is the test's, not the machine's: each update
+    // is one 60 Hz frame and the walk starts from a fixed time, so the pose
+    // each blade meets is the same on a loaded machine as on an idle one.
+    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+        Duration::from_secs_f64(1.0 / 60.0),
+    ));
+    let mut players = app.world_mut().query::<&mut AnimationPlayer>();
+    for mut player in players.iter_mut(app.world_mut()) {
+        for (_, active) in player.playing_animations_mut() {
+            active.seek_to(0.0);
+        }
+    }
+    app.update();
     let before = thigh(&mut app, &mut names);
     for _ in 0..20 {
         app.update();
-        std::thread::sleep(Duration::from_millis(10));
     }
     assert!(thigh(&mut app, &mut names).angle_between(before) > 1e-3);
     // Blades, each pushed in from outside, drawn along and pulled out: across
@@ -394,7 +406,10 @@ fn a_walking_glb_character_and_its_defective_props_are_repaired_and_cut() {
         state.mesh().validate().unwrap();
         assert!(!state.incisions().is_empty(), "surface {e} was not cut");
         // A real cut, from where the blade went in to where it came out.
-        assert!(state.incisions().iter().all(|r| r.realized.len() >= 2));
+        // (Drawn out of the leg, the blade met the sides of its own slit on
+        // the moving skin: three one-point incisions, with the walk at 0 s.)
+        let lens: Vec<usize> = state.incisions().iter().map(|r| r.realized.len()).collect();
+        assert!(lens.iter().all(|&n| n >= 2), "{e}: {lens:?}");
         let shown = app.world().get::<Mesh3d>(e).unwrap().0.clone();
         let meshes = app.world().resource::<Assets<Mesh>>();
         let mesh = meshes.get(&shown).unwrap();

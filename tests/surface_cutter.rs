@@ -1001,3 +1001,41 @@ fn a_shaky_blade_gets_no_incision_split_right_behind_its_tip() {
         "{s:?}"
     );
 }
+
+#[test]
+#[ignore = "issue 28, open: one step of each stroke still leaves a 2.8° triangle at a node snapped onto the seam"]
+fn a_blade_down_a_walking_leg_along_its_texture_seam_keeps_every_step_in_bounds() {
+    // The back of the right thigh of assets/character/character.glb, as the
+    // plugin's cutter has it (its reference pose, with its texture seam
+    // down the back of the leg; tests/data/character_leg.obj, cut out
+    // around the stroke), and two strokes of the blade of
+    // `a_walking_glb_character_…` (tests/gltf_asset.rs) as the cutter saw
+    // them with the walk at 0 s and 0.2 s: the leg swings under the blade,
+    // so in the reference pose it creeps down the seam, stops and goes
+    // back. A node the tip snapped onto on the seam has the incision go on
+    // from a node put 0.03 h from an edge of its star (2.8°). (A cap at the
+    // active node that was to be mended by a flip the move had made
+    // impossible, 0.9°, is gone: a move counts on a flip only where it can
+    // still be made.) Putting the new node a quarter of the way toward its
+    // triangle's middle mends both strokes, but on a straight drag across
+    // the bell the exit prediction then ended the incision at its own
+    // split nodes; ignored until a placement does neither.
+    use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
+    let data = format!("{}/tests/data", env!("CARGO_MANIFEST_DIR"));
+    let mesh = io::load(format!("{data}/character_leg.obj")).expect("the leg");
+    assert!(mesh.vertices().any(|v| mesh.is_seam_vertex(v)));
+    for name in [
+        "character_leg_down_the_seam_1.json",
+        "character_leg_down_the_seam_2.json",
+    ] {
+        let t = Trajectory::load(format!("{data}/{name}")).expect("a regression trajectory");
+        let mut c = SurfaceCutter::new(mesh.clone(), CutParams::default());
+        let s = replay_blade(&mut c, &t, true, |_, _| {});
+        assert!(s.valid, "{name}: {s:?}");
+        assert_eq!(s.step_breaches, 0, "{name}: {:?}", s.first_step_breach);
+        assert!(
+            c.incisions().iter().all(|r| r.realized.len() >= 2),
+            "{name}"
+        );
+    }
+}

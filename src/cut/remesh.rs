@@ -528,8 +528,38 @@ pub(crate) fn move_keeps_shape_with(
             1 => mesh.prev(h).edge(),
             _ => h.edge(),
         };
-        !mesh.is_boundary_edge(e) && !mesh.is_locked(e) && may_flip(mesh, e)
+        !mesh.is_boundary_edge(e)
+            && !mesh.is_locked(e)
+            && may_flip(mesh, e)
+            && flips_after_move(mesh, a, to, e)
     })
+}
+
+/// Whether interior edge `e` could still be flipped once `a` is at `to`
+/// (what [`SurfaceMesh::can_flip`] asks, with `a` moved): not a UV seam,
+/// its new diagonal not an edge already, and both new triangles turning
+/// as its two triangles do. On the walking character's leg a cap at the
+/// active node was to be mended by flipping a link edge whose quad the
+/// move had made concave; the flip was refused and the cap went to 1°.
+fn flips_after_move(mesh: &SurfaceMesh, a: VertexId, to: DVec3, e: EdgeId) -> bool {
+    if mesh.is_seam_edge(e) {
+        return false;
+    }
+    let h = e.halfedge();
+    let t = h.twin();
+    let (Some(f), Some(g)) = (mesh.face(h), mesh.face(t)) else {
+        return false;
+    };
+    let (u, w) = (mesh.origin(h), mesh.target(h));
+    let c = mesh.origin(mesh.prev(h));
+    let d = mesh.origin(mesh.prev(t));
+    if c == d || mesh.find_halfedge(c, d).is_some() {
+        return false;
+    }
+    let p = |v: VertexId| if v == a { to } else { mesh.position(v) };
+    let reference = mesh.reference_normal(f) + mesh.reference_normal(g);
+    geom::keeps_orientation(p(u), p(d), p(c), reference)
+        && geom::keeps_orientation(p(d), p(w), p(c), reference)
 }
 
 /// The smallest angle (degrees) of the two triangles of interior edge `e`

@@ -40,6 +40,35 @@ impl Contact {
 /// incision already cuts it.
 const ELSEWHERE: f64 = 2.0;
 
+/// Whether the tip, crossing the plane through `p` with normal `n` at time
+/// `t` of the move from `from` to `to`, comes back through it toward the
+/// head's side: the blade is being pulled out of the surface (through a slit
+/// it cut, or a skin that moved under it), not pushed in. A puncture takes
+/// the tip away from the head through the surface (§5.3.2); a tip coming
+/// back to the head's side enters nothing. (With the guards: a blade drawn
+/// out of its slit on a walking character's leg made three one-point
+/// incisions there.)
+fn withdraws(from: Blade, to: Blade, t: f64, p: DVec3, n: DVec3) -> bool {
+    let side = |q: DVec3| (q - p).dot(n);
+    let head = from.head.lerp(to.head, t);
+    let (goes_to, head_at) = (side(to.tip), side(head));
+    goes_to * head_at > 0.0 && side(from.tip) * goes_to < 0.0
+}
+
+/// Whether the move from `from` to `to` draws the blade back along itself:
+/// its middle goes more than 60° away from the blade's direction, toward
+/// its head. Such a move sweeps little more than where the blade already
+/// was; what it meets is the slit the blade is leaving (or a skin that moved
+/// under it), and it enters nothing (with the guards: a blade drawn out of
+/// its slit on a walking character's leg met the slit's sides in the
+/// sweep, three times, each a one-point incision).
+fn retracts(from: Blade, to: Blade) -> bool {
+    let moved = 0.5 * ((to.head - from.head) + (to.tip - from.tip));
+    let axis = from.tip - from.head;
+    let (m, l) = (moved.length(), axis.length());
+    m > 0.0 && l > 0.0 && moved.dot(axis) < -0.5 * m * l
+}
+
 impl SurfaceCutter {
     /// The first contact of the blade's sweep from `from` to `to` with the
     /// mesh, and its time in the move (0 at `from`, 1 at `to`). Ties go to the
@@ -58,6 +87,9 @@ impl SurfaceCutter {
     /// tip's path through a triangle; the sweep across a boundary edge,
     /// inward, at its first such time), in the order of the entry index.
     fn each_contact(&self, from: Blade, to: Blade, mut found: impl FnMut(Contact, f64)) {
+        if self.params.guards && retracts(from, to) {
+            return;
+        }
         let sweep = [from.head, from.tip, to.head, to.tip];
         let mesh = &self.mesh;
         let forbidden = &self.scalpels[self.sc].forbidden;
@@ -70,7 +102,9 @@ impl SurfaceCutter {
                 continue;
             }
             let [pa, pb, pc] = mesh.face_positions(f);
-            if let Some(hit) = segment_triangle_intersection(from.tip, to.tip, pa, pb, pc) {
+            if let Some(hit) = segment_triangle_intersection(from.tip, to.tip, pa, pb, pc)
+                && !(self.params.guards && withdraws(from, to, hit.t, pa, mesh.face_normal(f)))
+            {
                 let [wa, wb, wc] = hit.barycentric;
                 found(
                     Contact::Tip {
@@ -585,5 +619,48 @@ impl SurfaceCutter {
             *entry_node = Some(e);
         }
         self.legalize_around(report, a);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Blade, retracts, withdraws};
+    use glam::DVec3;
+
+    fn blade(head: [f64; 3], tip: [f64; 3]) -> Blade {
+        Blade::new(DVec3::from(head), DVec3::from(tip))
+    }
+
+    #[test]
+    fn a_blade_drawn_back_along_itself_retracts_and_one_pushed_or_swept_does_not() {
+        let through = blade([0.0, 0.0, 1.0], [0.0, 0.0, -0.5]);
+        // Pulled out, with a little sideways slip.
+        assert!(retracts(through, blade([0.05, 0.0, 1.5], [0.05, 0.0, 0.0])));
+        // Pushed in, swept sideways, or going back at 70° from the blade.
+        assert!(!retracts(through, blade([0.0, 0.0, 0.5], [0.0, 0.0, -1.0])));
+        assert!(!retracts(through, blade([1.0, 0.0, 1.0], [1.0, 0.0, -0.5])));
+        assert!(!retracts(
+            through,
+            blade([1.0, 0.0, 1.36], [1.0, 0.0, -0.14])
+        ));
+        // Back at 45° it still does.
+        assert!(retracts(through, blade([0.7, 0.0, 1.7], [0.7, 0.0, 0.2])));
+        // A blade that does not move retracts nowhere.
+        assert!(!retracts(through, through));
+    }
+
+    #[test]
+    fn a_tip_coming_back_to_its_heads_side_of_the_surface_withdraws() {
+        let (p, n) = (DVec3::ZERO, DVec3::Z);
+        // In: the tip goes from the head's side (above) to below.
+        let above = blade([0.0, 0.0, 1.0], [0.0, 0.0, 0.2]);
+        let below = blade([0.0, 0.0, 0.5], [0.0, 0.0, -0.3]);
+        assert!(!withdraws(above, below, 0.4, p, n));
+        // Out: back from below to the head's side.
+        assert!(withdraws(below, above, 0.6, p, n));
+        // A blade lying on its side swept down through: no withdrawal.
+        let flat = blade([-1.0, 0.0, 0.2], [1.0, 0.0, 0.2]);
+        let down = blade([-1.0, 0.0, -0.2], [1.0, 0.0, -0.2]);
+        assert!(!withdraws(flat, down, 0.5, p, n));
     }
 }

@@ -445,17 +445,9 @@ impl SurfaceCutter {
             }
             _ => None,
         };
-        let active = self.active_nodes();
         let cut_floor = (self.params.guards
             && matches!(self.inc().phase, SurfacePhase::Incising { .. }))
         .then(|| remesh::CUT_EDGE_FLOOR * self.scale_at(a));
-        let forbidden = &self.scalpels[self.sc].forbidden;
-        let limit = self.params.flip_deviation * self.h_mean;
-        let may_flip = |m: &crate::mesh::SurfaceMesh, e| {
-            !forbidden.contains(&e)
-                && self.reference.flip_keeps_shape(m, e, limit)
-                && !restrictions::separates_active(m, e, &active)
-        };
         // With the guards, a second try without the cut edges' floor when
         // the first finds no move: the floor holds the tip where the blade
         // wanders about it, but a tip cut on back from a node it snapped to
@@ -463,28 +455,18 @@ impl SurfaceCutter {
         let tries = if cut_floor.is_some() { 2 } else { 1 };
         for attempt in 0..tries {
             let floor = cut_floor.filter(|_| attempt == 0);
-            let mut t = 1.0;
-            for _ in 0..13 {
-                let x = cur.lerp(target.at, t);
-                if self.can_move(a, x, &chart)
-                    && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
-                    && (!self.params.guards
-                        || remesh::move_keeps_shape_with(&self.mesh, a, x, may_flip))
-                    && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
+            if let Some((x, t)) = self.first_move(a, target.at, &chart, floor) {
+                self.mesh.set_position(a, x);
+                if let Some(uv) = new_uv
+                    && !self.mesh.is_seam_vertex(a)
                 {
-                    self.mesh.set_position(a, x);
-                    if let Some(uv) = new_uv
-                        && !self.mesh.is_seam_vertex(a)
-                    {
-                        self.mesh.set_vertex_uv(a, old_uv.lerp(uv, t));
-                    }
-                    let uv = self.mesh.vertex_uv(a);
-                    if let Some(path) = self.path_mut() {
-                        path.push(PathPoint { at: x, uv });
-                    }
-                    return;
+                    self.mesh.set_vertex_uv(a, old_uv.lerp(uv, t));
                 }
-                t *= 0.5;
+                let uv = self.mesh.vertex_uv(a);
+                if let Some(path) = self.path_mut() {
+                    path.push(PathPoint { at: x, uv });
+                }
+                return;
             }
         }
         if let SurfacePhase::Dent { entry, .. } = self.inc().phase
@@ -495,6 +477,44 @@ impl SurfaceCutter {
             return;
         }
         report.push(CutEvent::Refused(Refusal::StepLimited));
+    }
+
+    /// The step-size control of [`Self::drive`]: the first of the moves of
+    /// `a` toward `to`, the whole way then halved twelve times, that keeps
+    /// its triangles valid (in 3D and in `chart`), presses on no restricted
+    /// edge and, with the guards, keeps the triangles at `a` in shape and
+    /// its cut edges at least `floor` long. Returns where, and the fraction
+    /// of the way.
+    fn first_move(
+        &self,
+        a: VertexId,
+        to: DVec3,
+        chart: &TangentChart,
+        floor: Option<f64>,
+    ) -> Option<(DVec3, f64)> {
+        let cur = self.mesh.position(a);
+        let active = self.active_nodes();
+        let forbidden = &self.scalpels[self.sc].forbidden;
+        let limit = self.params.flip_deviation * self.h_mean;
+        let may_flip = |m: &crate::mesh::SurfaceMesh, e| {
+            !forbidden.contains(&e)
+                && self.reference.flip_keeps_shape(m, e, limit)
+                && !restrictions::separates_active(m, e, &active)
+        };
+        let mut t = 1.0;
+        for _ in 0..13 {
+            let x = cur.lerp(to, t);
+            if self.can_move(a, x, chart)
+                && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
+                && (!self.params.guards
+                    || remesh::move_keeps_shape_with(&self.mesh, a, x, may_flip))
+                && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
+            {
+                return Some((x, t));
+            }
+            t *= 0.5;
+        }
+        None
     }
 
     /// Our addition (with `relaxation`; off in the paper's method): when the
