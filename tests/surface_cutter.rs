@@ -1003,7 +1003,6 @@ fn a_shaky_blade_gets_no_incision_split_right_behind_its_tip() {
 }
 
 #[test]
-#[ignore = "issue 28, open: one step of each stroke still leaves a 2.8° triangle at a node snapped onto the seam"]
 fn a_blade_down_a_walking_leg_along_its_texture_seam_keeps_every_step_in_bounds() {
     // The back of the right thigh of assets/character/character.glb, as the
     // plugin's cutter has it (its reference pose, with its texture seam
@@ -1012,14 +1011,13 @@ fn a_blade_down_a_walking_leg_along_its_texture_seam_keeps_every_step_in_bounds(
     // `a_walking_glb_character_…` (tests/gltf_asset.rs) as the cutter saw
     // them with the walk at 0 s and 0.2 s: the leg swings under the blade,
     // so in the reference pose it creeps down the seam, stops and goes
-    // back. A node the tip snapped onto on the seam has the incision go on
-    // from a node put 0.03 h from an edge of its star (2.8°). (A cap at the
-    // active node that was to be mended by a flip the move had made
-    // impossible, 0.9°, is gone: a move counts on a flip only where it can
-    // still be made.) Putting the new node a quarter of the way toward its
-    // triangle's middle mends both strokes, but on a straight drag across
-    // the bell the exit prediction then ended the incision at its own
-    // split nodes; ignored until a placement does neither.
+    // back. A node the tip snapped onto on the seam had the incision go on
+    // from a node put where the blade was, next to the node's own cut edge
+    // (2.8°), and a cap at the active node was to be mended by a flip the
+    // move itself made impossible (0.9°). Now the snapped node waits until
+    // the blade is the cut edges' floor away from it and its cut edges, and
+    // a move counts on a flip only where it can still be made. The first
+    // stroke is now one incision (it was two, 1.6 h̄ from the path).
     use bevy_incision::cut::{replay_blade, trajectory::Trajectory};
     let data = format!("{}/tests/data", env!("CARGO_MANIFEST_DIR"));
     let mesh = io::load(format!("{data}/character_leg.obj")).expect("the leg");

@@ -327,7 +327,11 @@ impl SurfaceCutter {
             self.inc_mut().pinned = Some(a);
             return true;
         }
-        if self.behind_pinned(a, target.at) {
+        // With the guards, nor while the blade is within the cut edges'
+        // floor of the node and its cut edges (`near_own_cut`).
+        if self.behind_pinned(a, target.at)
+            || (self.params.guards && self.near_own_cut(a, target.at))
+        {
             self.inc_mut().pinned = Some(a);
             return true;
         }
@@ -338,6 +342,29 @@ impl SurfaceCutter {
         let n = self.mesh.insert_in_face(f, target.at);
         self.mesh.set_vertex_uv(n, uv);
         self.cut_on_to(report, a, n, PathPoint { at: target.at, uv })
+    }
+
+    /// With the guards: whether `at` lies within [`remesh::CUT_EDGE_FLOOR`]
+    /// local edge lengths of a cut edge at the snapped node `a` (or of `a`
+    /// itself). A node put there, to go on cutting from `a`, would make a
+    /// cut edge shorter than the floor or a sliver with the old one, and
+    /// the exit prediction could find the slit's own side ahead of it: on
+    /// the walking character's leg, whose swing takes the blade back and
+    /// forth along the cut in the leg's own pose, 2.8° (and, with the node
+    /// nudged toward its triangle's middle instead, an exit at the
+    /// incision's own split node on a straight drag across the bell); on
+    /// the tilted blade of the README, 1.1°. The snapped node waits for the
+    /// blade.
+    fn near_own_cut(&self, a: VertexId, at: DVec3) -> bool {
+        let r = remesh::CUT_EDGE_FLOOR * self.scale_at(a);
+        let pa = self.mesh.position(a);
+        self.mesh
+            .outgoing(a)
+            .filter(|&h| self.mesh.is_boundary_edge(h.edge()))
+            .any(|h| {
+                let pb = self.mesh.position(self.mesh.target(h));
+                geom::point_segment_distance(at, pa, pb).0 < r
+            })
     }
 
     /// Whether `at` lies back along the incision from the node `a` it was
