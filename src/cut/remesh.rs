@@ -528,20 +528,20 @@ pub(crate) fn move_keeps_shape_with(
             1 => mesh.prev(h).edge(),
             _ => h.edge(),
         };
-        !mesh.is_boundary_edge(e)
-            && !mesh.is_locked(e)
-            && may_flip(mesh, e)
-            && flips_after_move(mesh, a, to, e)
+        !mesh.is_boundary_edge(e) && !mesh.is_locked(e) && may_flip(mesh, e)
     })
 }
 
 /// Whether interior edge `e` could still be flipped once `a` is at `to`
 /// (what [`SurfaceMesh::can_flip`] asks, with `a` moved): not a UV seam,
 /// its new diagonal not an edge already, and both new triangles turning
-/// as its two triangles do. On the walking character's leg a cap at the
+/// as its two triangles do. The surface cutter's moves count on a flip
+/// only where this holds: on the walking character's leg a cap at the
 /// active node was to be mended by flipping a link edge whose quad the
-/// move had made concave; the flip was refused and the cap went to 1°.
-fn flips_after_move(mesh: &SurfaceMesh, a: VertexId, to: DVec3, e: EdgeId) -> bool {
+/// move had made concave; the flip was refused and the cap went to 0.9°.
+/// (Asked in the plane too, it left random meshes' strokes uncut for up
+/// to 37 local h in `stroke_kinds`: a stalled tip there is withdrawn.)
+pub(crate) fn flips_after_move(mesh: &SurfaceMesh, a: VertexId, to: DVec3, e: EdgeId) -> bool {
     if mesh.is_seam_edge(e) {
         return false;
     }

@@ -534,7 +534,9 @@ impl SurfaceCutter {
             if self.can_move(a, x, chart)
                 && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
                 && (!self.params.guards
-                    || remesh::move_keeps_shape_with(&self.mesh, a, x, may_flip))
+                    || remesh::move_keeps_shape_with(&self.mesh, a, x, |m, e| {
+                        may_flip(m, e) && remesh::flips_after_move(m, a, x, e)
+                    }))
                 && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
             {
                 return Some((x, t));
