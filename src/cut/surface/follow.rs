@@ -4,7 +4,7 @@
 //! withdrawn.
 
 use super::chart::{TangentChart, vertex_normal};
-use super::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
+use super::{Blade, FlipRule, PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::remesh::{self, Chart};
 use crate::cut::report::{CutEvent, Refusal, StepReport};
 use crate::cut::restrictions;
@@ -521,13 +521,13 @@ impl SurfaceCutter {
     ) -> Option<(DVec3, f64)> {
         let cur = self.mesh.position(a);
         let active = self.active_nodes();
-        let forbidden = &self.scalpels[self.sc].forbidden;
         let limit = self.params.flip_deviation * self.h_mean;
-        let may_flip = |m: &crate::mesh::SurfaceMesh, e| {
-            !forbidden.contains(&e)
-                && self.reference.flip_keeps_shape(m, e, limit)
-                && !restrictions::separates_active(m, e, &active)
-        };
+        let rule = FlipRule::new(
+            &self.scalpels[self.sc].forbidden,
+            &self.reference,
+            limit,
+            &active,
+        );
         let mut t = 1.0;
         for _ in 0..13 {
             let x = cur.lerp(to, t);
@@ -535,7 +535,7 @@ impl SurfaceCutter {
                 && !restrictions::presses_on_restricted_edge(&self.mesh, a, x, &active)
                 && (!self.params.guards
                     || remesh::move_keeps_shape_with(&self.mesh, a, x, |m, e| {
-                        may_flip(m, e) && remesh::flips_after_move(m, a, x, e)
+                        rule.allows(m, e) && remesh::flips_after_move(m, a, x, e)
                     }))
                 && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
             {
@@ -596,14 +596,16 @@ impl SurfaceCutter {
         p: DVec3,
         chart: &TangentChart,
     ) {
-        let forbidden = &self.scalpels[self.sc].forbidden;
-        let reference = &self.reference;
         let limit = self.params.flip_deviation * self.h_mean;
         let active = self.active_nodes();
+        let rule = FlipRule::new(
+            &self.scalpels[self.sc].forbidden,
+            &self.reference,
+            limit,
+            &active,
+        );
         remesh::clear_the_way(report, &mut self.mesh, a, chart.p2(p), chart, |m, e| {
-            !forbidden.contains(&e)
-                && reference.flip_keeps_shape(m, e, limit)
-                && !restrictions::separates_active(m, e, &active)
+            rule.allows(m, e)
         });
     }
 }

@@ -598,3 +598,43 @@ impl SurfaceCutter {
         super::check_mesh(&self.mesh);
     }
 }
+
+/// The surface's flip rule, for every flip the surface cutter makes
+/// (Delaunay legalization, clearing the way, node removal, and what a move
+/// of the active node counts on): an edge may be flipped unless it is one
+/// of the moved scalpel's forbidden exit edges, its flip moves the mesh
+/// more than `flip_deviation` off the surface before cutting (our addition
+/// to §5.3.1), or it would join two active nodes (§5.3.2). Made of the
+/// fields it reads, so that the mesh can be changed beside it.
+pub(super) struct FlipRule<'a> {
+    forbidden: &'a [EdgeId],
+    reference: &'a ReferenceSurface,
+    limit: f64,
+    active: &'a [VertexId],
+}
+
+impl<'a> FlipRule<'a> {
+    /// The rule for the scalpel whose forbidden edges are `forbidden`,
+    /// with the active nodes `active`; `limit` is `flip_deviation` in
+    /// lengths (`flip_deviation · h̄`).
+    pub(super) fn new(
+        forbidden: &'a [EdgeId],
+        reference: &'a ReferenceSurface,
+        limit: f64,
+        active: &'a [VertexId],
+    ) -> Self {
+        Self {
+            forbidden,
+            reference,
+            limit,
+            active,
+        }
+    }
+
+    /// Whether edge `e` of `mesh` may be flipped.
+    pub(super) fn allows(&self, mesh: &SurfaceMesh, e: EdgeId) -> bool {
+        !self.forbidden.contains(&e)
+            && self.reference.flip_keeps_shape(mesh, e, self.limit)
+            && !super::restrictions::separates_active(mesh, e, self.active)
+    }
+}

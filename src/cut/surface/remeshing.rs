@@ -3,7 +3,7 @@
 //! tangent plane, and kept close to the surface before cutting.
 
 use super::chart::vertex_normal;
-use super::{PathPoint, SurfaceCutter, SurfacePhase};
+use super::{FlipRule, PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::report::{CutEvent, StepReport};
 use crate::cut::restrictions;
 use crate::cut::{relax, remesh};
@@ -142,15 +142,15 @@ impl SurfaceCutter {
     /// nodes.
     pub(super) fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
         let seeds = remesh::star_edges(&self.mesh, a);
-        let forbidden = &self.scalpels[self.sc].forbidden;
-        let reference = &self.reference;
         let limit = self.params.flip_deviation * self.h_mean;
         let active = self.active_nodes();
-        let r = legalize(&mut self.mesh, seeds, |m, e| {
-            forbidden.contains(&e)
-                || !reference.flip_keeps_shape(m, e, limit)
-                || separates_active(m, e, &active)
-        });
+        let rule = FlipRule::new(
+            &self.scalpels[self.sc].forbidden,
+            &self.reference,
+            limit,
+            &active,
+        );
+        let r = legalize(&mut self.mesh, seeds, |m, e| !rule.allows(m, e));
         let flips = r.flips + self.improve_shape_around(a, &active);
         if flips > 0 {
             report.push(CutEvent::Flips(flips));
@@ -254,16 +254,16 @@ impl SurfaceCutter {
                 }
                 continue;
             }
-            let forbidden = &self.scalpels[self.sc].forbidden;
-            let reference = &self.reference;
             let limit = self.params.flip_deviation * self.h_mean;
+            let rule = FlipRule::new(
+                &self.scalpels[self.sc].forbidden,
+                &self.reference,
+                limit,
+                &active,
+            );
             if self
                 .mesh
-                .remove_vertex(n, |m, e| {
-                    forbidden.contains(&e)
-                        || !reference.flip_keeps_shape(m, e, limit)
-                        || separates_active(m, e, &active)
-                })
+                .remove_vertex(n, |m, e| !rule.allows(m, e))
                 .is_ok()
             {
                 report.push(CutEvent::NodeRemoved { at });
