@@ -1110,3 +1110,22 @@ fn a_puncture_through_a_coarse_mesh_is_an_incision_when_the_scalpel_lifts() {
         .count();
     assert!(inner >= 4, "{inner}");
 }
+
+#[test]
+fn a_point_scalpel_pushed_in_next_to_an_edge_leaves_no_sliver_for_a_step() {
+    // A push of `stroke_kinds` over `grid:19x19` (seed 1, stroke 2;
+    // tests/data): the scalpel goes down in the middle of the grid, 0.014 h
+    // from a cell's diagonal. The puncture node was put there and its triangles made
+    // Delaunay only at the next move: for one step a 0.95°/175.2° triangle
+    // (`stroke_kinds --assert` named it). They are made Delaunay at once,
+    // as on surfaces.
+    let (c, s, reports) =
+        replay_recorded(19, "grid19_push_next_to_an_edge.json", CutParams::default());
+    assert!(
+        reports[0].has(|e| matches!(e, CutEvent::Entered { snapped: false, .. })),
+        "{:?}",
+        reports[0]
+    );
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert_eq!(c.incisions().len(), 1);
+}

@@ -451,6 +451,13 @@ impl DelaunayCutter {
             path: vec![p],
         };
         st.record = Some(record);
+        if self.params.guards && !snapped {
+            // Ours (issue 28), as on surfaces: the new node's triangles are
+            // made Delaunay at once, not at the next move: a point scalpel
+            // pushed into `grid:19x19` next to an edge left a 0.27°/179.3°
+            // triangle for a step.
+            self.legalize_around(report, node);
+        }
         true
     }
 
