@@ -1129,3 +1129,40 @@ fn a_point_scalpel_pushed_in_next_to_an_edge_leaves_no_sliver_for_a_step() {
     assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
     assert_eq!(c.incisions().len(), 1);
 }
+
+#[test]
+fn a_dent_beside_a_short_boundary_edge_is_fixed_up_where_the_entry_point_is_off_by_rounding() {
+    // Scale-independent thresholds on `random:400:7`: the scalpel enters its
+    // side x = 0 at a point the crossing put at x = -1.7e-18, next to a
+    // boundary edge 0.0014 long. The dent's fix-up needs the boundary node
+    // beside it slid to the entry point, and an exact test of the boundary's
+    // straightness found it bent there: the dent stayed at the boundary and
+    // the scalpel crossed the mesh uncut (20.9 local h; `stroke_kinds
+    // --scale local`).
+    use bevy_incision::cut::{replay, trajectory::Trajectory};
+    let path = format!(
+        "{}/tests/data/random400_7_entry_beside_a_short_boundary_edge.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let t = Trajectory::load(path).expect("a regression trajectory");
+    let params = CutParams {
+        scale: ThresholdScale::Local,
+        ..CutParams::default()
+    };
+    let mut c = DelaunayCutter::new(random(400, 7), params);
+    let mut reports = Vec::new();
+    let s = replay(&mut c, &t, true, |_, r| reports.push(r.clone()));
+    assert!(s.valid, "{s:?}");
+    assert!(
+        reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::EntryFixUp { .. }))),
+        "the dent was never fixed up"
+    );
+    assert!(
+        s.uncut_path_over_local_h.is_some_and(|d| d < 0.5),
+        "{:?}",
+        s.uncut_path_over_local_h
+    );
+    assert_eq!(c.incisions().len(), 1);
+}

@@ -61,7 +61,7 @@ pub(crate) fn annihilate(
     report: &mut StepReport,
     mesh: &mut SurfaceMesh,
     params: &CutParams,
-    h_mean: f64,
+    scale: &remesh::Scale,
     moving: (usize, VertexId),
     dir: DVec3,
     chart: &impl Chart,
@@ -79,7 +79,7 @@ pub(crate) fn annihilate(
             let pb = mesh.position(b);
             let d = pb - pa;
             (d.dot(ahead) >= MEETING * d.length()).then(|| {
-                let reach = 2.0 * params.eps_edge * remesh::scale_at(mesh, params, h_mean, b);
+                let reach = 2.0 * params.eps_edge * scale.at(mesh, b);
                 (b, pb, reach)
             })
         })
@@ -98,7 +98,7 @@ pub(crate) fn annihilate(
         !mesh.is_boundary_vertex(r)
             && (pr - pa).dot(dir) > 0.0
             && mesh.neighbours(r).any(|b| is_met(b, pr))
-            && remesh::too_close(mesh, params, h_mean, a, r)
+            && remesh::too_close(mesh, params, scale, a, r)
     });
     let inserted = near.is_none();
     let r = match near {
@@ -106,7 +106,7 @@ pub(crate) fn annihilate(
         // ... or a restricted edge its extrapolated movement crosses, where a
         // node is put (the split interpolates texture coordinates along it).
         None => {
-            let (l, y) = restricted_edge_ahead(mesh, params, h_mean, a, dir, chart, &is_met)?;
+            let (l, y) = restricted_edge_ahead(mesh, params, scale, a, dir, chart, &is_met)?;
             if mesh.can_split_edge(l.edge(), y).is_err() {
                 return None;
             }
@@ -178,7 +178,7 @@ pub(crate) fn annihilate(
 fn restricted_edge_ahead(
     mesh: &SurfaceMesh,
     params: &CutParams,
-    h_mean: f64,
+    scale: &remesh::Scale,
     a: VertexId,
     dir: DVec3,
     chart: &impl Chart,
@@ -190,7 +190,7 @@ fn restricted_edge_ahead(
     if d == DVec2::ZERO {
         return None;
     }
-    let reach = params.eps_edge * remesh::scale_at(mesh, params, h_mean, a);
+    let reach = params.eps_edge * scale.at(mesh, a);
     let ray_end = pa + d * reach;
     let mut best: Option<(f64, HalfEdgeId, DVec3)> = None;
     for h in mesh.outgoing(a) {

@@ -10,10 +10,13 @@ pub enum ThresholdScale {
     #[default]
     MeanEdgeLength,
     /// Scale-independent, for non-uniform meshes (the paper's §5.5 suggests
-    /// it): each `eps_*` is a fraction of the mean length of the edges at the
-    /// active node (or of the boundary edge entered or hit), and a node is
-    /// *too close* for node removal when an angle opposite its edge to the
-    /// active node is below [`CutParams::edge_angle_deg`].
+    /// it): every threshold (the `eps_*`, the split dilation, the flip
+    /// deviation limit, the smallest sub-move, `d_max`) is a fraction of the
+    /// local edge length h where it is measured: the mean edge length of the
+    /// starting mesh's triangle nearest to that point, so the scale does not
+    /// drift as the cut remeshes. A node is *too close* for node removal when
+    /// an angle opposite its edge to the active node is below
+    /// [`CutParams::edge_angle_deg`].
     Local,
 }
 

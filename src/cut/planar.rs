@@ -210,7 +210,8 @@ fn active_of(phase: &Phase) -> Option<VertexId> {
 pub struct DelaunayCutter {
     mesh: SurfaceMesh,
     params: CutParams,
-    h_mean: f64,
+    /// The length the thresholds are fractions of.
+    scale: remesh::Scale,
     scalpels: Vec<PlanarScalpel>,
     /// The scalpel being moved, while a call runs (in `scalpels`).
     cur: usize,
@@ -229,10 +230,12 @@ impl DelaunayCutter {
         let mut mesh = mesh;
         mesh.reserve(2048, 6144, 4096);
         let index = EntryIndex::new(&mut mesh, 0.1 * h_mean);
+        let reference =
+            std::sync::Arc::new(crate::mesh::reference::ReferenceSurface::new(&mesh, h_mean));
         let mut cutter = Self {
             mesh,
+            scale: remesh::Scale::new(&params, h_mean, &reference),
             params,
-            h_mean,
             scalpels: Vec::new(),
             cur: 0,
             incisions: Vec::new(),
@@ -250,7 +253,7 @@ impl DelaunayCutter {
 
     /// The mean edge length h̄ of the starting mesh.
     pub fn mean_edge_length(&self) -> f64 {
-        self.h_mean
+        self.scale.h_mean
     }
 
     /// Where the default scalpel's incision is in its cycle.
@@ -326,12 +329,12 @@ impl DelaunayCutter {
     // ----- thresholds ---------------------------------------------------------
 
     fn scale_at(&self, v: VertexId) -> f64 {
-        remesh::scale_at(&self.mesh, &self.params, self.h_mean, v)
+        self.scale.at(&self.mesh, v)
     }
 
     /// Whether node `n`, a neighbour of the active node `a`, is too close.
     fn too_close(&self, a: VertexId, n: VertexId) -> bool {
-        remesh::too_close(&self.mesh, &self.params, self.h_mean, a, n)
+        remesh::too_close(&self.mesh, &self.params, &self.scale, a, n)
     }
 
     // ----- the step ---------------------------------------------------------
@@ -394,7 +397,7 @@ impl DelaunayCutter {
         ];
         let x3 = x.extend(0.0);
         let Some(node) =
-            remesh::enter_boundary(report, &mut self.mesh, &self.params, self.h_mean, h, x3)
+            remesh::enter_boundary(report, &mut self.mesh, &self.params, &self.scale, h, x3)
         else {
             return false;
         };
@@ -428,7 +431,7 @@ impl DelaunayCutter {
             return false;
         }
         let x = p.extend(0.0);
-        let eps = self.params.eps_entry * self.h_mean;
+        let eps = self.params.eps_entry * self.scale.at_point(p.extend(0.0));
         let snap = remesh::interior_node_within(&self.mesh, self.mesh.face_vertices(f), x, eps);
         let Some((node, snapped)) =
             remesh::puncture_node(report, &mut self.mesh, f, x, w, snap, &others)
@@ -705,7 +708,7 @@ impl DelaunayCutter {
         else {
             return p;
         };
-        let eps = self.params.eps_entry * self.h_mean;
+        let eps = self.params.eps_entry * self.scale.at_point(cur.extend(0.0));
         if (cur - entry).length() >= eps || (p - entry).length() <= 2.0 * eps {
             return p;
         }
@@ -726,7 +729,7 @@ impl DelaunayCutter {
         if !self.index.contains(&mut self.mesh, p) {
             return false;
         }
-        let reach = remesh::SLIT_REACH * self.h_mean;
+        let reach = remesh::SLIT_REACH * self.scale.at_point(p.extend(0.0));
         let p3 = p.extend(0.0);
         !self
             .incisions
@@ -753,7 +756,7 @@ impl DelaunayCutter {
         if !self.params.guards || (p - x).length() == 0.0 {
             return false;
         }
-        let reach = remesh::SLIT_REACH * self.h_mean;
+        let reach = remesh::SLIT_REACH * self.scale.at_point(x.extend(0.0));
         let (x3, p3) = (x.extend(0.0), p.extend(0.0));
         let along = (p3 - x3).normalize();
         let cos_max = remesh::SLIT_ALONG_DEG.to_radians().cos();
@@ -1011,7 +1014,7 @@ impl DelaunayCutter {
             }
         }
         let normal = (c - pa).perp().normalize_or_zero();
-        let delta = self.params.split_dilation * self.h_mean;
+        let delta = self.params.split_dilation * self.scale_at(a);
         // A bend far off the cut edges may not fit (the split would invert a
         // triangle): then the node goes halfway back toward the cut edges,
         // up to three times, so the incision follows the path as far as it
@@ -1261,7 +1264,7 @@ impl DelaunayCutter {
             report,
             &mut self.mesh,
             &self.params,
-            self.h_mean,
+            &self.scale,
             (self.cur, a),
             dir.extend(0.0),
             &Plane,
@@ -1328,7 +1331,9 @@ impl DelaunayCutter {
         // starts inside the wound, and may cross the line of a cut edge just
         // before the exit as it leaves (it entered there, and dragged the
         // node it entered at out of the mesh, before this).
-        let clear = 2.0 * self.params.eps_exit * self.h_mean;
+        let clear = self.st().forbidden_at.map_or(0.0, |at| {
+            2.0 * self.params.eps_exit * self.scale.at_point(at.extend(0.0))
+        });
         let st = self.st_mut();
         if let Some(at) = st.forbidden_at
             && (p - at).length() > clear

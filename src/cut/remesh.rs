@@ -11,6 +11,7 @@ use super::report::{CutEvent, Refusal, StepReport};
 use super::restrictions;
 use super::{CutParams, ThresholdScale, segment_crossing};
 use crate::geom::{self, orient2d};
+use crate::mesh::reference::ReferenceSurface;
 use crate::mesh::{EdgeId, FaceId, HalfEdgeId, SurfaceMesh, VertexId};
 use glam::{DVec2, DVec3};
 
@@ -39,19 +40,46 @@ impl Chart for Plane {
 
 // ----- thresholds (§5.4) ------------------------------------------------------
 
-/// The length the thresholds at node `v` are fractions of: h̄, or with
-/// [`ThresholdScale::Local`] the mean length of the edges at `v`.
-pub(crate) fn scale_at(mesh: &SurfaceMesh, params: &CutParams, h_mean: f64, v: VertexId) -> f64 {
-    match params.scale {
-        ThresholdScale::MeanEdgeLength => h_mean,
-        ThresholdScale::Local => {
-            let (mut sum, mut n) = (0.0, 0);
-            for h in mesh.outgoing(v) {
-                sum += mesh.edge_length(h.edge());
-                n += 1;
-            }
-            if n == 0 { h_mean } else { sum / n as f64 }
+/// The length the thresholds are fractions of (§5.4): the starting mesh's
+/// mean edge length h̄, or with [`ThresholdScale::Local`] (the paper's
+/// §5.5: "only usable for meshes with a uniform resolution") the local h,
+/// the mean edge of the starting mesh's triangle nearest the point asked
+/// about (as [`crate::mesh::metrics::LocalScale`] measures it). Taken from
+/// the mesh before cutting, so that the cut's own short edges near the
+/// active node do not shrink the thresholds.
+#[derive(Clone, Debug)]
+pub(crate) struct Scale {
+    /// h̄ of the starting mesh.
+    pub(crate) h_mean: f64,
+    /// The starting mesh, with [`ThresholdScale::Local`].
+    local: Option<std::sync::Arc<ReferenceSurface>>,
+}
+
+impl Scale {
+    /// The scale `params` asks for, of a cutter whose starting mesh has mean
+    /// edge length `h_mean` and is `reference`.
+    pub(crate) fn new(
+        params: &CutParams,
+        h_mean: f64,
+        reference: &std::sync::Arc<ReferenceSurface>,
+    ) -> Self {
+        Self {
+            h_mean,
+            local: (params.scale == ThresholdScale::Local).then(|| reference.clone()),
         }
+    }
+
+    /// The length at point `p`.
+    pub(crate) fn at_point(&self, p: DVec3) -> f64 {
+        match &self.local {
+            None => self.h_mean,
+            Some(r) => r.local_h(p).unwrap_or(self.h_mean),
+        }
+    }
+
+    /// The length at node `v`.
+    pub(crate) fn at(&self, mesh: &SurfaceMesh, v: VertexId) -> f64 {
+        self.at_point(mesh.position(v))
     }
 }
 
@@ -61,13 +89,13 @@ pub(crate) fn scale_at(mesh: &SurfaceMesh, params: &CutParams, h_mean: f64, v: V
 pub(crate) fn too_close(
     mesh: &SurfaceMesh,
     params: &CutParams,
-    h_mean: f64,
+    scale: &Scale,
     a: VertexId,
     n: VertexId,
 ) -> bool {
     let d = (mesh.position(a) - mesh.position(n)).length();
     match params.scale {
-        ThresholdScale::MeanEdgeLength => d < params.eps_edge * h_mean,
+        ThresholdScale::MeanEdgeLength => d < params.eps_edge * scale.h_mean,
         ThresholdScale::Local => {
             let Some(h) = mesh.find_halfedge(a, n) else {
                 return false;
@@ -162,15 +190,12 @@ pub(crate) fn enter_boundary(
     report: &mut StepReport,
     mesh: &mut SurfaceMesh,
     params: &CutParams,
-    h_mean: f64,
+    scale: &Scale,
     h: HalfEdgeId,
     x: DVec3,
 ) -> Option<VertexId> {
     let (u, w) = (mesh.origin(h), mesh.target(h));
-    let scale = match params.scale {
-        ThresholdScale::MeanEdgeLength => h_mean,
-        ThresholdScale::Local => mesh.edge_length(h.edge()),
-    };
+    let scale = scale.at_point(x);
     let eps = params.eps_entry * scale;
     let (du, dw) = (
         (mesh.position(u) - x).length(),
@@ -199,23 +224,33 @@ pub(crate) fn enter_boundary(
 /// there ([`slide_boundary_node`]): the sine of the angle it turns by.
 const STRAIGHT_BOUNDARY_SIN: f64 = 0.02;
 
+/// How straight a planar boundary must be at a node for it to slide there:
+/// in line but for rounding. An entry point is where the scalpel's path
+/// crosses a boundary edge, computed in floating point: on the straight
+/// side `x = 0` of a `random:400` mesh one was at `x = -1.7e-18`, an exact
+/// test found the boundary bent there, and a dent that needed the slide
+/// to be fixed up stayed at the boundary for the rest of its stroke.
+const STRAIGHT_PLANAR_SIN: f64 = 1e-9;
+
 /// Whether the boundary from `a` through `b` to `c` goes straight on at `b`:
-/// exactly, in the plane (`planar`: in line, by `orient2d`); on a surface,
-/// turning by less than [`STRAIGHT_BOUNDARY_SIN`] (about a degree), so that
-/// a node slid along it barely moves the boundary.
+/// in the plane (`planar`), in line but for rounding
+/// ([`STRAIGHT_PLANAR_SIN`]); on a surface, turning by less than
+/// [`STRAIGHT_BOUNDARY_SIN`] (about a degree), so that a node slid along it
+/// barely moves the boundary.
 fn goes_straight(planar: bool, a: DVec3, b: DVec3, c: DVec3) -> bool {
-    if planar {
-        orient2d(a.truncate(), b.truncate(), c.truncate()) == 0.0
+    let (u, w) = (b - a, c - b);
+    let sin = if planar {
+        STRAIGHT_PLANAR_SIN
     } else {
-        let (u, w) = (b - a, c - b);
-        u.dot(w) > 0.0 && u.cross(w).length() <= STRAIGHT_BOUNDARY_SIN * u.length() * w.length()
-    }
+        STRAIGHT_BOUNDARY_SIN
+    };
+    u.dot(w) > 0.0 && u.cross(w).length() <= sin * u.length() * w.length()
 }
 
 /// Sliding a boundary node ([`CutParams::boundary_slide`], our addition):
 /// the end of boundary half-edge `h` nearest `x` (a point on it), when it is
 /// within `limit` of `x`, lies on a straight stretch of the boundary (in the
-/// plane exactly in line with its two boundary neighbours; on a surface
+/// plane in line with its two boundary neighbours but for rounding; on a surface
 /// within about a degree of it), is not on a texture
 /// seam and has no locked edge, is moved along the boundary to `x` if no
 /// triangle inverts or becomes degenerate. Its texture coordinate follows

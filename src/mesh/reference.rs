@@ -254,6 +254,18 @@ impl ReferenceSurface {
         }
     }
 
+    /// The local edge length at `p`: the mean length of the three edges of
+    /// the triangle nearest `p` (`None` without triangles). On a uniform
+    /// mesh it is about h̄; the scale-independent thresholds of the cutters
+    /// are fractions of it.
+    pub fn local_h(&self, p: DVec3) -> Option<f64> {
+        let c = self.closest(p);
+        (c.triangle != usize::MAX).then(|| {
+            let [a, b, c] = self.triangles[c.triangle];
+            ((a - b).length() + (b - c).length() + (c - a).length()) / 3.0
+        })
+    }
+
     /// Triangle `t` (its corners).
     pub fn triangle(&self, t: usize) -> [DVec3; 3] {
         self.triangles[t]
@@ -474,5 +486,31 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The cutters' local h is the figures' local h
+    /// ([`crate::mesh::metrics::LocalScale`]), and on a body twice as dense on
+    /// the head as round the neck it follows the triangles' size, where h̄
+    /// is one number for all.
+    #[test]
+    fn the_local_edge_length_is_the_nearest_triangle_s() {
+        let mesh = crate::mesh::generate::from_spec("body:24").unwrap();
+        let h = crate::mesh::metrics::mean_edge_length(&mesh);
+        let s = ReferenceSurface::new(&mesh, h);
+        let figures = crate::mesh::metrics::LocalScale::new(&mesh);
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for (k, v) in mesh.vertices().enumerate().filter(|(k, _)| k % 7 == 0) {
+            let p = mesh.position(v) + DVec3::new(0.01, -0.02, 0.015) * (k % 3 + 1) as f64 * h;
+            let l = s.local_h(p).unwrap();
+            assert!(
+                (l - figures.at(p)).abs() <= 1e-12 * l,
+                "at {p}: {l} and {}",
+                figures.at(p)
+            );
+            (lo, hi) = (lo.min(l), hi.max(l));
+        }
+        assert!(hi > 2.0 * lo, "local h from {lo} to {hi}, h̄ {h}");
+        let empty = ReferenceSurface::new(&SurfaceMesh::default(), 1.0);
+        assert_eq!(empty.local_h(DVec3::ZERO), None);
     }
 }

@@ -58,14 +58,16 @@ pub enum CutterChoice {
 pub struct CuttableSurface {
     /// The cutting method.
     pub cutter: CutterChoice,
-    /// `eps_edge`, as a fraction of the mean edge length h̄.
+    /// `eps_edge`, as a fraction of the length scale: the mean edge length
+    /// h̄, or the local one with `scale_independent`.
     pub eps_edge: f64,
-    /// `eps_entry`, as a fraction of h̄.
+    /// `eps_entry`, as a fraction of the length scale.
     pub eps_entry: f64,
-    /// `eps_exit`, as a fraction of h̄.
+    /// `eps_exit`, as a fraction of the length scale.
     pub eps_exit: f64,
-    /// Measure the thresholds against local edge lengths and use an angle
-    /// criterion for node removal (for non-uniform meshes; §5.5).
+    /// Measure every threshold against the local edge length where it is
+    /// used instead of the mean h̄, and use an angle criterion for node
+    /// removal (for meshes of varying size; §5.5; [`ThresholdScale::Local`]).
     pub scale_independent: bool,
     /// A visual opening of the cuts, as a fraction of h̄: in the rendered
     /// mesh, the vertices along an incision are drawn this far apart from

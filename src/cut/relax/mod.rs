@@ -82,7 +82,7 @@ pub(crate) trait Relaxing {
     /// The active nodes of every scalpel.
     fn relax_active(&self) -> Vec<VertexId>;
     /// The cutter's parameters and its mean edge length h̄.
-    fn relax_params(&self) -> (&crate::cut::CutParams, f64);
+    fn relax_params(&self) -> (&crate::cut::CutParams, &crate::cut::remesh::Scale);
     /// The cutter's Delaunay flips around `v` after it moved.
     fn relax_legalize(&mut self, report: &mut StepReport, v: VertexId);
 }
@@ -107,8 +107,8 @@ macro_rules! impl_relaxing {
                 self.active_nodes()
             }
 
-            fn relax_params(&self) -> (&$crate::cut::CutParams, f64) {
-                (&self.params, self.h_mean)
+            fn relax_params(&self) -> (&$crate::cut::CutParams, &$crate::cut::remesh::Scale) {
+                (&self.params, &self.scale)
             }
 
             fn relax_legalize(
@@ -136,7 +136,8 @@ pub(crate) fn relax_behind(
     before: &[VertexId],
     surface: Option<&dyn Surface>,
 ) {
-    let (params, h_mean) = cutter.relax_params();
+    let (params, scale) = cutter.relax_params();
+    let (h_mean, scale) = (scale.h_mean, scale.clone());
     let (params, rounds) = (*params, params.relaxation);
     if rounds == 0 {
         return;
@@ -150,7 +151,7 @@ pub(crate) fn relax_behind(
     let mut slid = 0;
     for copies in ready.splits {
         let (mesh, incisions, _) = cutter.relax_parts();
-        let scale = crate::cut::remesh::scale_at(mesh, &params, h_mean, copies[0]);
+        let scale = scale.at(mesh, copies[0]);
         if slide_split(mesh, incisions, copies, &active, (scale, gap), surface) {
             slid += 1;
             for v in copies {

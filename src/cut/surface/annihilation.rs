@@ -39,7 +39,7 @@ impl SurfaceCutter {
             report,
             &mut self.mesh,
             &self.params,
-            self.h_mean,
+            &self.scale,
             (self.cur, a),
             dir,
             &chart,

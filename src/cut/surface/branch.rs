@@ -61,7 +61,7 @@ impl SurfaceCutter {
             }
         }
         hits.sort_by(|p, q| p.t.total_cmp(&q.t));
-        let same = SAME_PLACE * self.h_mean;
+        let same = SAME_PLACE * self.scale_at(a);
         let mut places: Vec<StarHit> = Vec::with_capacity(hits.len());
         for hit in hits {
             if !places.iter().any(|p| (p.at - hit.at).length() < same) {
@@ -91,7 +91,7 @@ impl SurfaceCutter {
             _ => return false,
         };
         let pa = self.mesh.position(a);
-        let near = self.params.min_submove * self.h_mean;
+        let near = self.params.min_submove * self.scale_at(a);
         let active = self.active_nodes();
         // A puncture (a node just put in a struck edge, or by the tip) looks
         // one triangle further: the star of a node in a struck edge is thin,

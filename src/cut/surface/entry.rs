@@ -153,7 +153,7 @@ impl SurfaceCutter {
     /// exit of the scalpel being moved whose forbidden edges it still holds:
     /// where an incision cuts, or has just cut, the surface.
     fn near_an_incision(&self, p: DVec3, also: &[DVec3]) -> bool {
-        let r = ELSEWHERE * self.h_mean;
+        let r = ELSEWHERE * self.scale.at_point(p);
         let exits = self.scalpels[self.sc].exits.iter().map(|(at, _)| *at);
         let actives = self.active.iter().filter_map(|i| i.phase.active_node());
         exits
@@ -403,7 +403,12 @@ impl SurfaceCutter {
         nodes: impl IntoIterator<Item = VertexId>,
         x: DVec3,
     ) -> Option<VertexId> {
-        remesh::interior_node_within(&self.mesh, nodes, x, self.params.eps_entry * self.h_mean)
+        remesh::interior_node_within(
+            &self.mesh,
+            nodes,
+            x,
+            self.params.eps_entry * self.scale.at_point(x),
+        )
     }
 
     /// §5.3.2, the third case of Figure 5.12: the blade's middle strikes an
@@ -470,7 +475,7 @@ impl SurfaceCutter {
     /// Figure 5.6 on a surface: the first case of Figure 5.12.
     fn enter_boundary(&mut self, report: &mut StepReport, h: HalfEdgeId, x: DVec3) -> bool {
         let Some(node) =
-            remesh::enter_boundary(report, &mut self.mesh, &self.params, self.h_mean, h, x)
+            remesh::enter_boundary(report, &mut self.mesh, &self.params, &self.scale, h, x)
         else {
             return false;
         };
@@ -598,7 +603,8 @@ impl SurfaceCutter {
             let k = (0..3).min_by(|&i, &j| w[i].total_cmp(&w[j])).unwrap_or(0);
             let h = hs[(k + 1) % 3];
             let [p, q] = self.mesh.edge_vertices(h.edge());
-            if (p == a || q == a) && (y - self.mesh.position(a)).length() < small * self.h_mean {
+            if (p == a || q == a) && (y - self.mesh.position(a)).length() < small * self.scale_at(a)
+            {
                 // y is at `a` itself: too close to place a node yet.
                 return;
             }

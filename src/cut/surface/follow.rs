@@ -281,7 +281,7 @@ impl SurfaceCutter {
             let d = (at - pa).length();
             // Beyond the boundary (for the exit), or through the active node
             // itself, where rounding can make every triangle test miss.
-            if (near_boundary && d < 2.0 * self.h_mean) || d < 0.1 * self.h_mean {
+            if (near_boundary && d < 2.0 * self.scale_at(a)) || d < 0.1 * self.scale_at(a) {
                 return Some(Target { at, face: None });
             }
         }
@@ -323,7 +323,8 @@ impl SurfaceCutter {
         if !self.mesh.is_face_alive(f) || !self.mesh.vertex_faces(a).any(|g| g == f) {
             return false;
         }
-        if (target.at - self.mesh.position(a)).length() < self.params.min_submove * self.h_mean {
+        if (target.at - self.mesh.position(a)).length() < self.params.min_submove * self.scale_at(a)
+        {
             self.inc_mut().pinned = Some(a);
             return true;
         }
@@ -521,7 +522,7 @@ impl SurfaceCutter {
     ) -> Option<(DVec3, f64)> {
         let cur = self.mesh.position(a);
         let active = self.active_nodes();
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let rule = FlipRule::new(
             &self.scalpels[self.sc].forbidden,
             &self.reference,
@@ -596,7 +597,7 @@ impl SurfaceCutter {
         p: DVec3,
         chart: &TangentChart,
     ) {
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let active = self.active_nodes();
         let rule = FlipRule::new(
             &self.scalpels[self.sc].forbidden,

@@ -208,7 +208,8 @@ impl ScalpelState {
 pub struct SurfaceCutter {
     mesh: SurfaceMesh,
     params: CutParams,
-    h_mean: f64,
+    /// The length the thresholds are fractions of.
+    scale: crate::cut::remesh::Scale,
     /// Every incision made, in the order they started.
     incisions: Vec<IncisionRecord>,
     /// The incisions in progress.
@@ -240,10 +241,10 @@ impl SurfaceCutter {
         let index = EntryIndex::new(&mut mesh, 0.1 * h_mean);
         let reference = std::sync::Arc::new(ReferenceSurface::new(&mesh, h_mean));
         Self {
+            scale: crate::cut::remesh::Scale::new(&params, h_mean, &reference),
             reference,
             mesh,
             params,
-            h_mean,
             incisions: Vec::new(),
             active: Vec::new(),
             scalpels: Vec::new(),
@@ -261,7 +262,7 @@ impl SurfaceCutter {
 
     /// The mean edge length h̄ of the starting mesh.
     pub fn mean_edge_length(&self) -> f64 {
-        self.h_mean
+        self.scale.h_mean
     }
 
     /// Where the first incision in progress of the default scalpel is in its
@@ -403,9 +404,12 @@ impl SurfaceCutter {
         // An exit's forbidden edges go once the blade is 2 eps_exit from it at
         // both ends of a move (as in the plane: a move away from a predicted
         // exit starts inside the wound).
-        let clear = 2.0 * self.params.eps_exit * self.h_mean;
-        self.scalpels[self.sc]
-            .keep_exits(|at| blade.distance_to(at) <= clear || prev.distance_to(at) <= clear);
+        let scale = &self.scale;
+        let eps_exit = self.params.eps_exit;
+        self.scalpels[self.sc].keep_exits(|at| {
+            let clear = 2.0 * eps_exit * scale.at_point(at);
+            blade.distance_to(at) <= clear || prev.distance_to(at) <= clear
+        });
         report.dent = self
             .mine()
             .iter()
@@ -442,9 +446,11 @@ impl SurfaceCutter {
             let d_max = mine
                 .iter()
                 .filter_map(|&k| self.active[k].phase.active_node())
-                .map(|a| blade::d_max(&self.mesh, a, from))
-                .fold(f64::INFINITY, f64::min)
-                .max(self.params.min_submove * self.h_mean);
+                .map(|a| {
+                    blade::d_max(&self.mesh, a, from)
+                        .max(self.params.min_submove * self.scale_at(a))
+                })
+                .fold(f64::INFINITY, f64::min);
             let rest = (1.0 - s) * total;
             let min_step = 1.0 / self.params.max_submoves.max(1) as f64;
             let ds = if rest <= d_max {
@@ -587,7 +593,7 @@ impl SurfaceCutter {
     }
 
     fn scale_at(&self, v: VertexId) -> f64 {
-        super::remesh::scale_at(&self.mesh, &self.params, self.h_mean, v)
+        self.scale.at(&self.mesh, v)
     }
 
     fn uv_in(&self, f: crate::mesh::FaceId, w: [f64; 3]) -> DVec2 {

@@ -36,7 +36,7 @@ impl SurfaceCutter {
         let mid = back.lerp(m.position(a), 0.5);
         !self
             .reference
-            .within(mid, self.params.flip_deviation * self.h_mean)
+            .within(mid, self.params.flip_deviation * self.scale_at(a))
     }
 
     /// The remeshing after a sub-move of active node `a` by `dir`: flips,
@@ -133,7 +133,8 @@ impl SurfaceCutter {
     pub(super) fn on_reference(&self) -> OnReference {
         OnReference {
             reference: std::sync::Arc::clone(&self.reference),
-            limit: self.params.flip_deviation * self.h_mean,
+            deviation: self.params.flip_deviation,
+            scale: self.scale.clone(),
         }
     }
 
@@ -142,7 +143,7 @@ impl SurfaceCutter {
     /// nodes.
     pub(super) fn legalize_around(&mut self, report: &mut StepReport, a: VertexId) {
         let seeds = remesh::star_edges(&self.mesh, a);
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let active = self.active_nodes();
         let rule = FlipRule::new(
             &self.scalpels[self.sc].forbidden,
@@ -163,7 +164,7 @@ impl SurfaceCutter {
     /// other diagonal lies closer to it (our addition to §5.3.1, which keeps
     /// the dragged triangles on the surface). Returns the flips made.
     fn improve_shape_around(&mut self, a: VertexId, active: &[VertexId]) -> usize {
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let mut flips = 0;
         for _ in 0..2 {
             let candidates = remesh::star_edges(&self.mesh, a);
@@ -224,7 +225,7 @@ impl SurfaceCutter {
                 !tried.contains(&n)
                     && Some(n) != keep
                     && !self.mesh.is_boundary_vertex(n)
-                    && remesh::too_close(&self.mesh, &self.params, self.h_mean, a, n)
+                    && remesh::too_close(&self.mesh, &self.params, &self.scale, a, n)
                     && !restrictions::separates_from_other(&self.mesh, n, a, &active)
             });
             let Some(n) = candidate else { break };
@@ -254,7 +255,7 @@ impl SurfaceCutter {
                 }
                 continue;
             }
-            let limit = self.params.flip_deviation * self.h_mean;
+            let limit = self.params.flip_deviation * self.scale_at(a);
             let rule = FlipRule::new(
                 &self.scalpels[self.sc].forbidden,
                 &self.reference,
@@ -317,7 +318,7 @@ impl SurfaceCutter {
             && rec
                 .realized
                 .last()
-                .is_some_and(|&x| (x - split_at).length() <= 1e-9 + 1e-3 * self.h_mean);
+                .is_some_and(|&x| (x - split_at).length() <= 1e-9 + 1e-3 * self.scale.h_mean);
         if !is_last_split {
             return;
         }
@@ -384,7 +385,7 @@ impl SurfaceCutter {
         }
         let centre = sum / k;
         (self.mesh.position(n) - centre).dot(normal).abs()
-            <= 2.0 * self.params.flip_deviation * self.h_mean
+            <= 2.0 * self.params.flip_deviation * self.scale_at(n)
     }
 }
 
@@ -395,7 +396,10 @@ relax::impl_relaxing!(SurfaceCutter);
 /// keep), or no farther than they were.
 pub(super) struct OnReference {
     reference: std::sync::Arc<crate::mesh::reference::ReferenceSurface>,
-    limit: f64,
+    /// How far a moved node's triangles may stray, over the length scale
+    /// where it goes (`CutParams::flip_deviation`).
+    deviation: f64,
+    scale: crate::cut::remesh::Scale,
 }
 
 impl OnReference {
@@ -432,6 +436,7 @@ impl relax::Surface for OnReference {
     /// Whether every probe lies within the limit (found sooner than the
     /// stray: the surface's recent triangles usually answer).
     fn keeps_to(&self, mesh: &crate::mesh::SurfaceMesh, v: VertexId, p: DVec3) -> bool {
-        Self::probes(mesh, v, p).all(|q| self.reference.within(q, self.limit))
+        let limit = self.deviation * self.scale.at_point(p);
+        Self::probes(mesh, v, p).all(|q| self.reference.within(q, limit))
     }
 }

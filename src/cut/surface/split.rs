@@ -20,7 +20,7 @@ impl SurfaceCutter {
         let Some(ha) = self.mesh.find_halfedge(a, e) else {
             return;
         };
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let legal = is_delaunay(&self.mesh, ha.edge());
         if legal
             && match &self.inc().phase {
@@ -104,7 +104,7 @@ impl SurfaceCutter {
             uv: (m.vertex_uv(quad.c1) + m.vertex_uv(quad.c2)) * 0.5,
         };
         let stray = farthest_from_chord(path, back.at, m.position(a));
-        let limit = self.params.flip_deviation * self.h_mean;
+        let limit = self.params.flip_deviation * self.scale_at(a);
         let legal = geom::is_delaunay_edge_2d(pa, c, p1, p2)
             || self.params.split_angle_deg.is_some_and(|split_angle| {
                 // Our addition (issue 11): the triangles on the cut edges
@@ -198,7 +198,7 @@ impl SurfaceCutter {
             return false;
         }
         let normal = chart.dir3((c - pa).perp().normalize_or_zero());
-        let delta = self.params.split_dilation * self.h_mean;
+        let delta = self.params.split_dilation * self.scale_at(a);
         let dilated = [x.at + normal * delta, x.at - normal * delta];
         let Some([n1, n2]) = remesh::split_cut_edges(report, &mut self.mesh, &quad, dilated, x.at)
         else {
@@ -255,8 +255,8 @@ impl SurfaceCutter {
         let Some(t) = self.params.bend_tolerance else {
             return false;
         };
-        let limit = self.params.flip_deviation * self.h_mean;
-        stray <= t * self.h_mean
+        let limit = self.params.flip_deviation * self.scale.at_point(from);
+        stray <= t * self.scale.at_point(from)
             && [0.25, 0.5, 0.75]
                 .iter()
                 .all(|&s| self.reference.within(from.lerp(to, s), limit))
