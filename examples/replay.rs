@@ -12,7 +12,9 @@
 //! on a planar mesh, `{"kind": "segment", "strokes": [[[hx, hy, hz, tx, ty,
 //! tz], ...], ...]}` for a blade, head then tip, on any surface, cut by the
 //! surface cutter); `--eps-edge` the
-//! node-removal threshold as a fraction of h̄ (default 1/3); `--svg` writes a
+//! node-removal threshold as a fraction of h̄ (default 1/3); `--scale local`
+//! measures every threshold against the local edge length instead of h̄
+//! (`ThresholdScale::Local`, for meshes of varying size); `--svg` writes a
 //! picture of the cut mesh with the scalpel path dotted over it; `--events`
 //! prints each step's events (the `StepReport`) to stderr, one line a step,
 //! with the smallest and largest angle of the whole mesh after it.
@@ -29,21 +31,22 @@
 
 use bevy_incision::cut::trajectory::{ScalpelKind, Trajectory};
 use bevy_incision::cut::{
-    BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter, replay,
-    replay_blade,
+    BladeCutter, CutParams, Cutter, DelaunayCutter, SubdivisionCutter, SurfaceCutter,
+    ThresholdScale, replay, replay_blade,
 };
 use bevy_incision::mesh::io::load_or_generate_repaired;
 use bevy_incision::mesh::metrics;
 use bevy_incision::mesh::svg::{Overlay, SvgOptions, to_svg};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: replay --mesh MESH --trajectory FILE --cutter delaunay|subdivision [--eps-edge F] [--svg OUT] [--events]";
+const USAGE: &str = "usage: replay --mesh MESH --trajectory FILE --cutter delaunay|subdivision [--eps-edge F] [--scale mean|local] [--svg OUT] [--events]";
 
 struct Args {
     mesh: String,
     trajectory: String,
     cutter: String,
     eps_edge: f64,
+    scale: ThresholdScale,
     svg: Option<String>,
     events: bool,
 }
@@ -54,6 +57,7 @@ fn parse() -> Result<Args, String> {
     let mut cutter = None;
     let mut eps_edge = CutParams::default().eps_edge;
     let mut svg = None;
+    let mut scale = CutParams::default().scale;
     let mut events = false;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -72,6 +76,7 @@ fn parse() -> Result<Args, String> {
                         "--eps-edge {v}: expected a non-negative number (a fraction of h̄)"
                     ))?
             }
+            "--scale" => scale = scale_of(&value()?)?,
             "--svg" => svg = Some(value()?),
             "--events" => events = true,
             other => return Err(format!("unknown argument {other}")),
@@ -88,9 +93,21 @@ fn parse() -> Result<Args, String> {
         trajectory: trajectory.ok_or("--trajectory is required")?,
         cutter,
         eps_edge,
+        scale,
         svg,
         events,
     })
+}
+
+/// `--scale`: the length the thresholds are fractions of.
+fn scale_of(v: &str) -> Result<ThresholdScale, String> {
+    match v {
+        "mean" => Ok(ThresholdScale::MeanEdgeLength),
+        "local" => Ok(ThresholdScale::Local),
+        _ => Err(format!(
+            "--scale {v}: expected mean (h̄) or local (the local edge length)"
+        )),
+    }
 }
 
 fn main() -> ExitCode {
@@ -112,7 +129,10 @@ fn run() -> Result<(), String> {
     }
     let traj =
         Trajectory::load(&args.trajectory).map_err(|e| format!("{}: {e}", args.trajectory))?;
-    let params = CutParams::with_eps_edge(args.eps_edge);
+    let params = CutParams {
+        scale: args.scale,
+        ..CutParams::with_eps_edge(args.eps_edge)
+    };
     let (stats, cut) = if traj.kind == ScalpelKind::Segment {
         let mut cutter: Box<dyn BladeCutter> = match args.cutter.as_str() {
             "delaunay" => Box::new(SurfaceCutter::new(mesh, params)),

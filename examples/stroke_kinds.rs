@@ -3,7 +3,7 @@
 //! fold, Spot and the character-like `body:24`: one table per kind.
 //!
 //! ```sh
-//! cargo run --release --example stroke_kinds -- [--strokes K] [--seed S] [--kinds a,b] [--meshes a,b] [--dump DIR] [--assert]
+//! cargo run --release --example stroke_kinds -- [--strokes K] [--seed S] [--kinds a,b] [--meshes a,b] [--dump DIR] [--scale mean|local] [--assert]
 //! ```
 //!
 //! `--assert` fails (exit code 1) unless, on every kind and mesh run,
@@ -16,7 +16,9 @@
 //!
 //! `--dump DIR` writes every stroke's trajectory, in the mesh's coordinates,
 //! to `DIR/KIND_MESH_K.json` (for `replay --events`; the random mesh of
-//! stroke K is `random:400:SEED+K`).
+//! stroke K is `random:400:SEED+K`). `--scale local` runs the cutters with
+//! every threshold over the local edge length (`ThresholdScale::Local`)
+//! instead of h̄.
 //!
 //! Kinds (each stroke drawn from a seeded generator):
 //! - `smooth`: a wavy line across the mesh;
@@ -56,7 +58,8 @@
 
 use bevy_incision::cut::trajectory::{Sample as TrajectorySample, Step, Trajectory};
 use bevy_incision::cut::{
-    Blade, CutParams, DelaunayCutter, ReplayStats, ScalpelId, SurfaceCutter, replay, replay_blade,
+    Blade, CutParams, DelaunayCutter, ReplayStats, ScalpelId, SurfaceCutter, ThresholdScale,
+    replay, replay_blade,
 };
 use bevy_incision::mesh::generate::{SplitMix64, from_spec};
 use bevy_incision::mesh::{SurfaceMesh, io, metrics};
@@ -65,7 +68,11 @@ use std::f64::consts::TAU;
 use std::process::ExitCode;
 use std::time::Instant;
 
-const USAGE: &str = "usage: stroke_kinds [--strokes K] [--seed S] [--kinds smooth,shaky,back-and-forth,spiral,push,grazing,several] [--meshes grid,random,bell,fold,spot,body] [--dump DIR] [--assert]";
+const USAGE: &str = "usage: stroke_kinds [--strokes K] [--seed S] [--kinds smooth,shaky,back-and-forth,spiral,push,grazing,several] [--meshes grid,random,bell,fold,spot,body] [--dump DIR] [--scale mean|local] [--assert]";
+
+/// `--scale`: the length the cutters' thresholds are fractions of (h̄ by
+/// default).
+static SCALE: std::sync::OnceLock<ThresholdScale> = std::sync::OnceLock::new();
 
 const KINDS: [&str; 7] = [
     "smooth",
@@ -123,6 +130,14 @@ fn run() -> Result<bool, String> {
             "--kinds" => kinds = list(&v, &KINDS)?,
             "--meshes" => meshes = list(&v, &MESHES)?,
             "--dump" => dump = Some(v),
+            "--scale" => {
+                let scale = match v.as_str() {
+                    "mean" => ThresholdScale::MeanEdgeLength,
+                    "local" => ThresholdScale::Local,
+                    _ => return Err(format!("--scale {v}: expected mean or local")),
+                };
+                SCALE.set(scale).map_err(|_| "--scale given twice")?;
+            }
             _ => return Err(format!("unknown argument {a}")),
         }
     }
@@ -278,7 +293,10 @@ fn one_stroke(
     // h̄ in the stroke plane's units.
     let h_plane = h / place.scale;
     let scalpels = strokes_of(kind, rng, h_plane, !planar);
-    let params = CutParams::default();
+    let params = CutParams {
+        scale: SCALE.get().copied().unwrap_or_default(),
+        ..CutParams::default()
+    };
     if planar {
         let to_mesh = |p: DVec2| place.plane_point(p);
         let t = Trajectory::several_points(
