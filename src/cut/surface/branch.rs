@@ -12,6 +12,7 @@
 
 use super::{Blade, PathPoint, SurfaceCutter, SurfacePhase};
 use crate::cut::incision::IncisionRecord;
+use crate::cut::remesh;
 use crate::cut::report::{CutEvent, StepReport};
 use crate::geom::segment_triangle_intersection;
 use crate::mesh::{EdgeId, FaceId, VertexId};
@@ -91,12 +92,23 @@ impl SurfaceCutter {
             _ => return false,
         };
         let pa = self.mesh.position(a);
-        let near = self.params.min_submove * self.scale_at(a);
-        let active = self.active_nodes();
         // A puncture (a node just put in a struck edge, or by the tip) looks
         // one triangle further: the star of a node in a struck edge is thin,
         // and the blade moving on soon meets one side of the ridge beyond it.
         let puncture = matches!(self.inc().phase, SurfacePhase::Puncture { .. });
+        let h = self.scale_at(a);
+        let least = self.params.min_submove * h;
+        // With the guards (issue 28), no branch of an incision into a node
+        // nearer its tip `a` than a cut edge's floor: a blade that went in
+        // through a node on the body's ridge branched at once into nodes
+        // 0.05 h from it, 2.1°. (A puncture branches as the paper's does:
+        // Figure 5.18's three branches start 0.1 h apart.)
+        let near = if self.params.guards && !puncture {
+            least.max(remesh::CUT_EDGE_FLOOR * h)
+        } else {
+            least
+        };
+        let active = self.active_nodes();
         let places: Vec<StarHit> = self
             .star_hits(a, to, puncture)
             .into_iter()
@@ -122,7 +134,13 @@ impl SurfaceCutter {
             // A node struck by the blade's middle (or a puncture) that the
             // blade meets on both sides, too close yet for nodes there: it
             // waits until the blade is deeper and the places are apart.
-            return places.len() >= 2 && puncture;
+            // (With the guards, so does an incision whose places are apart
+            // but not yet by the floor.)
+            let apart = places
+                .iter()
+                .filter(|h| (h.at - pa).length() > least)
+                .count();
+            return places.len() >= 2 && (puncture || (self.params.guards && apart >= 2));
         }
         // A node at each place, none joined to another (§5.3.2: a triangle
         // has at most one active node).
