@@ -876,6 +876,47 @@ fn replay_recorded_on_body24(
 }
 
 #[test]
+fn a_shaky_blade_drawn_back_over_a_punctures_entry_edge_keeps_every_step_in_bounds() {
+    // Part of a shaky stroke of `stroke_kinds` over `body:24` (seed 7,
+    // stroke 1, samples 1080–1129; tests/data): the tip goes in, its
+    // puncture is fixed up with an entry edge of 0.15 h, and the hand goes
+    // back: the next move drew the tip along that locked edge to 0.1 h of
+    // the entry node, 4.5°. A locked edge now keeps the cut edges' floor,
+    // as a cut edge does.
+    let (s, reports) = replay_recorded_on_body24(
+        "body24_shaky_back_over_a_puncture_entry_edge.json",
+        CutParams::default(),
+    );
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(
+        reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::EntryFixUp { .. })))
+    );
+    assert!(s.uncut_path_over_local_h.is_some_and(|u| u <= 0.5), "{s:?}");
+}
+
+#[test]
+fn a_blade_going_back_and_forth_over_a_body_leaves_its_dents_in_bounds() {
+    // Part of a back-and-forth stroke over `body:24` (seed 7, stroke 2,
+    // samples 680–1019): the blade goes in and out of the skin again and
+    // again beside its own cuts. A puncture drawn out at once left its node
+    // where the tip had dragged it (1.7° here, 0.16° in the whole stroke);
+    // that node is now relaxed. (With that alone, a dent's active node was
+    // dragged back onto the two nodes it went in beside, 4.5°: a dent now
+    // keeps its edges along the boundary at the cut edges' floor.)
+    let (s, reports) =
+        replay_recorded_on_body24("body24_back_and_forth_dents.json", CutParams::default());
+    assert_eq!(s.step_breaches, 0, "{:?}", s.first_step_breach);
+    assert!(
+        reports
+            .iter()
+            .any(|r| r.has(|e| matches!(e, CutEvent::DentLeft { .. })))
+    );
+    assert!(s.incisions >= 5, "{s:?}");
+}
+
+#[test]
 fn a_blade_across_a_texture_seam_of_a_body_crosses_it_without_a_sliver() {
     // Stroke 3 (tests/data): a level blade up the back of the right leg,
     // across the leg's texture seam. A seam edge cannot be flipped, and the

@@ -627,14 +627,54 @@ pub(crate) const CUT_EDGE_FLOOR: f64 = 0.2;
 
 /// Ours (issue 28): whether moving the active node `a` (on the boundary:
 /// an incision's tip) to `to` keeps each boundary edge at it (its cut
-/// edges) at least `floor` long, or no shorter than it is. A scalpel that
-/// turns back at the last incision split drags the tip back onto the split
-/// node; no flip lengthens a cut edge, so every triangle on it goes thin
-/// (3.6° on `bell:22` with a cut edge of 0.07 h, under a shaky blade).
-pub(crate) fn keeps_cut_edges(mesh: &SurfaceMesh, a: VertexId, to: DVec3, floor: f64) -> bool {
+/// edges) and each locked one (a puncture's constrained entry edge) at
+/// least `floor` long, or no shorter than it is. A scalpel that turns back
+/// at the last incision split drags the tip back onto the split node; no
+/// flip lengthens a cut or locked edge, so every triangle on it goes thin
+/// (3.6° on `bell:22` with a cut edge of 0.07 h, under a shaky blade; 4.5°
+/// on `body:24` with an entry edge drawn back to 0.1 h just after its
+/// fix-up).
+/// With `locked_only`, the locked edges alone.
+pub(crate) fn keeps_cut_edges(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    to: DVec3,
+    floor: f64,
+    locked_only: bool,
+) -> bool {
     let from = mesh.position(a);
     mesh.outgoing(a)
-        .filter(|&h| mesh.is_boundary_edge(h.edge()))
+        .filter(|&h| mesh.is_locked(h.edge()) || (!locked_only && mesh.is_boundary_edge(h.edge())))
+        .all(|h| {
+            let c = mesh.position(mesh.target(h));
+            let d = (to - c).length();
+            d >= floor || d >= (from - c).length()
+        })
+}
+
+/// Ours (issue 28): the nearest a move may bring the active node to a
+/// boundary node it is joined to by an interior edge
+/// ([`keeps_off_boundary_nodes`]), in local edge lengths. Below `eps_exit`
+/// (h/6), so that a tip heading for a boundary node still comes near
+/// enough to exit there.
+pub(crate) const BOUNDARY_NODE_FLOOR: f64 = 0.1;
+
+/// Ours (issue 28): whether moving the active node `a` to `to` keeps it at
+/// least `floor` from each boundary node joined to it by an interior edge
+/// (a node on another incision's side, or on the mesh's boundary), or no
+/// nearer than it is. Node removal never takes a boundary node, so the
+/// short edge stays, and every triangle on it is a needle (3.9° on
+/// `body:24`, where a puncture's tip was dragged to 0.05 h of an old
+/// incision's node).
+pub(crate) fn keeps_off_boundary_nodes(
+    mesh: &SurfaceMesh,
+    a: VertexId,
+    to: DVec3,
+    floor: f64,
+) -> bool {
+    let from = mesh.position(a);
+    mesh.outgoing(a)
+        .filter(|&h| !mesh.is_boundary_edge(h.edge()) && mesh.is_boundary_vertex(mesh.target(h)))
         .all(|h| {
             let c = mesh.position(mesh.target(h));
             let d = (to - c).length();
@@ -833,7 +873,7 @@ pub(crate) fn opens_at_end(
 /// does, when its contact ends) keeps the triangles on it within 5°–170°,
 /// or no worse than they are (ours: a puncture held against an edge,
 /// opened, left a 178.8° cap on the bell).
-fn opens_well(mesh: &SurfaceMesh, e: VertexId, a: VertexId, x: DVec3) -> bool {
+pub(crate) fn opens_well(mesh: &SurfaceMesh, e: VertexId, a: VertexId, x: DVec3) -> bool {
     let Some(ea) = mesh.find_halfedge(e, a) else {
         return false;
     };
@@ -1232,13 +1272,37 @@ mod tests {
         // (2, 0) on the bottom side, its boundary edges to (1, 0) and (3, 0)
         // of length 1, stands for an incision's tip and its cut edges.
         let a = at(2.0, 0.0);
-        assert!(keeps_cut_edges(&g, a, DVec3::new(1.5, 0.2, 0.0), 0.2));
-        assert!(!keeps_cut_edges(&g, a, DVec3::new(1.1, 0.05, 0.0), 0.2));
+        assert!(keeps_cut_edges(
+            &g,
+            a,
+            DVec3::new(1.5, 0.2, 0.0),
+            0.2,
+            false
+        ));
+        assert!(!keeps_cut_edges(
+            &g,
+            a,
+            DVec3::new(1.1, 0.05, 0.0),
+            0.2,
+            false
+        ));
         // Below the floor already, a move that does not go nearer is allowed.
         let mut h = g.clone();
         h.set_position(a, DVec3::new(1.1, 0.05, 0.0));
-        assert!(keeps_cut_edges(&h, a, DVec3::new(1.12, 0.1, 0.0), 0.2));
-        assert!(!keeps_cut_edges(&h, a, DVec3::new(1.05, 0.05, 0.0), 0.2));
+        assert!(keeps_cut_edges(
+            &h,
+            a,
+            DVec3::new(1.12, 0.1, 0.0),
+            0.2,
+            false
+        ));
+        assert!(!keeps_cut_edges(
+            &h,
+            a,
+            DVec3::new(1.05, 0.05, 0.0),
+            0.2,
+            false
+        ));
     }
 
     #[test]

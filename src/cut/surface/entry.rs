@@ -532,10 +532,35 @@ impl SurfaceCutter {
         if !self.params.guards {
             return None;
         }
-        self.mesh
+        // The boundary edges of `f`, and those at its corners on the
+        // boundary: a tip 0.1 h from a node of an old incision's side, in a
+        // triangle with no boundary edge, left a 3.9° needle on `body:24`.
+        let mut edges: Vec<HalfEdgeId> = self
+            .mesh
             .face_halfedges(f)
             .into_iter()
-            .filter(|&h| self.mesh.face(h.twin()).is_none())
+            .map(|h| h.twin())
+            .collect();
+        for v in self.mesh.face_vertices(f) {
+            if self.mesh.is_boundary_vertex(v) {
+                edges.extend(
+                    self.mesh
+                        .outgoing(v)
+                        .filter(|h| self.mesh.face(*h).is_none()),
+                );
+                edges.extend(
+                    self.mesh
+                        .outgoing(v)
+                        .map(|h| h.twin())
+                        .filter(|h| self.mesh.face(*h).is_none()),
+                );
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        edges
+            .into_iter()
+            .filter(|&h| self.mesh.face(h).is_none())
             .filter_map(|h| {
                 let (p, q) = (
                     self.mesh.position(self.mesh.origin(h)),
@@ -543,7 +568,7 @@ impl SurfaceCutter {
                 );
                 let (d, t) = geom::point_segment_distance(x, p, q);
                 let eps = self.params.eps_entry * self.mesh.edge_length(h.edge());
-                (d < eps).then(|| (d, h.twin(), p.lerp(q, t)))
+                (d < eps).then(|| (d, h, p.lerp(q, t)))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, h, y)| (h, y))

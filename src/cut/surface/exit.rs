@@ -4,6 +4,7 @@
 
 use super::chart::TangentChart;
 use super::{SurfaceCutter, SurfacePhase};
+use crate::cut::relax;
 use crate::cut::remesh::{self, Chart};
 use crate::cut::report::{CutEvent, StepReport};
 use crate::mesh::VertexId;
@@ -49,6 +50,32 @@ impl SurfaceCutter {
         report.push(CutEvent::Finished);
     }
 
+    /// Ours (issue 28, with the guards and `relaxation`): the node a
+    /// puncture leaves where its blade was drawn out, inside the skin, is
+    /// relaxed as the nodes behind the scalpel are (up to three moves, each
+    /// followed by flips), instead of staying where the tip dragged it: a
+    /// blade that went in and straight back out on `body:24` left 0.16°.
+    fn settle_dent(&mut self, report: &mut StepReport, v: VertexId) {
+        if !self.params.guards || self.params.relaxation == 0 {
+            return;
+        }
+        let frozen = self.active_nodes();
+        let surface = self.on_reference();
+        let mut moved = 0;
+        for _ in 0..3 {
+            if !relax::is_free(&self.mesh, v, &frozen)
+                || !relax::relax_node(&mut self.mesh, v, Some(&surface))
+            {
+                break;
+            }
+            moved += 1;
+            self.legalize_around(report, v);
+        }
+        if moved > 0 {
+            report.push(CutEvent::Relaxed(moved));
+        }
+    }
+
     /// The incision being worked on ends where its active node is: a dent or
     /// a puncture not yet fixed up stays as it is, an incision ends at the
     /// active node.
@@ -87,6 +114,7 @@ impl SurfaceCutter {
                     }
                 }
                 remesh::free_entry_edge(&mut self.mesh, active, entry_node);
+                self.settle_dent(report, active);
                 report.push(CutEvent::DentLeft { node: active });
                 self.record().finished = true;
                 report.push(CutEvent::Finished);

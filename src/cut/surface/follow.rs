@@ -473,16 +473,35 @@ impl SurfaceCutter {
             }
             _ => None,
         };
+        // (In a puncture, once its entry edge is in: that edge is locked.
+        // In a dent, its edges along the boundary: the blade drawn back to
+        // the nodes it went in beside made 3.9° on `body:24`.)
         let cut_floor = (self.params.guards
-            && matches!(self.inc().phase, SurfacePhase::Incising { .. }))
+            && matches!(
+                self.inc().phase,
+                SurfacePhase::Incising { .. }
+                    | SurfacePhase::Dent { .. }
+                    | SurfacePhase::Puncture {
+                        entry_node: Some(_),
+                        ..
+                    }
+            ))
         .then(|| remesh::CUT_EDGE_FLOOR * self.scale_at(a));
-        // With the guards, a second try without the cut edges' floor when
-        // the first finds no move: the floor holds the tip where the blade
-        // wanders about it, but a tip cut on back from a node it snapped to
-        // comes forward past that node (on `bell:14` it stayed behind it).
-        let tries = if cut_floor.is_some() { 2 } else { 1 };
+        // With the guards, a second try with the floor on the locked edges
+        // alone (a puncture's entry edge) when the first finds no move: the
+        // floor holds the tip where the blade wanders about it, but a tip
+        // cut on back from a node it snapped to comes forward past that
+        // node (on `bell:14` it stayed behind it). A locked edge keeps its
+        // floor: nothing else lengthens it.
+        // (A dent keeps its floor: one that cannot deepen is fixed up below.)
+        let incising = matches!(self.inc().phase, SurfacePhase::Incising { .. });
+        let tries = if cut_floor.is_some() && incising {
+            2
+        } else {
+            1
+        };
         for attempt in 0..tries {
-            let floor = cut_floor.filter(|_| attempt == 0);
+            let floor = cut_floor.map(|f| (f, attempt == 1));
             if let Some((x, t)) = self.first_move(a, target.at, &chart, floor) {
                 self.mesh.set_position(a, x);
                 if let Some(uv) = new_uv
@@ -511,18 +530,21 @@ impl SurfaceCutter {
     /// `a` toward `to`, the whole way then halved twelve times, that keeps
     /// its triangles valid (in 3D and in `chart`), presses on no restricted
     /// edge and, with the guards, keeps the triangles at `a` in shape and
-    /// its cut edges at least `floor` long. Returns where, and the fraction
+    /// its cut and locked edges at least `floor` long (its locked ones
+    /// alone when `floor` says so) and `a` off the boundary nodes joined to
+    /// it ([`remesh::keeps_off_boundary_nodes`]). Returns where, and the fraction
     /// of the way.
     fn first_move(
         &self,
         a: VertexId,
         to: DVec3,
         chart: &TangentChart,
-        floor: Option<f64>,
+        floor: Option<(f64, bool)>,
     ) -> Option<(DVec3, f64)> {
         let cur = self.mesh.position(a);
         let active = self.active_nodes();
         let limit = self.params.flip_deviation * self.scale_at(a);
+        let node_floor = remesh::BOUNDARY_NODE_FLOOR * self.scale_at(a);
         let rule = FlipRule::new(
             &self.scalpels[self.sc].forbidden,
             &self.reference,
@@ -538,7 +560,10 @@ impl SurfaceCutter {
                     || remesh::move_keeps_shape_with(&self.mesh, a, x, |m, e| {
                         rule.allows(m, e) && remesh::flips_after_move(m, a, x, e)
                     }))
-                && floor.is_none_or(|f| remesh::keeps_cut_edges(&self.mesh, a, x, f))
+                && floor
+                    .is_none_or(|(f, locked)| remesh::keeps_cut_edges(&self.mesh, a, x, f, locked))
+                && (!self.params.guards
+                    || remesh::keeps_off_boundary_nodes(&self.mesh, a, x, node_floor))
             {
                 return Some((x, t));
             }

@@ -62,9 +62,28 @@ impl SurfaceCutter {
                     .map(|(_, x)| (path.len().saturating_sub(2), x))
             })
         };
-        let Some((seg, x)) = crossing else {
+        let Some((seg, mut x)) = crossing else {
             return;
         };
+        if self.params.guards {
+            // Ours (issue 28): the node goes where the two halves keep
+            // their triangles' shape, the path's point or one nearer the
+            // constrained edge; with none, the split waits for the next
+            // step (on `body:24` a shaky blade's split left 4.9°).
+            let (pe, pa) = (self.mesh.position(e), self.mesh.position(a));
+            let d = pa - pe;
+            let t =
+                ((x.at - pe).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            let on_edge = pe + d * t;
+            let Some(y) = (0..4)
+                .map(|k| on_edge + (x.at - on_edge) * 0.5f64.powi(k))
+                .chain([on_edge])
+                .find(|&y| remesh::opens_well(&self.mesh, e, a, y))
+            else {
+                return;
+            };
+            x.at = y;
+        }
         let rest: Vec<PathPoint> = std::iter::once(x)
             .chain(path.get(seg + 1..).unwrap_or(&[]).iter().copied())
             .collect();
