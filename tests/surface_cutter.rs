@@ -917,6 +917,37 @@ fn a_blade_going_back_and_forth_over_a_body_leaves_its_dents_in_bounds() {
 }
 
 #[test]
+fn a_shaky_blade_held_at_a_seam_does_not_split_it_again_beside_its_last_split() {
+    // Part of a shaky stroke over `body:24` (seed 7, stroke 6, samples
+    // 1085-1261): the tip, held by the step-size control in front of a
+    // texture seam, split the seam edge 16 times, each new node beside the
+    // last (down to 0.05° in the whole stroke). A seam split now leaves both
+    // parts of the edge a cut edge's floor long, else the tip snaps to the
+    // seam node.
+    let (s, reports) =
+        replay_recorded_on_body24("body24_shaky_held_at_a_seam.json", CutParams::default());
+    let h = metrics::mean_edge_length(&generate::body(24));
+    let splits: Vec<DVec3> = reports
+        .iter()
+        .flat_map(|r| r.events.iter())
+        .filter_map(|e| match e {
+            CutEvent::SeamSplit { at, .. } => Some(*at),
+            _ => None,
+        })
+        .collect();
+    for (i, p) in splits.iter().enumerate() {
+        for q in &splits[..i] {
+            assert!(
+                (*p - *q).length() >= 0.1 * h,
+                "seam splits {p} and {q} {} h apart",
+                (*p - *q).length() / h
+            );
+        }
+    }
+    assert!(s.incisions >= 1, "{s:?}");
+}
+
+#[test]
 fn a_blade_across_a_texture_seam_of_a_body_crosses_it_without_a_sliver() {
     // Stroke 3 (tests/data): a level blade up the back of the right leg,
     // across the leg's texture seam. A seam edge cannot be flipped, and the

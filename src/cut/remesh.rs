@@ -696,12 +696,15 @@ const SEAM_SPLIT_MARGIN: f64 = 0.15;
 /// 0.05°. Returns the edge and the point on it nearest the move, where a
 /// split lets the incision cross the seam through the new node (the active
 /// node then snaps to it); `None` when there is no such seam, or the point
-/// is within [`SEAM_SPLIT_MARGIN`] of an end of the edge (a seam node, which
-/// the active node snaps to).
+/// is within [`SEAM_SPLIT_MARGIN`] of an end of the edge, or within
+/// `min_part` (a length) of it (a seam node, which the active node snaps
+/// to): a tip held at a seam split it again and again beside its last
+/// split node, each new node nearer (down to 0.05° on `body:24`).
 pub(crate) fn seam_crossing_ahead(
     mesh: &SurfaceMesh,
     a: VertexId,
     to: DVec3,
+    min_part: f64,
 ) -> Option<(EdgeId, DVec3)> {
     if !mesh.has_uvs() {
         return None;
@@ -725,7 +728,10 @@ pub(crate) fn seam_crossing_ahead(
             return None;
         }
         let c = geom::closest_points_segments(from, to, pb, pc);
-        if !(SEAM_SPLIT_MARGIN..=1.0 - SEAM_SPLIT_MARGIN).contains(&c.t) {
+        let length = (pc - pb).length();
+        if !(SEAM_SPLIT_MARGIN..=1.0 - SEAM_SPLIT_MARGIN).contains(&c.t)
+            || c.t.min(1.0 - c.t) * length < min_part
+        {
             return None;
         }
         mesh.can_split_edge(e, c.on_second)

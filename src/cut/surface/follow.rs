@@ -448,7 +448,12 @@ impl SurfaceCutter {
             return;
         }
         if self.params.guards
-            && let Some((e, x)) = remesh::seam_crossing_ahead(&self.mesh, a, target.at)
+            && let Some((e, x)) = remesh::seam_crossing_ahead(
+                &self.mesh,
+                a,
+                target.at,
+                remesh::CUT_EDGE_FLOOR * self.scale_at(a),
+            )
         {
             let node = self.mesh.split_edge(e, x);
             report.push(CutEvent::SeamSplit { node, at: x });
