@@ -14,6 +14,10 @@
 //! strokes over the grid come nearest: seeds 11–13 pass, 14 has one step
 //! past the bound).
 //!
+//! After the tables of the kinds, one more sums each kind over every mesh
+//! (the README's summary; the random meshes, whose own triangles go down
+//! to 0.2°, are left out of its angle columns).
+//!
 //! `--dump DIR` writes every stroke's trajectory, in the mesh's coordinates,
 //! to `DIR/KIND_MESH_K.json` (for `replay --events`; the random mesh of
 //! stroke K is `random:400:SEED+K`). `--scale local` runs the cutters with
@@ -146,12 +150,17 @@ fn run() -> Result<bool, String> {
     }
     let mut ok = true;
     let mut summary = Vec::new();
+    // One row per kind over every mesh run (the README's summary): the
+    // random meshes' own triangles go down to 0.2°, so they are left out of
+    // the angle columns.
+    let mut totals: Vec<String> = Vec::new();
     for kind in &kinds {
         println!("\n### `{kind}`\n");
         println!(
             "| mesh | strokes cut | 20°/130° away from ends | smallest angle | Hausdorff / local h | within h/2 (uncut) | steps past 5°–170° (strokes) | worst step |"
         );
         println!("|---|---|---|---|---|---|---|---|");
+        let mut all = Totals::default();
         for mesh in &meshes {
             let mut rng = SplitMix64(seed ^ hash(kind) ^ hash(mesh).rotate_left(17));
             let mut rows: Vec<(ReplayStats, f64)> = Vec::new();
@@ -205,6 +214,7 @@ fn run() -> Result<bool, String> {
             }
             let breaching = rows.iter().filter(|(s, _)| s.step_breaches > 0).count();
             let worst = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+            all.add(mesh, &rows, breaches, breaching, worst);
             let own = metrics::smallest_angle_deg(&mesh_of(mesh, seed)?);
             let smallest_text = if cut.is_empty() {
                 "–".to_string()
@@ -239,6 +249,15 @@ fn run() -> Result<bool, String> {
                 uncut.min(1e9)
             ));
         }
+        totals.push(all.row(kind));
+    }
+    println!("\n### All meshes\n");
+    println!(
+        "| kind | strokes cut | 20°/130° away from ends (but random) | smallest angle (but random) | within h/2 | steps past 5°–170° (strokes) | worst step |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for row in totals {
+        println!("{row}");
     }
     println!();
     for s in summary {
@@ -618,5 +637,76 @@ fn strokes_of(kind: &str, rng: &mut SplitMix64, h: f64, blade: bool) -> Vec<Vec<
                 })
                 .collect()
         }
+    }
+}
+
+/// The strokes of one kind over every mesh.
+#[derive(Default)]
+struct Totals {
+    strokes: usize,
+    cut: usize,
+    /// Cut strokes on meshes other than the random ones, and how many of
+    /// them keep 20° and 130° away from the ends.
+    judged: usize,
+    kept: usize,
+    smallest: Option<f64>,
+    within: usize,
+    breaches: usize,
+    breaching: usize,
+    worst_us: f64,
+}
+
+impl Totals {
+    fn add(
+        &mut self,
+        mesh: &str,
+        rows: &[(ReplayStats, f64)],
+        breaches: usize,
+        breaching: usize,
+        worst: f64,
+    ) {
+        self.strokes += rows.len();
+        for (s, _) in rows.iter().filter(|(s, _)| s.cut_angles_deg.is_some()) {
+            self.cut += 1;
+            if s.uncut_path_over_local_h.is_none_or(|u| u <= 0.5) {
+                self.within += 1;
+            }
+            if mesh != "random" {
+                self.judged += 1;
+                if s.cut_angles_away_deg
+                    .is_none_or(|(lo, hi)| lo >= 20.0 && hi <= 130.0)
+                {
+                    self.kept += 1;
+                }
+                let lo = s.cut_angles_deg.map_or(f64::INFINITY, |a| a.0);
+                self.smallest = Some(self.smallest.map_or(lo, |m: f64| m.min(lo)));
+            }
+        }
+        self.breaches += breaches;
+        self.breaching += breaching;
+        self.worst_us = self.worst_us.max(worst);
+    }
+
+    fn row(&self, kind: &str) -> String {
+        let pct = |n: usize, of: usize| {
+            if of == 0 {
+                "–".to_string()
+            } else {
+                format!("{:.0}%", 100.0 * n as f64 / of as f64)
+            }
+        };
+        let smallest = self
+            .smallest
+            .map_or("–".to_string(), |m| format!("{m:.2}°"));
+        format!(
+            "| {kind} | {}/{} | {} | {smallest} | {} | {} ({}) | {:.0} µs |",
+            self.cut,
+            self.strokes,
+            pct(self.kept, self.judged),
+            pct(self.within, self.cut),
+            self.breaches,
+            self.breaching,
+            self.worst_us
+        )
     }
 }
