@@ -20,6 +20,7 @@ pub mod score;
 mod subdivision;
 mod surface;
 pub mod trajectory;
+pub mod walls;
 
 pub use incision::{IncisionId, IncisionRecord, ScalpelId};
 pub use params::{CutParams, ThresholdScale};
@@ -74,6 +75,11 @@ pub trait Cutter {
         let _ = scalpel;
         self.lift()
     }
+    /// The surface before cutting, if the cutter keeps it (the local edge
+    /// length for [`walls`]).
+    fn reference(&self) -> Option<&crate::mesh::reference::ReferenceSurface> {
+        None
+    }
 }
 
 /// A cutter driven by a line scalpel ([`Blade`], §5.3) on any surface: the
@@ -123,6 +129,11 @@ pub trait BladeCutter {
     /// the mesh kept in step elsewhere (the plugin's rendered mesh): the
     /// first call starts the record and returns nothing.
     fn take_mirror_changes(&mut self) -> Vec<FaceId>;
+    /// The surface before cutting, if the cutter keeps it (the local edge
+    /// length and the body's thickness for [`walls`]).
+    fn reference(&self) -> Option<&crate::mesh::reference::ReferenceSurface> {
+        None
+    }
 }
 
 impl BladeCutter for SurfaceCutter {
@@ -158,6 +169,9 @@ impl BladeCutter for SurfaceCutter {
     }
     fn take_mirror_changes(&mut self) -> Vec<FaceId> {
         SurfaceCutter::take_mirror_changes(self)
+    }
+    fn reference(&self) -> Option<&crate::mesh::reference::ReferenceSurface> {
+        Some(SurfaceCutter::reference(self))
     }
 }
 

@@ -340,6 +340,12 @@ pub(crate) fn fix_up_dent(
     };
     match nodes {
         Some(nodes) => {
+            // The dent's two boundary edges, from the new nodes to the
+            // active node, are the incision's first sides.
+            let bo = mesh.vertex_halfedge(a);
+            let bi = mesh.prev(bo);
+            mesh.set_cut(bi.edge(), true);
+            mesh.set_cut(bo.edge(), true);
             report.push(CutEvent::EntryFixUp { nodes });
             Some(nodes)
         }

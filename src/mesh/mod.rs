@@ -12,7 +12,9 @@
 //!   half-edge, and the *corner attributes* of their origin in that face;
 //! - **faces**: one half-edge of their three;
 //! - **edges** (half-edge pairs): a *locked* flag for constrained edges that
-//!   Delaunay repair must never flip.
+//!   Delaunay repair must never flip, and a *cut* flag for the two boundary
+//!   edges a dissection makes of one interior edge (the sides of an
+//!   incision, as opposed to the surface's own boundary).
 //!
 //! # Attributes
 //!
@@ -107,6 +109,9 @@ struct Face {
 struct EdgeFlags {
     alive: bool,
     locked: bool,
+    /// A side of an incision: one of the two boundary edges a dissection
+    /// made (or a part of one).
+    cut: bool,
 }
 
 /// An oriented manifold triangle mesh with boundary; see the [module
@@ -124,6 +129,9 @@ pub struct SurfaceMesh {
     live_edges: usize,
     live_faces: usize,
     has_uvs: bool,
+    /// Every edge that was made a cut edge, in order (an edge slot may be
+    /// listed more than once, or after it died: readers check the flag).
+    cut_list: Blocks<EdgeId>,
     /// For each [`FaceLog`] that is on, the faces made, changed or freed
     /// since its last [`SurfaceMesh::take_changed_faces`].
     changed: [Option<Vec<FaceId>>; 2],
@@ -460,6 +468,39 @@ impl SurfaceMesh {
         self.edges[e.index()].locked
     }
 
+    /// Whether edge `e` is a side of an incision: one of the two boundary
+    /// edges that [`SurfaceMesh::dissect_path`] made of an interior edge, or
+    /// a part of one (the surface's own boundary is not cut).
+    pub fn is_cut_edge(&self, e: EdgeId) -> bool {
+        self.edges[e.index()].cut
+    }
+
+    /// Whether vertex `v` lies on a side of an incision (an end of a cut
+    /// edge).
+    pub fn is_cut_vertex(&self, v: VertexId) -> bool {
+        self.is_boundary_vertex(v) && self.outgoing(v).any(|h| self.is_cut_edge(h.edge()))
+    }
+
+    /// Every live cut edge, each once, in the order they were cut: the sides
+    /// of every incision. Costs the number of edges ever cut, not the size of
+    /// the mesh.
+    pub fn cut_edges(&self) -> Vec<EdgeId> {
+        let mut seen = std::collections::HashSet::with_capacity(self.cut_list.len());
+        self.cut_list
+            .iter()
+            .copied()
+            .filter(|&e| self.is_edge_alive(e) && self.is_cut_edge(e) && seen.insert(e))
+            .collect()
+    }
+
+    /// Makes `e` a cut edge (or not).
+    pub(crate) fn set_cut(&mut self, e: EdgeId, cut: bool) {
+        if cut && !self.edges[e.index()].cut {
+            self.cut_list.push(e);
+        }
+        self.edges[e.index()].cut = cut;
+    }
+
     /// Whether edge `e` is a texture seam: a corner at one of its ends has
     /// different texture coordinates in its two faces.
     pub fn is_seam_edge(&self, e: EdgeId) -> bool {
@@ -715,6 +756,12 @@ impl SurfaceMesh {
         self.free_vertices.clear();
         self.free_edges.clear();
         self.free_faces.clear();
+        self.cut_list = Blocks::default();
+        for i in 0..self.edges.len() {
+            if self.edges[i].cut {
+                self.cut_list.push(EdgeId::from_index(i));
+            }
+        }
         for log in self.changed.iter_mut().flatten() {
             log.clear();
         }
@@ -764,6 +811,7 @@ impl SurfaceMesh {
         self.edges[e.index()] = EdgeFlags {
             alive: true,
             locked: false,
+            cut: false,
         };
         for h in e.halfedges() {
             let x = &mut self.halfedges[h.index()];

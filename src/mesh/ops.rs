@@ -264,6 +264,7 @@ impl SurfaceMesh {
             0.5
         };
         let locked = self.is_locked(e);
+        let cut = self.is_cut_edge(e);
         let (h_next, h_prev, f1) = (self.next(h), self.prev(h), self.face(h));
         let (t_next, t_prev, f2) = (self.next(t), self.prev(t), self.face(t));
         // Corner values before anything moves.
@@ -275,6 +276,7 @@ impl SurfaceMesh {
         let m = self.alloc_vertex(p);
         let ge = self.alloc_edge();
         self.edges[ge.index()].locked = locked;
+        self.set_cut(ge, cut);
         let [g, gt] = ge.halfedges(); // g: m→b, gt: b→m
         self.set_origin(g, m);
         self.set_origin(gt, b);
@@ -504,6 +506,10 @@ impl SurfaceMesh {
             let x = self.origin(h2);
             let outer = h2.twin();
             self.replace_halfedge(outer, h1);
+            // h1's edge takes h2's place: on a cut side it is a cut edge.
+            if self.is_cut_edge(h2.edge()) {
+                self.set_cut(h1.edge(), true);
+            }
             if self.face(h1).is_some() {
                 self.set_corner_uv(h1, uv_v);
             }
@@ -525,6 +531,9 @@ impl SurfaceMesh {
             let y = self.origin(t2);
             let outer = t1.twin();
             self.replace_halfedge(outer, t2);
+            if self.is_cut_edge(t1.edge()) {
+                self.set_cut(t2.edge(), true);
+            }
             self.free_edge(t1.edge());
             self.free_face(f2);
             anchors.push((y, t2));
@@ -672,6 +681,8 @@ impl SurfaceMesh {
             self.set_face(t, None);
             self.set_face(nt, None);
             self.edges[e.index()].locked = false;
+            self.set_cut(e, true);
+            self.set_cut(ne, true);
             // At a, spoke h (face after it) is preceded by t's old face, so it
             // becomes [nt (gap), h]; at b, spoke t becomes [t (gap), n].
             for (v, at, with) in [(a, h, [nt, h]), (b, t, [t, n])] {

@@ -266,6 +266,25 @@ impl ReferenceSurface {
         })
     }
 
+    /// How far from `from` the segment `from`–`to` first crosses the
+    /// surface, past `skip` (`None` if it does not): how thick the body is
+    /// along a ray into it from a point on its skin (the skin around that
+    /// point lies within `skip`).
+    pub fn first_crossing(&self, from: DVec3, to: DVec3, skip: f64) -> Option<f64> {
+        let length = (to - from).length();
+        let mut first: Option<f64> = None;
+        self.bvh.query(Aabb::around(&[from, to]), |i| {
+            let [a, b, c] = self.triangles[i as usize];
+            if let Some(hit) = geom::segment_triangle_intersection(from, to, a, b, c) {
+                let d = hit.t * length;
+                if d > skip && first.is_none_or(|f| d < f) {
+                    first = Some(d);
+                }
+            }
+        });
+        first
+    }
+
     /// Triangle `t` (its corners).
     pub fn triangle(&self, t: usize) -> [DVec3; 3] {
         self.triangles[t]

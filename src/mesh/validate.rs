@@ -64,6 +64,9 @@ pub enum ValidationError {
     /// An edge starts and ends at the same vertex.
     #[error("{0:?} is a loop")]
     LoopEdge(EdgeId),
+    /// A cut edge (a side of an incision) is not on the boundary.
+    #[error("{0:?} is marked as a side of an incision but is not a boundary edge")]
+    InteriorCutEdge(EdgeId),
     /// Two faces have the same three corners.
     #[error("faces {0:?} and {1:?} have the same corners")]
     DuplicateFace(FaceId, FaceId),
@@ -303,6 +306,9 @@ impl SurfaceMesh {
             let [h, t] = e.halfedges();
             if self.face(h).is_none() && self.face(t).is_none() {
                 return Err(ValidationError::Cycle(h, "edge has no face on either side"));
+            }
+            if self.is_cut_edge(e) && !self.is_boundary_edge(e) {
+                return Err(ValidationError::InteriorCutEdge(e));
             }
         }
         Ok(())

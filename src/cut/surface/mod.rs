@@ -310,6 +310,12 @@ impl SurfaceCutter {
         &self.mesh
     }
 
+    /// The surface before cutting (what the cut is kept close to, and where
+    /// the local edge length is measured).
+    pub fn reference(&self) -> &ReferenceSurface {
+        &self.reference
+    }
+
     /// See [`super::BladeCutter::take_mirror_changes`].
     pub fn take_mirror_changes(&mut self) -> Vec<crate::mesh::FaceId> {
         super::mirror_changes(&mut self.mesh)
