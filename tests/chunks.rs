@@ -134,7 +134,15 @@ fn a_surface_in_chunks_shows_frame_by_frame_what_one_mesh_shows_and_each_frame_r
                 .translation = blade_at(k);
             app.update();
         }
-        let modified = std::mem::take(&mut tiled.world_mut().resource_mut::<Modified>().0);
+        let mut modified = std::mem::take(&mut tiled.world_mut().resource_mut::<Modified>().0);
+        // The wound walls' own mesh is written too, whole, at each cut.
+        let walls: Vec<_> = tiled
+            .world_mut()
+            .query_filtered::<&Mesh3d, With<WoundWall>>()
+            .iter(tiled.world())
+            .map(|m| m.0.id())
+            .collect();
+        modified.retain(|id| !walls.contains(id));
         if !modified.is_empty() {
             cutting_frames += 1;
             rewritten += modified.len();

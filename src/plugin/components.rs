@@ -70,11 +70,24 @@ pub struct CuttableSurface {
     /// removal (for meshes of varying size; §5.5; [`ThresholdScale::Local`]).
     pub scale_independent: bool,
     /// A visual opening of the cuts, as a fraction of h̄: in the rendered
-    /// mesh, the vertices along an incision are drawn this far apart from
-    /// its line, toward their own side, so the cut shows as a gap. The
-    /// kernel mesh is unchanged (and the surface's own boundary stays put).
-    /// 0 by default.
+    /// mesh, each side of an incision is drawn this far into its own side
+    /// (at most 0.3 of its shortest edge; a tip stays), so the cut shows as
+    /// a gap, and with [`CuttableSurface::walls`] its walls show in the gap.
+    /// The kernel mesh is unchanged (and the surface's own boundary stays
+    /// put). 0 by default.
     pub opening: f64,
+    /// Wound walls (§5.5, [`crate::cut::walls`]): each incision's two sides
+    /// are joined under the skin, so that the cut surface with its walls is
+    /// closed wherever the skin was. Drawn on a child entity
+    /// ([`WoundWall`](super::WoundWall)) with the surface's look or that of
+    /// a [`WoundLook`](super::WoundLook); given merged with the surface by
+    /// [`SurfaceCutState::closed_mesh`]. On by default.
+    pub walls: bool,
+    /// How deep the walls reach, as a fraction of the local edge length
+    /// (kept between about 0.7 and 1.5 times the cut edges there, and
+    /// within the body's thickness). 0.5 by default; a depth that is NaN,
+    /// not positive, under 0.2 or over 20 is replaced with a warning.
+    pub wound_depth: f64,
     /// The rest of [`CutParams`], each as documented there: the angle of
     /// the scale-independent node removal (degrees).
     pub edge_angle_deg: f64,
@@ -127,6 +140,8 @@ impl CuttableSurface {
             eps_exit: params.eps_exit,
             scale_independent: params.scale == ThresholdScale::Local,
             opening: 0.0,
+            walls: true,
+            wound_depth: crate::cut::walls::DEFAULT_DEPTH,
             edge_angle_deg: params.edge_angle_deg,
             split_dilation: params.split_dilation,
             max_submoves: params.max_submoves,
@@ -272,7 +287,8 @@ pub struct SurfaceCutState {
     /// The visual opening (an absolute distance) and the vertices of the
     /// surface's own boundary, which it leaves alone.
     pub(crate) opening: f64,
-    pub(crate) rim: std::collections::HashSet<crate::mesh::VertexId>,
+    /// The wound walls, and where they are drawn.
+    pub(crate) walls: super::walls::WallsState,
     /// Where the kernel mesh is in the rendered chunks' buffers, once
     /// written; about how many triangles a chunk holds; the mesh asset and
     /// child entity of each chunk after the first (the first is `mesh`, on
@@ -398,7 +414,7 @@ impl SurfaceCutState {
             // first cut, where it would stall a frame on a large surface).
             dirty: true,
             opening: 0.0,
-            rim: Default::default(),
+            walls: Default::default(),
             mirror: None,
             chunk_triangles: surface.chunk_triangles,
             chunks: Vec::new(),
@@ -418,11 +434,24 @@ impl SurfaceCutState {
         };
         state.mean_edge = crate::mesh::metrics::mean_edge_length(state.mesh());
         state.opening = surface.opening * state.mean_edge;
-        let kernel = state.mesh();
-        state.rim = kernel
-            .vertices()
-            .filter(|&v| kernel.is_boundary_vertex(v))
-            .collect();
+        let depth = match crate::cut::walls::WallParams::checked_depth(surface.wound_depth) {
+            Ok(d) => d,
+            Err((d, why)) => {
+                bevy::log::warn!("bevy_incision: CuttableSurface::wound_depth: {why} (using {d})");
+                d
+            }
+        };
+        state.walls = super::walls::WallsState {
+            enabled: surface.walls,
+            params: crate::cut::walls::WallParams {
+                depth,
+                opening: state.opening,
+                inward_normals: super::walls::faces_inward(state.mesh()),
+                // The wound's texture repeats every four edges along it.
+                uv_length: 4.0 * state.mean_edge,
+            },
+            ..Default::default()
+        };
         state.faces_before = state.mesh().face_count();
         state.touched = Touched::for_mesh(state.mesh());
         state.carried = super::attributes::Carried::new(mesh, state.mesh());
@@ -473,6 +502,48 @@ impl SurfaceCutState {
         match &mut self.engine {
             SurfaceEngine::Planar(c) => c.take_mirror_changes(),
             SurfaceEngine::Surface(c) => c.take_mirror_changes(),
+        }
+    }
+
+    /// The wound walls of the incisions as last drawn (empty without
+    /// [`CuttableSurface::walls`], or before an incision opens).
+    pub fn wound_walls(&self) -> &crate::cut::walls::WoundWalls {
+        &self.walls.walls
+    }
+
+    /// The child entity that draws the wound walls, once made.
+    pub fn wound_wall_entity(&self) -> Option<Entity> {
+        self.walls.entity
+    }
+
+    /// The cut surface and its wound walls as one triangle soup, in the
+    /// surface's local coordinates, the sides parted as drawn: closed and
+    /// manifold wherever the mesh given was closed (for export, volume or
+    /// inside tests, or physics), built for the mesh as it is now. Without
+    /// [`CuttableSurface::walls`], the surface alone.
+    pub fn closed_mesh(&self) -> crate::mesh::TriangleSoup {
+        let walls = if self.walls.enabled {
+            crate::cut::walls::WoundWalls::build(self.mesh(), &self.walls.params, self.reference())
+        } else {
+            Default::default()
+        };
+        let (positions, triangles) = walls.closed_soup(self.mesh(), self.opening);
+        crate::mesh::TriangleSoup {
+            positions: positions
+                .into_iter()
+                .map(|p| self.frame.to_local(p))
+                .collect(),
+            triangles,
+            corner_uvs: None,
+        }
+    }
+
+    /// The surface before cutting, as the cutter keeps it (none for a flat
+    /// surface's planar cutter).
+    pub(crate) fn reference(&self) -> Option<&crate::mesh::reference::ReferenceSurface> {
+        match &self.engine {
+            SurfaceEngine::Planar(_) => None,
+            SurfaceEngine::Surface(c) => c.reference(),
         }
     }
 

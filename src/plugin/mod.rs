@@ -119,6 +119,7 @@ mod mirror;
 mod record;
 mod score;
 mod systems;
+mod walls;
 
 pub use components::{
     CuttableSurface, CutterChoice, PlaneFrame, Scalpel, SurfaceChunk, SurfaceCutState, Uncuttable,
@@ -131,6 +132,7 @@ pub use messages::{
 pub use mirror::CHUNK_TRIANGLES;
 pub use record::{PlayCut, RecordCut, ResetCut, RestoreCut};
 pub use score::{CutScore, PlannedIncision};
+pub use walls::{WoundLook, WoundWall};
 
 use bevy::app::{App, Plugin, Update};
 use bevy::ecs::intern::Interned;
@@ -189,6 +191,8 @@ impl Plugin for IncisionPlugin {
         app.register_type::<CuttableSurface>()
             .register_type::<Scalpel>()
             .register_type::<SurfaceChunk>()
+            .register_type::<WoundWall>()
+            .register_type::<WoundLook>()
             .register_type::<CutterChoice>()
             .register_type::<PlannedIncision>()
             .register_type::<CutScore>()
@@ -236,7 +240,7 @@ pub mod prelude {
         CutRejected, CutScore, CuttableSurface, CutterChoice, DeformedSurface, IncisionFinished,
         IncisionPlugin, IncisionStarted, IncisionSystems, PlannedIncision, PlayCut, RecordCut,
         RejectReason, ResetCut, RestoreCut, Scalpel, ScoreChanged, SurfaceChunk, SurfaceCutState,
-        SurfaceRemeshed, SurfaceRepaired, Uncuttable,
+        SurfaceRemeshed, SurfaceRepaired, Uncuttable, WoundLook, WoundWall,
     };
     pub use crate::cut::IncisionId;
     pub use crate::cut::trajectory::Trajectory;

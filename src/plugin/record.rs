@@ -222,6 +222,10 @@ fn reset(
         .insert(&origin.copy, mesh)
         .map_err(|e| format!("cannot write the original back into the mesh asset: {e}"))?;
     fresh.mesh = origin.copy.clone();
+    // The walls' entity stays; its mesh is emptied at the next regenerate.
+    fresh.walls.entity = state.walls.entity.take();
+    fresh.walls.mesh = state.walls.mesh.take();
+    fresh.walls.stale = fresh.walls.mesh.is_some();
     // The asset is the original as given, buffer for buffer; the first cut
     // after the reset writes it whole.
     fresh.dirty = false;

@@ -9,6 +9,7 @@ use super::messages::{
 };
 use super::mirror::{Look, Mirror};
 use super::record::{PlayCut, RecordCut};
+use super::walls::{self, WoundLook, WoundWall};
 use crate::cut::{Blade, IncisionId, ScalpelId};
 use bevy::asset::{AssetServer, Assets, LoadState, RenderAssetUsages};
 use bevy::ecs::component::ComponentId;
@@ -434,11 +435,19 @@ pub(crate) fn step(
 /// mesh asset and a child entity ([`SurfaceChunk`]).
 pub(crate) fn regenerate(
     mut commands: Commands,
-    mut surfaces: Query<(Entity, &mut SurfaceCutState)>,
+    mut surfaces: Query<(Entity, &mut SurfaceCutState, Option<&WoundLook>)>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut remeshed: MessageWriter<SurfaceRemeshed>,
 ) {
-    for (surface, mut state) in &mut surfaces {
+    for (surface, mut state, wound_look) in &mut surfaces {
+        if !state.dirty && state.walls.stale {
+            // Reset: the walls go with the cut.
+            state.walls.stale = false;
+            if let Some(mut mesh) = state.walls.mesh.as_ref().and_then(|h| meshes.get_mut(h)) {
+                let usage = mesh.asset_usage;
+                *mesh = walls::new_mesh(usage);
+            }
+        }
         if !state.dirty || !meshes.contains(&state.mesh) {
             continue;
         }
@@ -447,11 +456,11 @@ pub(crate) fn regenerate(
         state.touched.extend(changed.iter().copied());
         state.dirty = false;
         let frame = state.frame;
-        let rim = &state.rim;
         let look = Look {
             place: |p| frame.to_local(p),
             opening: state.opening,
-            keep: |v| rim.contains(&v),
+            // Only the sides of incisions part (`walls::parted`).
+            keep: |_| false,
             carried: state.carried.as_ref(),
         };
         let kernel = match &state.engine {
@@ -530,12 +539,100 @@ pub(crate) fn regenerate(
             state.mirror = None;
             continue;
         }
+        if state.walls.enabled {
+            let reference = match &state.engine {
+                SurfaceEngine::Planar(_) => None,
+                SurfaceEngine::Surface(c) => c.reference(),
+            };
+            state.walls.rebuild(kernel, reference);
+            let drawn = DrawnWalls {
+                surface,
+                look_from: wound_look.map(|l| l.0),
+                mirror,
+                carried: state.carried.as_ref(),
+                frame,
+                posed,
+                usage,
+            };
+            if let Err(err) = drawn.write(&mut state.walls, &mut commands, &mut meshes) {
+                warn!("bevy_incision: cannot write the wound walls of entity {surface}: {err}");
+            }
+        }
         let min_angle_deg = mirror.smallest_angle_deg();
         remeshed.write(SurfaceRemeshed {
             surface,
             triangles: kernel.face_count(),
             min_angle_deg,
         });
+    }
+}
+
+/// What the wound walls of a surface are drawn with, this frame.
+struct DrawnWalls<'a> {
+    surface: Entity,
+    /// The entity of the surface's [`WoundLook`], if any.
+    look_from: Option<Entity>,
+    mirror: &'a Mirror,
+    carried: Option<&'a super::attributes::Carried>,
+    frame: PlaneFrame,
+    posed: Option<&'a crate::cut::deformation::Deformation>,
+    usage: RenderAssetUsages,
+}
+
+impl DrawnWalls<'_> {
+    /// Writes the walls as built into their mesh, making the child entity
+    /// ([`WoundWall`]) and its asset at the first walls.
+    fn write(
+        &self,
+        walls: &mut walls::WallsState,
+        commands: &mut Commands,
+        meshes: &mut Assets<Mesh>,
+    ) -> Result<(), bevy::mesh::MeshAccessError> {
+        if walls.mesh.is_none() {
+            if walls.walls.is_empty() {
+                return Ok(());
+            }
+            let handle = meshes.add(walls::new_mesh(self.usage));
+            let child = commands
+                .spawn((
+                    Mesh3d(handle.clone()),
+                    WoundWall {
+                        surface: self.surface,
+                    },
+                    Transform::IDENTITY,
+                    ChildOf(self.surface),
+                ))
+                .id();
+            // The surface's look (and skinning), then the wound's own.
+            commands.queue(CopyLook {
+                from: self.surface,
+                to: child,
+            });
+            if let Some(from) = self.look_from {
+                commands.queue(CopyLook { from, to: child });
+            }
+            walls.mesh = Some(handle);
+            walls.entity = Some(child);
+        }
+        let Some(mut mesh) = walls.mesh.as_ref().and_then(|h| meshes.get_mut(h)) else {
+            return Ok(());
+        };
+        let frame = self.frame;
+        let pose = self.posed.map(|d| {
+            move |v: crate::mesh::VertexId, p: glam::DVec3| match self.mirror.source_triangle(v) {
+                Some(t) if t < d.len() => d.forward(t).transform_point3(p),
+                _ => p,
+            }
+        });
+        walls::write(
+            &walls.walls,
+            |p| frame.to_local(p),
+            pose.as_ref()
+                .map(|f| f as &dyn Fn(crate::mesh::VertexId, glam::DVec3) -> glam::DVec3),
+            self.mirror,
+            self.carried,
+            &mut mesh,
+        )
     }
 }
 

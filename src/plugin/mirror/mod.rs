@@ -221,6 +221,32 @@ impl Mirror {
         all.put(mesh, carried)
     }
 
+    /// Carried attribute `k` of kernel vertex `v` as last written (the
+    /// buffer and the element of its first Bevy vertex), for what hangs
+    /// from it (the wound walls).
+    pub(crate) fn extra_of(
+        &self,
+        v: VertexId,
+        k: usize,
+    ) -> Option<(&VertexAttributeValues, usize)> {
+        let at = *self.first.get(v.index())?;
+        if at == NO_SLOT {
+            return None;
+        }
+        let c = &self.chunks[at.chunk as usize];
+        Some((c.buffers.extra.get(k)?, at.local as usize))
+    }
+
+    /// The original triangle whose attributes kernel vertex `v` took (its
+    /// first Bevy vertex's), for posing what hangs from it.
+    pub(crate) fn source_triangle(&self, v: VertexId) -> Option<usize> {
+        let at = *self.first.get(v.index())?;
+        if at == NO_SLOT {
+            return None;
+        }
+        self.slot(at).source.map(Source::triangle)
+    }
+
     /// The smallest angle of the mesh as last written, in degrees (∞ when it
     /// has no triangle).
     pub(crate) fn smallest_angle_deg(&self) -> f64 {
@@ -479,19 +505,17 @@ impl Mirror {
     ) -> (DVec3, DVec3) {
         let p = surface.position(v);
         let mut normal = DVec3::ZERO;
-        let mut inward = DVec3::ZERO;
         for h in surface.outgoing(v) {
             if let Some(f) = surface.face(h) {
                 let [a, b, c] = surface.face_positions(f).map(&look.place);
                 normal += (b - a).cross(c - a);
-                let [x, y] = [surface.target(h), surface.target(surface.next(h))];
-                inward += (surface.position(x) + surface.position(y)) * 0.5 - p;
             }
         }
+        // The sides parted as the wound walls hang from them.
         let opened = if look.opening == 0.0 || !surface.is_boundary_vertex(v) || (look.keep)(v) {
             p
         } else {
-            p + inward.normalize_or_zero() * look.opening
+            crate::cut::walls::parted(surface, v, look.opening)
         };
         ((look.place)(opened), normal.normalize_or(DVec3::Z))
     }

@@ -1,0 +1,172 @@
+//! Issue 30 through the plugin: a surface cut by a scalpel gets a child
+//! entity that draws its wound walls ([`WoundWall`]), the state gives skin
+//! and walls as one closed mesh, and the walls can be turned off, given a
+//! bad depth, and are emptied by a reset.
+
+mod common;
+
+use bevy::prelude::*;
+use bevy_incision::cut::walls::WoundWalls;
+use bevy_incision::mesh::generate::{bell, body};
+use bevy_incision::mesh::{BuildOptions, SurfaceMesh};
+use bevy_incision::plugin::convert::bevy_mesh_from_surface;
+use bevy_incision::prelude::*;
+use common::app::*;
+
+fn vertical_scalpel(x: f64, y: f64, z: f32) -> Transform {
+    Transform::from_translation(Vec3::new(x as f32, y as f32, z))
+        .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2))
+}
+
+/// The bell (or another mesh) as a cuttable surface with `settings`, cut by
+/// a vertical scalpel along y ≈ 0.1 from x = −1.3 to 1.3 and pulled out.
+fn cut(mesh: Mesh, settings: CuttableSurface, top: f32, length: f32) -> (App, Entity) {
+    let mut app = app();
+    let handle = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
+    let surface = app
+        .world_mut()
+        .spawn((Mesh3d(handle), Transform::default(), settings))
+        .id();
+    let scalpel = app
+        .world_mut()
+        .spawn((Scalpel { length }, vertical_scalpel(-1.3, 0.1, top)))
+        .id();
+    app.update();
+    for i in 0..=130 {
+        let (x, y) = (-1.3 + 0.02 * i as f64, 0.1 - 0.001 * i as f64);
+        *app.world_mut().get_mut::<Transform>(scalpel).unwrap() = vertical_scalpel(x, y, top);
+        app.update();
+    }
+    *app.world_mut().get_mut::<Transform>(scalpel).unwrap() =
+        vertical_scalpel(1.4, 0.0, top + 10.0);
+    app.update();
+    (app, surface)
+}
+
+fn walls_entity(app: &mut App, surface: Entity) -> Option<(Entity, Mesh)> {
+    let mut q = app.world_mut().query::<(Entity, &WoundWall, &Mesh3d)>();
+    let found: Vec<(Entity, Handle<Mesh>)> = q
+        .iter(app.world())
+        .filter(|(_, w, _)| w.surface == surface)
+        .map(|(e, _, m)| (e, m.0.clone()))
+        .collect();
+    assert!(found.len() <= 1, "one walls entity per surface");
+    let (e, h) = found.into_iter().next()?;
+    let mesh = app.world().resource::<Assets<Mesh>>().get(&h)?.clone();
+    Some((e, mesh))
+}
+
+fn opened() -> CuttableSurface {
+    CuttableSurface {
+        opening: 0.15,
+        ..default()
+    }
+}
+
+#[test]
+fn a_cut_surface_draws_its_walls_on_a_child_and_gives_a_closed_mesh() {
+    let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), opened(), 2.0, 2.5);
+    let (entity, mesh) = walls_entity(&mut app, surface).expect("a walls entity");
+    assert_eq!(
+        app.world().get::<ChildOf>(entity).map(|c| c.parent()),
+        Some(surface)
+    );
+    let drawn = triangle_count(&mesh);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert_eq!(state.wound_wall_entity(), Some(entity));
+    assert!(drawn > 0);
+    assert_eq!(drawn, state.wound_walls().triangle_count());
+    // Every wall vertex has a normal and a texture coordinate.
+    let n = mesh.count_vertices();
+    assert!(
+        mesh.attribute(Mesh::ATTRIBUTE_NORMAL)
+            .is_some_and(|a| a.len() == n)
+    );
+    assert!(
+        mesh.attribute(Mesh::ATTRIBUTE_UV_0)
+            .is_some_and(|a| a.len() == n)
+    );
+    // Skin and walls as one mesh: valid, the cut closed (the bell's own rim
+    // stays open: two boundary loops, one per piece).
+    let soup = state.closed_mesh();
+    let closed = SurfaceMesh::from_soup(
+        &soup,
+        BuildOptions {
+            weld_by_position: false,
+        },
+    )
+    .expect("one manifold surface");
+    closed.validate().unwrap();
+    assert_eq!(soup.triangles.len(), state.mesh().face_count() + drawn);
+    let walls = WoundWalls::build(state.mesh(), &Default::default(), None);
+    assert!(!walls.is_empty());
+}
+
+#[test]
+fn a_closed_body_cut_through_the_plugin_stays_closed() {
+    // body:24 is closed; a blade pushed into its front and swept across.
+    let mesh = bevy_mesh_from_surface(&body(24));
+    let (app, surface) = cut(mesh, opened(), 1.6, 0.7);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert!(!state.mesh().is_closed(), "the blade cut the body");
+    let closed = SurfaceMesh::from_soup(
+        &state.closed_mesh(),
+        BuildOptions {
+            weld_by_position: false,
+        },
+    )
+    .expect("one manifold surface");
+    closed.validate().unwrap();
+    assert!(closed.is_closed(), "skin and walls are closed");
+}
+
+#[test]
+fn walls_turned_off_are_not_made() {
+    let settings = CuttableSurface {
+        walls: false,
+        ..opened()
+    };
+    let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), settings, 2.0, 2.5);
+    assert!(walls_entity(&mut app, surface).is_none());
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert!(state.wound_walls().is_empty());
+    assert_eq!(
+        state.closed_mesh().triangles.len(),
+        state.mesh().face_count()
+    );
+}
+
+#[test]
+fn a_bad_wound_depth_is_replaced_and_the_cut_goes_on() {
+    for depth in [f64::NAN, -1.0, 0.0, 1e9] {
+        let settings = CuttableSurface {
+            wound_depth: depth,
+            ..opened()
+        };
+        let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), settings, 2.0, 2.5);
+        let (_, mesh) = walls_entity(&mut app, surface).expect("walls");
+        let Some(bevy::mesh::VertexAttributeValues::Float32x3(p)) =
+            mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+        else {
+            panic!("positions");
+        };
+        assert!(p.iter().flatten().all(|x| x.is_finite()), "depth {depth}");
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        state.mesh().validate().unwrap();
+    }
+}
+
+#[test]
+fn a_reset_empties_the_walls() {
+    let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), opened(), 2.0, 2.5);
+    let (entity, mesh) = walls_entity(&mut app, surface).unwrap();
+    assert!(triangle_count(&mesh) > 0);
+    app.world_mut().entity_mut(surface).insert(ResetCut);
+    app.update();
+    app.update();
+    let (again, mesh) = walls_entity(&mut app, surface).unwrap();
+    assert_eq!(again, entity, "the same entity");
+    assert_eq!(triangle_count(&mesh), 0);
+    let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+    assert!(state.wound_walls().is_empty());
+}
