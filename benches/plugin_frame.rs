@@ -15,7 +15,9 @@
 //! quarter of h̄ along the cut and runs `app.update()`. The `game mesh`
 //! frames cut the same bell carrying a game mesh's attributes (tangents, a
 //! colour set, a second UV set, joint indices and weights, a custom float),
-//! every one of them written for the vertices a step changed.
+//! every one of them written for the vertices a step changed. Every cut
+//! draws its wound walls (the plugin's default, sides parted by 0.15 h̄);
+//! `no walls` is the same frame with `CuttableSurface::walls` off.
 //!
 //! The `skinned tube` frames cut a tube of about 100,000 triangles skinned
 //! to two joints whose elbow swings every frame (45° ± 15°), the blade
@@ -46,7 +48,11 @@ fn bench_plugin_frames(c: &mut Criterion) {
         let name = format!("bell:{n} ({faces} triangles)");
         // One cut goes on across samples (making one takes seconds on the
         // largest bell); a new one is made when the blade reaches x = 0.5.
-        for (label, attributes) in [("plugin frame", false), ("plugin frame, game mesh", true)] {
+        for (label, attributes, walls) in [
+            ("plugin frame", false, true),
+            ("plugin frame, no walls", false, false),
+            ("plugin frame, game mesh", true, true),
+        ] {
             let mut cut: Option<Cut> = None;
             group.bench_function(BenchmarkId::new(label, &name), |b| {
                 b.iter_custom(|iters| {
@@ -54,7 +60,7 @@ fn bench_plugin_frames(c: &mut Criterion) {
                     for _ in 0..iters {
                         let c = match &mut cut {
                             Some(c) if c.x + c.step < 0.5 => c,
-                            _ => cut.insert(Cut::new(n, attributes)),
+                            _ => cut.insert(Cut::with_walls(n, attributes, walls)),
                         };
                         let t0 = Instant::now();
                         c.advance();

@@ -18,13 +18,16 @@
 //! frame); `--screenshot PATH` stops the elbow at −40° once the script has
 //! played, saves a picture after `--settle SECONDS` (4 by default), writes
 //! where the incisions are in it (`PATH` with extension `.cut.json`) and
-//! exits.
+//! exits; `--closeup` looks at the elbow from near and leaves the cut's dark
+//! red line out, so that the wound shows as its walls draw it.
 
 #[path = "scene/cut_pixels.rs"]
 #[allow(dead_code)]
 mod cut_pixels;
 #[path = "scene/panel_text.rs"]
 mod panel_text;
+#[path = "scene/wound.rs"]
+mod wound;
 use panel_text::label;
 
 use bevy::asset::RenderAssetUsages;
@@ -55,6 +58,9 @@ struct Options {
     script: Vec<(Vec3, Vec3)>,
     screenshot: Option<PathBuf>,
     settle: f32,
+    /// `--closeup`: the camera close to the elbow, the cut drawn by its
+    /// wound walls alone (no dark red line over them).
+    closeup: bool,
 }
 
 /// The scene's state: which script sample is next, the elbow's angle, and
@@ -186,6 +192,7 @@ fn parse() -> Result<Options, String> {
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
+            "--closeup" => o.closeup = true,
             "--settle" => {
                 o.settle = it
                     .next()
@@ -241,6 +248,7 @@ fn setup(
     mut images: ResMut<Assets<Image>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
     mut bindposes: ResMut<Assets<SkinnedMeshInverseBindposes>>,
+    options: Res<Options>,
 ) {
     let (config, _) = gizmo_config.config_mut::<DefaultGizmoConfigGroup>();
     config.line.width = 3.0;
@@ -273,6 +281,7 @@ fn setup(
         double_sided: true,
         ..default()
     });
+    let wound = wound::spawn_wound_look(&mut commands, &mut materials);
     let surface = commands
         .spawn((
             Mesh3d(meshes.add(mesh)),
@@ -280,8 +289,10 @@ fn setup(
             Transform::default(),
             CuttableSurface {
                 opening: 0.3,
+                walls: true,
                 ..default()
             },
+            WoundLook(wound),
             SkinnedMesh {
                 inverse_bindposes: inverse,
                 joints: vec![shoulder, elbow],
@@ -306,7 +317,11 @@ fn setup(
     });
     commands.spawn((
         Camera3d::default(),
-        Transform::from_xyz(2.3, 4.8, 1.6).looking_at(Vec3::new(2.1, -0.5, 0.0), Vec3::Y),
+        if options.closeup {
+            Transform::from_xyz(2.2, 2.0, 0.9).looking_at(Vec3::new(2.1, 0.0, 0.2), Vec3::Y)
+        } else {
+            Transform::from_xyz(2.3, 4.8, 1.6).looking_at(Vec3::new(2.1, -0.5, 0.0), Vec3::Y)
+        },
     ));
     commands.insert_resource(Arm {
         next: 0,
@@ -420,7 +435,7 @@ fn draw(
     if let Ok(state) = states.get(arm.surface) {
         let m = state.mesh();
         for e in m.edges() {
-            if m.is_boundary_edge(e) {
+            if m.is_boundary_edge(e) && !(options.closeup && m.is_cut_edge(e)) {
                 let [a, b] = m
                     .edge_vertices(e)
                     .map(|v| posed(m.position(v).as_vec3(), arm.angle));

@@ -7,7 +7,7 @@
 //! reaches the far side, not timed) for as many frames as asked.
 //!
 //! ```text
-//! cargo run --release --example frame_cost -- --bell 22 [--game] [--frames 20000]
+//! cargo run --release --example frame_cost -- --bell 22 [--game] [--no-walls] [--frames 20000]
 //! cargo run --release --example frame_cost -- --skinned [--frames 2000]
 //! ```
 //!
@@ -15,7 +15,9 @@
 //! 100,352 and 999,698 triangles); `--game` gives it a game mesh's
 //! attributes (tangents, colours, a second UV set, joints and weights, a
 //! custom float); `--skinned` cuts the skinned tube of 99,840 triangles
-//! whose elbow swings every frame. For a figure to compare with another
+//! whose elbow swings every frame; `--no-walls` turns the wound walls off
+//! (`CuttableSurface::walls`; on, the sides are parted by 0.15 h̄ and the
+//! walls drawn). For a figure to compare with another
 //! commit, run both builds one after the other, several times, pinned to one
 //! core (`taskset -c 1`).
 
@@ -45,11 +47,12 @@ fn main() {
     };
     let flag = |name: &str| args.iter().any(|a| a == name);
     if flag("--help") || flag("-h") {
-        println!("frame_cost [--bell N] [--game] [--skinned] [--frames N]");
+        println!("frame_cost [--bell N] [--game] [--no-walls] [--skinned] [--frames N]");
         return;
     }
     let skinned = flag("--skinned");
     let game = flag("--game");
+    let walls = !flag("--no-walls");
     let n = value("--bell").unwrap_or(22);
     let frames = value("--frames").unwrap_or(if skinned { 2_000 } else { 20_000 });
     let mut times: Vec<Duration> = Vec::with_capacity(frames);
@@ -70,16 +73,17 @@ fn main() {
         for _ in 0..frames {
             let c = match &mut cut {
                 Some(c) if c.x + c.step < 0.5 => c,
-                _ => cut.insert(Cut::new(n, game)),
+                _ => cut.insert(Cut::with_walls(n, game, walls)),
             };
             let t0 = Instant::now();
             c.advance();
             times.push(t0.elapsed());
         }
-        let case = if game {
-            "plugin frame, game mesh"
-        } else {
-            "plugin frame"
+        let case = match (game, walls) {
+            (true, true) => "plugin frame, game mesh",
+            (true, false) => "plugin frame, game mesh, no walls",
+            (false, true) => "plugin frame",
+            (false, false) => "plugin frame, no walls",
         };
         (case, bell(n).face_count())
     };

@@ -20,6 +20,6 @@ fn main() -> bevy::app::AppExit {
         mesh: "bell:14",
         compare: false,
         plan: None,
-        opening: 0.0,
+        opening: 0.15,
     })
 }

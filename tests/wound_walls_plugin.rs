@@ -59,6 +59,7 @@ fn walls_entity(app: &mut App, surface: Entity) -> Option<(Entity, Mesh)> {
 fn opened() -> CuttableSurface {
     CuttableSurface {
         opening: 0.15,
+        walls: true,
         ..default()
     }
 }
@@ -121,19 +122,27 @@ fn a_closed_body_cut_through_the_plugin_stays_closed() {
 }
 
 #[test]
-fn walls_turned_off_are_not_made() {
+fn walls_off_by_default_are_not_drawn_but_the_closed_mesh_has_them() {
     let settings = CuttableSurface {
-        walls: false,
-        ..opened()
+        opening: 0.15,
+        ..default()
     };
+    assert!(!settings.walls);
     let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), settings, 2.0, 2.5);
     assert!(walls_entity(&mut app, surface).is_none());
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     assert!(state.wound_walls().is_empty());
-    assert_eq!(
-        state.closed_mesh().triangles.len(),
-        state.mesh().face_count()
-    );
+    let soup = state.closed_mesh();
+    assert!(soup.triangles.len() > state.mesh().face_count());
+    SurfaceMesh::from_soup(
+        &soup,
+        BuildOptions {
+            weld_by_position: false,
+        },
+    )
+    .expect("one manifold surface")
+    .validate()
+    .unwrap();
 }
 
 #[test]

@@ -61,7 +61,14 @@ pub fn game_mesh(mut mesh: Mesh) -> Mesh {
 }
 
 impl Cut {
+    /// A cut on `bell(n)` (with a game mesh's `attributes`), its wound walls
+    /// drawn (the default).
     pub fn new(n: usize, attributes: bool) -> Self {
+        Self::with_walls(n, attributes, true)
+    }
+
+    /// [`Cut::new`], with wound walls on or off.
+    pub fn with_walls(n: usize, attributes: bool, walls: bool) -> Self {
         let mesh = bell(n);
         let h = SurfaceCutter::new(mesh.clone(), CutParams::default()).mean_edge_length();
         let mut app = headless_app();
@@ -73,8 +80,15 @@ impl Cut {
             } else {
                 bevy_mesh_from_surface(&mesh)
             });
-        app.world_mut()
-            .spawn((Mesh3d(handle), CuttableSurface::default()));
+        app.world_mut().spawn((
+            Mesh3d(handle),
+            CuttableSurface {
+                walls,
+                // The sides parted, as the scenes draw them.
+                opening: 0.15,
+                ..default()
+            },
+        ));
         // The blade, from its origin to -Y * length, turned to point down -Z.
         let scalpel = app
             .world_mut()

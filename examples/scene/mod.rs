@@ -22,7 +22,11 @@
 //! as cut so far: a soak test); `--screenshot PATH` saves a picture once the script
 //! has played and the scene has rendered (waiting `--settle SECONDS`, 4 by
 //! default, for the shaders), writes where the incisions are in it (`PATH`
-//! with extension `.cut.json`, for `screenshot_check --along`) and exits.
+//! with extension `.cut.json`, for `screenshot_check --along`) and exits;
+//! `--opening F` parts the sides of a cut by `F` h̄ (0.15 by default) so
+//! that the wound walls show between them, and `--closeup` puts the camera
+//! close to the planned incision and leaves the cut's dark red line out, so
+//! that the wound shows as its walls draw it.
 
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::picking::mesh_picking::ray_cast::{MeshRayCast, MeshRayCastSettings};
@@ -41,6 +45,7 @@ use std::time::Duration;
 
 pub mod cut_pixels;
 pub mod panel_text;
+pub mod wound;
 use panel_text::label;
 
 /// What distinguishes one scene from another.
@@ -73,6 +78,9 @@ struct Options {
     opening: f64,
     repeat: bool,
     plan: Option<[[f32; 3]; 2]>,
+    /// `--closeup`: the camera close to the planned incision, the cut drawn
+    /// by its wound walls alone (no dark red line over them).
+    closeup: bool,
 }
 
 /// Blade samples to play, one per frame, for each scalpel of the script;
@@ -155,6 +163,7 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
         opening: spec.opening,
         repeat: false,
         plan: spec.plan,
+        closeup: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -162,6 +171,13 @@ fn parse_args(spec: &SceneSpec) -> Result<Options, String> {
             "--mesh" => o.mesh = it.next().ok_or("--mesh needs a path or spec")?,
             "--script" => o.script = Some(it.next().ok_or("--script needs a path")?.into()),
             "--repeat" => o.repeat = true,
+            "--closeup" => o.closeup = true,
+            "--opening" => {
+                o.opening = it
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .ok_or("--opening needs a fraction of the mean edge length")?
+            }
             "--screenshot" => {
                 o.screenshot = Some(it.next().ok_or("--screenshot needs a path")?.into())
             }
@@ -375,6 +391,17 @@ fn setup(
             target: centre - Vec3::X * 0.2 * surface.size,
             idle: 10.0,
         }
+    } else if let (true, Some([a, b])) = (options.closeup, options.plan) {
+        // Close to the middle of the planned incision.
+        Orbit {
+            yaw: 2.3,
+            pitch: 0.25,
+            distance: 0.3 * surface.size,
+            target: placed[0]
+                .0
+                .transform_point((Vec3::from(a) + Vec3::from(b)) * 0.5),
+            idle: 10.0,
+        }
     } else {
         Orbit {
             yaw: 2.3,
@@ -416,8 +443,11 @@ fn spawn_copies(
     assets: Res<AssetServer>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut wound: Local<Option<Entity>>,
 ) {
     let s = &surface.mesh;
+    let wound =
+        *wound.get_or_insert_with(|| wound::spawn_wound_look(&mut commands, &mut materials));
     let is_spot = options.mesh.ends_with("spot_triangulated.obj");
     let material = materials.add(if is_spot && s.has_uvs() {
         StandardMaterial {
@@ -455,12 +485,14 @@ fn spawn_copies(
                 eps_entry: panel.eps_entry,
                 eps_exit: panel.eps_exit,
                 opening: options.opening,
+                walls: true,
                 // Tiles of about 1024 triangles: Spot (5,856) is drawn in
                 // several chunks, so the scripted pictures check them.
                 chunk_triangles: 1024,
                 ..default()
             },
             Copy { place, label },
+            WoundLook(wound),
         ));
         if let Some(plan) = &plan {
             copy.insert(plan.clone());
@@ -665,6 +697,7 @@ fn laid_on(mesh: &SurfaceMesh, a: Vec3, b: Vec3, n: usize) -> Vec<Vec3> {
 fn draw_incisions(
     mut gizmos: Gizmos,
     panel: Res<Panel>,
+    options: Res<Options>,
     surface: Res<Surface>,
     surfaces: Query<(
         &SurfaceCutState,
@@ -726,7 +759,7 @@ fn draw_incisions(
         let p = |v| g.transform_point(state.to_local(m.position(v)).as_vec3());
         for e in m.edges() {
             let [a, b] = m.edge_vertices(e);
-            if m.is_boundary_edge(e) {
+            if m.is_boundary_edge(e) && !(options.closeup && m.is_cut_edge(e)) {
                 gizmos.line(p(a), p(b), Color::srgb(0.45, 0.0, 0.02));
             } else if panel.wireframe {
                 gizmos.line(p(a), p(b), Color::srgba(0.1, 0.1, 0.12, 0.6));

@@ -485,7 +485,10 @@ impl SurfaceMesh {
     /// of every incision. Costs the number of edges ever cut, not the size of
     /// the mesh.
     pub fn cut_edges(&self) -> Vec<EdgeId> {
-        let mut seen = std::collections::HashSet::with_capacity(self.cut_list.len());
+        let mut seen = rustc_hash::FxHashSet::with_capacity_and_hasher(
+            self.cut_list.len(),
+            Default::default(),
+        );
         self.cut_list
             .iter()
             .copied()

@@ -80,8 +80,13 @@ pub struct CuttableSurface {
     /// are joined under the skin, so that the cut surface with its walls is
     /// closed wherever the skin was. Drawn on a child entity
     /// ([`WoundWall`](super::WoundWall)) with the surface's look or that of
-    /// a [`WoundLook`](super::WoundLook); given merged with the surface by
-    /// [`SurfaceCutState::closed_mesh`]. On by default.
+    /// a [`WoundLook`](super::WoundLook). Off by default: the walls are
+    /// built again whole each frame that cuts, in time of the incisions'
+    /// length (0.7 ms a frame for a cut across a 100,000-triangle bell, ten
+    /// times the frame without them; see `docs/wound-walls.md`), until they
+    /// are kept up to date where a step changed the cut.
+    /// [`SurfaceCutState::closed_mesh`] gives skin and walls merged either
+    /// way.
     pub walls: bool,
     /// How deep the walls reach, as a fraction of the local edge length
     /// (kept between about 0.7 and 1.5 times the cut edges there, and
@@ -140,7 +145,7 @@ impl CuttableSurface {
             eps_exit: params.eps_exit,
             scale_independent: params.scale == ThresholdScale::Local,
             opening: 0.0,
-            walls: true,
+            walls: false,
             wound_depth: crate::cut::walls::DEFAULT_DEPTH,
             edge_angle_deg: params.edge_angle_deg,
             split_dilation: params.split_dilation,
@@ -519,14 +524,11 @@ impl SurfaceCutState {
     /// The cut surface and its wound walls as one triangle soup, in the
     /// surface's local coordinates, the sides parted as drawn: closed and
     /// manifold wherever the mesh given was closed (for export, volume or
-    /// inside tests, or physics), built for the mesh as it is now. Without
-    /// [`CuttableSurface::walls`], the surface alone.
+    /// inside tests, or physics), built for the mesh as it is now, whether
+    /// or not [`CuttableSurface::walls`] draws them.
     pub fn closed_mesh(&self) -> crate::mesh::TriangleSoup {
-        let walls = if self.walls.enabled {
-            crate::cut::walls::WoundWalls::build(self.mesh(), &self.walls.params, self.reference())
-        } else {
-            Default::default()
-        };
+        let walls =
+            crate::cut::walls::WoundWalls::build(self.mesh(), &self.walls.params, self.reference());
         let (positions, triangles) = walls.closed_soup(self.mesh(), self.opening);
         crate::mesh::TriangleSoup {
             positions: positions

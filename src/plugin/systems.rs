@@ -453,6 +453,18 @@ pub(crate) fn regenerate(
         }
         let changed = state.take_mirror_changes();
         let state = &mut *state;
+        // The vertices of the faces this frame changed: the walls near them
+        // are tested again.
+        let mut touched_vertices: Vec<crate::mesh::VertexId> = {
+            let kernel = state.mesh();
+            changed
+                .iter()
+                .filter(|&&f| kernel.is_face_alive(f))
+                .flat_map(|&f| kernel.face_vertices(f))
+                .collect()
+        };
+        touched_vertices.sort_unstable();
+        touched_vertices.dedup();
         state.touched.extend(changed.iter().copied());
         state.dirty = false;
         let frame = state.frame;
@@ -544,7 +556,14 @@ pub(crate) fn regenerate(
                 SurfaceEngine::Planar(_) => None,
                 SurfaceEngine::Surface(c) => c.reference(),
             };
-            state.walls.rebuild(kernel, reference);
+            let was_built = !built;
+            let changed_vertex =
+                |v: crate::mesh::VertexId| touched_vertices.binary_search(&v).is_ok();
+            state.walls.rebuild(
+                kernel,
+                reference,
+                was_built.then_some(&changed_vertex as &dyn Fn(crate::mesh::VertexId) -> bool),
+            );
             let drawn = DrawnWalls {
                 surface,
                 look_from: wound_look.map(|l| l.0),
@@ -656,6 +675,7 @@ const LOOK: &[&str] = &[
     "Wireframe",
     "NoWireframe",
     "WireframeColor",
+    "NoFrustumCulling",
 ];
 
 impl Command for CopyLook {

@@ -62,12 +62,21 @@ pub(crate) struct WallsState {
 }
 
 impl WallsState {
-    /// The walls of the incisions of `kernel`, built again.
-    pub(crate) fn rebuild(&mut self, kernel: &SurfaceMesh, reference: Option<&ReferenceSurface>) {
-        self.walls = if self.enabled {
-            WoundWalls::build(kernel, &self.params, reference)
-        } else {
-            WoundWalls::default()
+    /// The walls of the incisions of `kernel`, built again after a step
+    /// that changed the faces round the vertices for which `changed` holds
+    /// (`None`: from nothing).
+    pub(crate) fn rebuild(
+        &mut self,
+        kernel: &SurfaceMesh,
+        reference: Option<&ReferenceSurface>,
+        changed: Option<&dyn Fn(crate::mesh::VertexId) -> bool>,
+    ) {
+        self.walls = match (self.enabled, changed) {
+            (false, _) => WoundWalls::default(),
+            (true, Some(changed)) => {
+                WoundWalls::rebuild_after(kernel, &self.params, reference, &self.walls, changed)
+            }
+            (true, None) => WoundWalls::build(kernel, &self.params, reference),
         };
     }
 }

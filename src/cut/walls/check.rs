@@ -9,7 +9,7 @@ use crate::geom::bvh::{Aabb, Bvh};
 use crate::geom::segment_triangle_intersection;
 use crate::mesh::{BuildOptions, SurfaceMesh, TriangleSoup, VertexId};
 use glam::DVec3;
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// What [`WoundWalls::check`] found wrong.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -49,7 +49,7 @@ use crate::geom;
 use crate::mesh::reference::ReferenceSurface;
 use crate::mesh::{SurfaceMesh, VertexId};
 use glam::{DVec2, DVec3};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 pub(crate) use sides::Sides;
 
@@ -136,6 +136,11 @@ impl WallParams {
     }
 }
 
+/// What [`WoundWalls::rebuild_after`] keeps of the last walls: the depth
+/// scale of each side vertex made shallower, and which vertices a step
+/// changed.
+type Near<'a> = (&'a HashMap<VertexId, f64>, &'a dyn Fn(VertexId) -> bool);
+
 /// A node of the walls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallNode {
@@ -184,6 +189,9 @@ pub struct WoundWalls {
     shrunk: usize,
     /// The opening the walls were built with.
     opening: f64,
+    /// The depth scale of each side vertex whose walls were made shallower
+    /// (for [`WoundWalls::rebuild_after`]).
+    kept: HashMap<VertexId, f64>,
     /// The faces from this one on are caps (`trough::caps`).
     cap_start: usize,
 }
@@ -215,6 +223,31 @@ impl WoundWalls {
     /// A depth out of range is taken as [`WallParams::checked_depth`] says
     /// (the plugin warns about it once).
     pub fn build(mesh: &SurfaceMesh, params: &WallParams, body: Option<&ReferenceSurface>) -> Self {
+        Self::build_near(mesh, params, body, None)
+    }
+
+    /// [`WoundWalls::build`] after a step of a cut whose walls `last` were
+    /// built before it: only the walls under slit points with a copy for
+    /// which `changed` holds (the vertices of the faces the step made or
+    /// changed) are tested for crossings again; the others keep the depth
+    /// they had. The walls are the same as [`WoundWalls::build`]'s where
+    /// nothing crossed, and the test costs what the step changed.
+    pub fn rebuild_after(
+        mesh: &SurfaceMesh,
+        params: &WallParams,
+        body: Option<&ReferenceSurface>,
+        last: &WoundWalls,
+        changed: &dyn Fn(VertexId) -> bool,
+    ) -> Self {
+        Self::build_near(mesh, params, body, Some((&last.kept, changed)))
+    }
+
+    fn build_near(
+        mesh: &SurfaceMesh,
+        params: &WallParams,
+        body: Option<&ReferenceSurface>,
+        near: Option<Near<'_>>,
+    ) -> Self {
         let params = &WallParams {
             depth: WallParams::checked_depth(params.depth).unwrap_or_else(|(d, _)| d),
             opening: if params.opening.is_finite() {
@@ -226,9 +259,22 @@ impl WoundWalls {
         };
         let sides = Sides::of(mesh);
         let mut scale = vec![1.0; sides.points.len()];
+        let mut test = vec![true; sides.points.len()];
+        if let Some((kept, changed)) = near {
+            for (k, point) in sides.points.iter().enumerate() {
+                if !point.members.iter().any(|&v| changed(v)) {
+                    test[k] = false;
+                    scale[k] = point
+                        .members
+                        .iter()
+                        .filter_map(|v| kept.get(v))
+                        .fold(1.0, |a, &b| f64::min(a, b));
+                }
+            }
+        }
         let mut walls = Self::build_scaled(mesh, params, body, &sides, &scale);
         for _ in 0..SHRINK_ROUNDS {
-            let crossing = walls.crossing_points(mesh, &sides);
+            let crossing = walls.crossing_points(mesh, &sides, &test);
             if crossing.is_empty() {
                 break;
             }
@@ -240,6 +286,13 @@ impl WoundWalls {
             walls = Self::build_scaled(mesh, params, body, &sides, &scale);
             walls.shrunk = shrunk;
         }
+        walls.kept = sides
+            .points
+            .iter()
+            .zip(&scale)
+            .filter(|&(_, &s)| s < 1.0)
+            .flat_map(|(p, &s)| p.members.iter().map(move |&v| (v, s)))
+            .collect();
         walls
     }
 
@@ -269,7 +322,7 @@ impl WoundWalls {
         let mut columns = trough::Columns {
             rows,
             floor: &floor,
-            of: HashMap::new(),
+            of: HashMap::default(),
         };
         let mut faces = Vec::new();
         let mut bottoms = Vec::new();
@@ -324,6 +377,7 @@ impl WoundWalls {
             thin,
             shrunk: 0,
             opening: params.opening,
+            kept: HashMap::default(),
             cap_start,
         }
     }
@@ -354,8 +408,11 @@ impl WoundWalls {
     /// The slit points under which a wall triangle crosses the skin near
     /// it (the faces round its side vertices and theirs) or another wall
     /// triangle: the walls there are made shallower.
-    fn crossing_points(&self, mesh: &SurfaceMesh, sides: &Sides) -> Vec<usize> {
+    fn crossing_points(&self, mesh: &SurfaceMesh, sides: &Sides, test: &[bool]) -> Vec<usize> {
         use crate::geom::bvh::{Aabb, Bvh};
+        if !test.contains(&true) {
+            return Vec::new();
+        }
         let boxes: Vec<(u32, Aabb)> = self
             .triangles()
             .enumerate()
@@ -371,15 +428,23 @@ impl WoundWalls {
             _ => base + node,
         };
         let mut out = std::collections::BTreeSet::new();
-        // The skin near the incisions (two rings round every side vertex,
-        // on both sides of each slit), in a tree of its own.
+        let mut folded: HashMap<VertexId, bool> = HashMap::default();
+        // The skin near the walls tested (two rings round the side vertices
+        // they hang from: on both sides of a slit, as the copies of a slit
+        // point are tested together), in a tree of its own.
         let mut near: Vec<crate::mesh::FaceId> = Vec::new();
-        for point in &sides.points {
-            for &v in &point.members {
-                for h in mesh.outgoing(v) {
-                    for w in [mesh.origin(h), mesh.target(h)] {
-                        near.extend(mesh.outgoing(w).filter_map(|g| mesh.face(g)));
-                    }
+        let mut columns: Vec<VertexId> = self
+            .faces
+            .iter()
+            .filter(|t| t.iter().any(|c| test[sides.point_of[&c.column]]))
+            .flat_map(|t| t.map(|c| c.column))
+            .collect();
+        columns.sort_unstable();
+        columns.dedup();
+        for v in columns {
+            for h in mesh.outgoing(v) {
+                for w in [mesh.origin(h), mesh.target(h)] {
+                    near.extend(mesh.outgoing(w).filter_map(|g| mesh.face(g)));
                 }
             }
         }
@@ -399,10 +464,17 @@ impl WoundWalls {
             .collect();
         let skin_tree = Bvh::build(0.0, &skin_boxes);
         for (i, t) in self.faces.iter().enumerate() {
-            let ids = t.map(|c| id(c.node));
             let mut points = t.map(|c| sides.point_of[&c.column]);
+            if !points.iter().any(|&k| test[k]) {
+                continue;
+            }
+            let ids = t.map(|c| id(c.node));
             let pos = t.map(|c| self.positions[c.node as usize]);
-            if t.iter().any(|c| check::folded(mesh, c.column)) {
+            if t.iter().any(|c| {
+                *folded
+                    .entry(c.column)
+                    .or_insert_with(|| check::folded(mesh, c.column))
+            }) {
                 // No depth hangs cleanly from a folded fan.
                 continue;
             }
@@ -524,7 +596,7 @@ impl WoundWalls {
     /// (from the cutter's frame to the mesh's).
     pub fn buffers(&self, place: impl Fn(DVec3) -> DVec3) -> WallBuffers {
         let mut out = WallBuffers::default();
-        let mut vertex: HashMap<(u32, VertexId, u64), u32> = HashMap::new();
+        let mut vertex: HashMap<(u32, VertexId, u64), u32> = HashMap::default();
         let placed: Vec<DVec3> = self.positions.iter().map(|&p| place(p)).collect();
         for t in &self.faces {
             let tri = t.map(|c| {

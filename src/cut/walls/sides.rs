@@ -22,7 +22,7 @@
 
 use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
 use glam::DVec3;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// The copies of two nodes closer than this fraction of the shortest cut
 /// edge at either are one slit point.
@@ -65,8 +65,8 @@ impl Sides {
             .filter_map(|e| e.halfedges().into_iter().find(|&h| mesh.face(h).is_none()))
             .collect();
         // Each end of a cut edge, with the length of its shortest cut edge.
-        let mut shortest: HashMap<VertexId, f64> = HashMap::new();
-        let mut longest: HashMap<VertexId, f64> = HashMap::new();
+        let mut shortest: HashMap<VertexId, f64> = HashMap::default();
+        let mut longest: HashMap<VertexId, f64> = HashMap::default();
         let mut order: Vec<VertexId> = Vec::new();
         for &h in &halfedges {
             let len = mesh.edge_length(h.edge());
@@ -90,7 +90,7 @@ impl Sides {
             .fold(0.0f64, f64::max)
             .max(f64::MIN_POSITIVE);
         let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
-        let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::default();
         for (i, &v) in order.iter().enumerate() {
             grid.entry(key(mesh.position(v))).or_default().push(i);
         }
@@ -129,8 +129,8 @@ impl Sides {
         let mut points: Vec<SlitPoint> = Vec::new();
         let mut point_shortest: Vec<f64> = Vec::new();
         let mut point_longest: Vec<f64> = Vec::new();
-        let mut point_of = HashMap::with_capacity(order.len());
-        let mut of_root: HashMap<usize, usize> = HashMap::new();
+        let mut point_of = HashMap::with_capacity_and_hasher(order.len(), Default::default());
+        let mut of_root: HashMap<usize, usize> = HashMap::default();
         for (i, &v) in order.iter().enumerate() {
             let r = root(&mut parent, i);
             let k = *of_root.entry(r).or_insert_with(|| {

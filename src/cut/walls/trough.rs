@@ -26,7 +26,7 @@ use super::{Corner, WallNode, WallParams};
 use crate::mesh::reference::ReferenceSurface;
 use crate::mesh::{HalfEdgeId, SurfaceMesh, VertexId};
 use glam::DVec3;
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A wall reaches at most this share of the body's thickness below it (the
 /// distance along the normal to the skin on the far side), so that walls
@@ -199,7 +199,8 @@ pub(crate) fn floor(
 /// full length, not at 0).
 pub(crate) fn along(mesh: &SurfaceMesh, sides: &Sides) -> HashMap<HalfEdgeId, [f64; 2]> {
     let set: HashSet<HalfEdgeId> = sides.halfedges.iter().copied().collect();
-    let mut out: HashMap<HalfEdgeId, [f64; 2]> = HashMap::with_capacity(set.len());
+    let mut out: HashMap<HalfEdgeId, [f64; 2]> =
+        HashMap::with_capacity_and_hasher(set.len(), Default::default());
     for &h in &sides.halfedges {
         if out.contains_key(&h) {
             continue;
@@ -334,13 +335,13 @@ pub(crate) type Bottom = (Corner, Corner);
 /// that every floor edge has a triangle on either side. Returns how many
 /// loops were capped.
 pub(crate) fn caps(bottoms: &[Bottom], faces: &mut Vec<[Corner; 3]>) -> usize {
-    let mut count: HashMap<(u32, u32), i64> = HashMap::new();
+    let mut count: HashMap<(u32, u32), i64> = HashMap::default();
     for (x, y) in bottoms {
         *count.entry((x.node, y.node)).or_default() += 1;
     }
     // The bottom edges not matched by one the other way, by their start.
-    let mut left: HashMap<u32, Vec<Bottom>> = HashMap::new();
-    let mut taken: HashMap<(u32, u32), i64> = HashMap::new();
+    let mut left: HashMap<u32, Vec<Bottom>> = HashMap::default();
+    let mut taken: HashMap<(u32, u32), i64> = HashMap::default();
     for &(x, y) in bottoms {
         let key = (x.node, y.node);
         let spare = count[&key] - count.get(&(y.node, x.node)).copied().unwrap_or(0);
