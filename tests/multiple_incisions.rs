@@ -10,7 +10,7 @@ use bevy_incision::cut::{
     Blade, CutEvent, CutParams, Refusal, ScalpelId, StepReport, SurfaceCutter, active_nodes_touch,
 };
 use bevy_incision::mesh::generate::{self, SplitMix64};
-use common::valid;
+use common::{tumble, valid};
 use glam::DVec3;
 
 /// The invariants checked after every step.
@@ -582,25 +582,6 @@ fn on_a_coarse_monkey_saddle_one_move_branches_a_puncture_into_three() {
         "{xs:?} around {centre:?}"
     );
     assert!(xs[1] - xs[0] > 0.05 && xs[2] - xs[1] > 0.05, "{xs:?}");
-}
-
-/// A blade of random orientation and length tumbling along a straight-ish
-/// path through the box around `centre`: it strikes ridges sideways, lies
-/// along the surface, passes through it several times at once.
-fn tumble(rng: &mut SplitMix64, steps: usize, centre: DVec3, size: f64) -> Vec<Blade> {
-    let r = |rng: &mut SplitMix64| rng.next_f64() * 2.0 - 1.0;
-    let mut at = centre + DVec3::new(r(rng), r(rng), r(rng)) * size;
-    let mut dir = DVec3::new(r(rng), r(rng), r(rng)).normalize_or(DVec3::X);
-    let vel = DVec3::new(r(rng), r(rng), r(rng)) * size * 0.03;
-    let spin = DVec3::new(r(rng), r(rng), r(rng)) * 0.05;
-    let len = size * (0.5 + rng.next_f64());
-    (0..steps)
-        .map(|_| {
-            at += vel + DVec3::new(r(rng), r(rng), r(rng)) * size * 0.005;
-            dir = (dir + spin.cross(dir)).normalize();
-            Blade::new(at + dir * len, at - dir * len)
-        })
-        .collect()
 }
 
 #[test]

@@ -13,6 +13,7 @@ use bevy_incision::cut::walls::{WallParams, WoundWalls};
 use bevy_incision::cut::{Blade, CutEvent, CutParams, ScalpelId, SurfaceCutter};
 use bevy_incision::mesh::generate::{self, SplitMix64};
 use bevy_incision::mesh::{BuildOptions, SurfaceMesh, TriangleSoup, io};
+use common::tumble;
 use glam::DVec3;
 use std::f64::consts::TAU;
 
@@ -267,24 +268,6 @@ fn crossing_incisions_stay_walled() {
     run_sets("tube", tube(40, 24), &[2, 4], 2, true);
     run_sets("Spot", spot(), &[0, 3, 4], 2, true);
     run_sets("body:24", generate::body(24), &[1, 2, 5], 2, true);
-}
-
-/// Blades that tumble through the bell and the fold (strikes of exposed
-/// edges, branches, annihilations; as in `multiple_incisions`).
-fn tumble(rng: &mut SplitMix64, steps: usize, centre: DVec3, size: f64) -> Vec<Blade> {
-    let r = |rng: &mut SplitMix64| rng.next_f64() * 2.0 - 1.0;
-    let mut at = centre + DVec3::new(r(rng), r(rng), r(rng)) * size;
-    let mut dir = DVec3::new(r(rng), r(rng), r(rng)).normalize_or(DVec3::X);
-    let vel = DVec3::new(r(rng), r(rng), r(rng)) * size * 0.03;
-    let spin = DVec3::new(r(rng), r(rng), r(rng)) * 0.05;
-    let len = size * (0.5 + rng.next_f64());
-    (0..steps)
-        .map(|_| {
-            at += vel + DVec3::new(r(rng), r(rng), r(rng)) * size * 0.005;
-            dir = (dir + spin.cross(dir)).normalize();
-            Blade::new(at + dir * len, at - dir * len)
-        })
-        .collect()
 }
 
 #[test]

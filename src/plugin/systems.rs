@@ -453,18 +453,20 @@ pub(crate) fn regenerate(
         }
         let changed = state.take_mirror_changes();
         let state = &mut *state;
-        // The vertices of the faces this frame changed: the walls near them
-        // are tested again.
-        let mut touched_vertices: Vec<crate::mesh::VertexId> = {
+        // With walls: the vertices of the faces this frame changed, near
+        // which the walls are tested again.
+        let mut touched_vertices: Vec<crate::mesh::VertexId> = Vec::new();
+        if state.walls.enabled {
             let kernel = state.mesh();
-            changed
-                .iter()
-                .filter(|&&f| kernel.is_face_alive(f))
-                .flat_map(|&f| kernel.face_vertices(f))
-                .collect()
-        };
-        touched_vertices.sort_unstable();
-        touched_vertices.dedup();
+            touched_vertices.extend(
+                changed
+                    .iter()
+                    .filter(|&&f| kernel.is_face_alive(f))
+                    .flat_map(|&f| kernel.face_vertices(f)),
+            );
+            touched_vertices.sort_unstable();
+            touched_vertices.dedup();
+        }
         state.touched.extend(changed.iter().copied());
         state.dirty = false;
         let frame = state.frame;
@@ -556,13 +558,13 @@ pub(crate) fn regenerate(
                 SurfaceEngine::Planar(_) => None,
                 SurfaceEngine::Surface(c) => c.reference(),
             };
-            let was_built = !built;
             let changed_vertex =
                 |v: crate::mesh::VertexId| touched_vertices.binary_search(&v).is_ok();
+            // A mirror built this frame: the walls from nothing.
             state.walls.rebuild(
                 kernel,
                 reference,
-                was_built.then_some(&changed_vertex as &dyn Fn(crate::mesh::VertexId) -> bool),
+                (!built).then_some(&changed_vertex as &dyn Fn(crate::mesh::VertexId) -> bool),
             );
             let drawn = DrawnWalls {
                 surface,

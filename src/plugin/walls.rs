@@ -139,9 +139,8 @@ pub(crate) fn write(
             };
             let mut values = empty_like(first.0);
             for (slot, &v) in hangs_from.iter().enumerate() {
-                if let Some((src, i)) = mirror.extra_of(v, k).or(Some(first)) {
-                    copy_element(&mut values, slot, src, i);
-                }
+                let (src, i) = mirror.extra_of(v, k).unwrap_or(first);
+                copy_element(&mut values, slot, src, i);
             }
             fresh.try_insert_attribute(*id, values)?;
         }

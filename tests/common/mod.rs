@@ -4,6 +4,8 @@
 pub mod app;
 pub mod tube;
 
+use bevy_incision::cut::Blade;
+use bevy_incision::mesh::generate::SplitMix64;
 use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
 use glam::{DVec2, DVec3};
 
@@ -175,4 +177,23 @@ pub fn gltf_json(
         h1 = hi[1],
         h2 = hi[2],
     )
+}
+
+/// A blade of random orientation and length tumbling along a straight-ish
+/// path through the box around `centre`: it strikes ridges sideways, lies
+/// along the surface, passes through it several times at once.
+pub fn tumble(rng: &mut SplitMix64, steps: usize, centre: DVec3, size: f64) -> Vec<Blade> {
+    let r = |rng: &mut SplitMix64| rng.next_f64() * 2.0 - 1.0;
+    let mut at = centre + DVec3::new(r(rng), r(rng), r(rng)) * size;
+    let mut dir = DVec3::new(r(rng), r(rng), r(rng)).normalize_or(DVec3::X);
+    let vel = DVec3::new(r(rng), r(rng), r(rng)) * size * 0.03;
+    let spin = DVec3::new(r(rng), r(rng), r(rng)) * 0.05;
+    let len = size * (0.5 + rng.next_f64());
+    (0..steps)
+        .map(|_| {
+            at += vel + DVec3::new(r(rng), r(rng), r(rng)) * size * 0.005;
+            dir = (dir + spin.cross(dir)).normalize();
+            Blade::new(at + dir * len, at - dir * len)
+        })
+        .collect()
 }

@@ -47,18 +47,8 @@ impl WoundWalls {
     pub fn check(&self, mesh: &SurfaceMesh, opening: f64) -> Result<WallReport, WallDefect> {
         let mut report = WallReport::default();
         let (positions, triangles) = self.closed_soup(mesh, opening);
-        let soup = TriangleSoup {
-            positions: positions.clone(),
-            triangles: triangles.clone(),
-            corner_uvs: None,
-        };
-        let merged = SurfaceMesh::from_soup(
-            &soup,
-            BuildOptions {
-                weld_by_position: false,
-            },
-        )
-        .map_err(|e| WallDefect::NotManifold(e.to_string()))?;
+        let merged = closed_surface(positions.clone(), triangles.clone())
+            .map_err(|e| WallDefect::NotManifold(e.to_string()))?;
         merged
             .validate()
             .map_err(|e| WallDefect::NotManifold(e.to_string()))?;
@@ -184,6 +174,24 @@ impl WoundWalls {
         }
         Ok(report)
     }
+}
+
+/// [`WoundWalls::closed_soup`]'s positions and triangles as one kernel
+/// mesh, each vertex its own (copies of a slit point stay apart).
+pub fn closed_surface(
+    positions: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+) -> Result<SurfaceMesh, crate::mesh::MeshError> {
+    SurfaceMesh::from_soup(
+        &TriangleSoup {
+            positions,
+            triangles,
+            corner_uvs: None,
+        },
+        BuildOptions {
+            weld_by_position: false,
+        },
+    )
 }
 
 /// The smallest angle the walls keep (degrees), where the skin they hang

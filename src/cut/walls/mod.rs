@@ -43,7 +43,7 @@ mod check;
 mod sides;
 mod trough;
 
-pub use check::{WALL_ANGLE_DEG, WallDefect, WallReport};
+pub use check::{WALL_ANGLE_DEG, WallDefect, WallReport, closed_surface};
 
 use crate::geom;
 use crate::mesh::reference::ReferenceSurface;

@@ -69,17 +69,7 @@ fn a_cut_across_a_grid_is_walled_along_both_sides_and_open_at_the_boundary() {
     // Skin and walls are one piece with one boundary: the grid's own, with
     // each wall's two end columns in it.
     let (positions, triangles) = walls.closed_soup(mesh, params.opening);
-    let merged = SurfaceMesh::from_soup(
-        &crate::mesh::TriangleSoup {
-            positions,
-            triangles,
-            corner_uvs: None,
-        },
-        crate::mesh::BuildOptions {
-            weld_by_position: false,
-        },
-    )
-    .unwrap();
+    let merged = closed_surface(positions, triangles).unwrap();
     assert_eq!(merged.boundary_loops().len(), 1);
     assert!(
         walls.smallest_angle_deg() >= 10.0,
@@ -102,17 +92,7 @@ fn a_puncture_in_the_middle_of_a_pad_is_closed_at_both_tips() {
     assert!(mesh.cut_edges().len() >= 8);
     let walls = WoundWalls::build(mesh, &params, None);
     let (positions, triangles) = walls.closed_soup(mesh, params.opening);
-    let merged = SurfaceMesh::from_soup(
-        &crate::mesh::TriangleSoup {
-            positions,
-            triangles,
-            corner_uvs: None,
-        },
-        crate::mesh::BuildOptions {
-            weld_by_position: false,
-        },
-    )
-    .unwrap();
+    let merged = closed_surface(positions, triangles).unwrap();
     // The slit is closed: the only boundary left is the pad's own.
     let loops = merged.boundary_loops();
     assert_eq!(loops.len(), 1);
