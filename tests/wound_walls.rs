@@ -9,7 +9,7 @@
 
 mod common;
 
-use bevy_incision::cut::walls::{WallParams, WoundWalls};
+use bevy_incision::cut::walls::{LiveWalls, WallParams, WoundWalls};
 use bevy_incision::cut::{Blade, CutEvent, CutParams, ScalpelId, SurfaceCutter};
 use bevy_incision::mesh::generate::{self, SplitMix64};
 use bevy_incision::mesh::{BuildOptions, SurfaceMesh, TriangleSoup, io};
@@ -75,20 +75,82 @@ struct Seen {
     /// Crossings where the cut left the skin folded past 90°.
     folds: usize,
     events: Vec<CutEvent>,
+    /// The walls kept up to date step by step, for the cutter being driven.
+    live: Option<LiveWalls>,
+    /// Steps at which the kept walls were compared with the walls built
+    /// from nothing and found the same.
+    same: usize,
+}
+
+/// Each triangle's corners, rounded, starting from the least: the walls as
+/// a set of triangles, however they are numbered.
+fn triangle_set<'a>(triangles: impl Iterator<Item = [DVec3; 3]> + 'a) -> Vec<[[i64; 3]; 3]> {
+    let mut out: Vec<[[i64; 3]; 3]> = triangles
+        .map(|t| {
+            let r = t.map(|p| (p * 1e8).round().as_i64vec3().to_array());
+            let k = (0..3).min_by_key(|&k| r[k]).unwrap_or(0);
+            [r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    out
 }
 
 /// Builds the walls after a step and checks them; panics naming the step.
 #[track_caller]
-fn check(c: &SurfaceCutter, params: &WallParams, seen: &mut Seen, what: &str) {
+fn check(c: &mut SurfaceCutter, params: &WallParams, seen: &mut Seen, what: &str) {
     seen.steps += 1;
     if let Err(e) = c.mesh().validate() {
         panic!("{what}, step {}: the cut mesh is invalid: {e}", seen.steps);
     }
-    let walls = WoundWalls::build(c.mesh(), params, Some(c.reference()));
-    let report = match walls.check(c.mesh(), params.opening) {
+    let faces = c.take_mirror_changes();
+    let mesh = c.mesh();
+    let walls = WoundWalls::build(mesh, params, Some(c.reference()));
+    let report = match walls.check(mesh, params.opening) {
         Ok(r) => r,
         Err(e) => panic!("{what}, step {}: {e}", seen.steps),
     };
+    // The walls kept up to date from the faces the step changed hold too,
+    // and are the walls built from nothing where neither had to be made
+    // shallower.
+    let mut changed: Vec<_> = faces
+        .into_iter()
+        .filter(|&f| mesh.is_face_alive(f))
+        .flat_map(|f| mesh.face_vertices(f))
+        .collect();
+    changed.sort_unstable();
+    changed.dedup();
+    let live = match &mut seen.live {
+        Some(live) => {
+            live.update(mesh, Some(c.reference()), &changed);
+            live
+        }
+        None => seen
+            .live
+            .insert(LiveWalls::build(mesh, params, Some(c.reference()))),
+    };
+    let kept = live.to_walls();
+    match kept.check(mesh, params.opening) {
+        Ok(r) => assert_eq!(
+            r.slivers, 0,
+            "{what}, step {}: the kept walls: {:?}",
+            seen.steps, r.first_sliver
+        ),
+        Err(e) => panic!("{what}, step {}: the kept walls: {e}", seen.steps),
+    }
+    if walls.shrunk() == 0 && live.shallow() == 0 {
+        // The strips alike, triangle for triangle; the caps (a fan over each
+        // hole) as many, though their fans may start at another corner.
+        let strips =
+            |w: &WoundWalls| triangle_set(w.triangles().take(w.triangle_count() - w.cap_count()));
+        assert_eq!(
+            (strips(&kept), kept.cap_count()),
+            (strips(&walls), walls.cap_count()),
+            "{what}, step {}: the kept walls are the walls built from nothing",
+            seen.steps
+        );
+        seen.same += 1;
+    }
     if !walls.is_empty() {
         seen.walled += 1;
         seen.triangles = seen.triangles.max(walls.triangle_count());
@@ -150,6 +212,7 @@ fn drive(
     seen: &mut Seen,
     what: &str,
 ) {
+    seen.live = None;
     let n = strokes.iter().map(Vec::len).max().unwrap_or(0);
     for i in 0..n {
         for (k, stroke) in strokes.iter().enumerate() {
@@ -226,8 +289,14 @@ fn run_sets(name: &str, mesh: SurfaceMesh, axes: &[usize], seeds: u64, crossing:
     );
     assert_eq!(seen.slivers, 0, "{name}: {:?}", seen.first_sliver);
     eprintln!(
-        "{name}: {} steps, {} with walls, up to {} wall triangles, smallest {:.2}°, {} crossings at folds",
-        seen.steps, seen.walled, seen.triangles, seen.smallest, seen.folds
+        "{name}: {} steps, {} with walls, up to {} wall triangles, smallest {:.2}°, {} crossings at folds, kept walls the same as built {} times",
+        seen.steps, seen.walled, seen.triangles, seen.smallest, seen.folds, seen.same
+    );
+    assert!(
+        seen.same > seen.steps / 2,
+        "{name}: the kept walls were compared at {} of {} steps",
+        seen.same,
+        seen.steps
     );
     seen
 }

@@ -5,6 +5,7 @@
 
 mod common;
 
+use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy_incision::cut::walls::WoundWalls;
 use bevy_incision::mesh::generate::{bell, body};
@@ -56,6 +57,23 @@ fn walls_entity(app: &mut App, surface: Entity) -> Option<(Entity, Mesh)> {
     Some((e, mesh))
 }
 
+/// The triangles a walls mesh draws: those not folded to a point (a slot
+/// the walls emptied).
+fn drawn_triangles(mesh: &Mesh) -> usize {
+    let Some(VertexAttributeValues::Float32x3(p)) = mesh.attribute(Mesh::ATTRIBUTE_POSITION) else {
+        return 0;
+    };
+    let Some(Indices::U32(ix)) = mesh.indices() else {
+        return 0;
+    };
+    ix.chunks(3)
+        .filter(|t| {
+            let [a, b, c] = [0, 1, 2].map(|k| p[t[k] as usize]);
+            !(a == b && b == c)
+        })
+        .count()
+}
+
 fn opened() -> CuttableSurface {
     CuttableSurface {
         opening: 0.15,
@@ -72,7 +90,7 @@ fn a_cut_surface_draws_its_walls_on_a_child_and_gives_a_closed_mesh() {
         app.world().get::<ChildOf>(entity).map(|c| c.parent()),
         Some(surface)
     );
-    let drawn = triangle_count(&mesh);
+    let drawn = drawn_triangles(&mesh);
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     assert_eq!(state.wound_wall_entity(), Some(entity));
     assert!(drawn > 0);
@@ -169,13 +187,110 @@ fn a_bad_wound_depth_is_replaced_and_the_cut_goes_on() {
 fn a_reset_empties_the_walls() {
     let (mut app, surface) = cut(bevy_mesh_from_surface(&bell(14)), opened(), 2.0, 2.5);
     let (entity, mesh) = walls_entity(&mut app, surface).unwrap();
-    assert!(triangle_count(&mesh) > 0);
+    assert!(drawn_triangles(&mesh) > 0);
     app.world_mut().entity_mut(surface).insert(ResetCut);
     app.update();
     app.update();
     let (again, mesh) = walls_entity(&mut app, surface).unwrap();
     assert_eq!(again, entity, "the same entity");
-    assert_eq!(triangle_count(&mesh), 0);
+    assert_eq!(drawn_triangles(&mesh), 0);
     let state = app.world().get::<SurfaceCutState>(surface).unwrap();
     assert!(state.wound_walls().is_empty());
+}
+
+/// The triangles a mesh draws, each as its corners rounded to 1e-4 from the
+/// least, as a sorted list (folded slots left out).
+fn drawn_set(
+    positions: &[[f32; 3]],
+    triangles: impl Iterator<Item = [u32; 3]>,
+) -> Vec<[[i32; 3]; 3]> {
+    let mut out: Vec<[[i32; 3]; 3]> = triangles
+        .map(|t| t.map(|k| positions[k as usize].map(|x| (x * 1e4).round() as i32)))
+        .filter(|[a, b, c]| !(a == b && b == c))
+        .map(|r| {
+            let k = (0..3).min_by_key(|&k| r[k]).unwrap_or(0);
+            [r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn the_walls_written_in_place_are_the_walls_at_every_frame() {
+    // A shaky stroke that goes back over itself, then a second scalpel
+    // across it: the walls' mesh is written only where a frame changed the
+    // walls, and must draw exactly the walls after every frame.
+    let mut app = app();
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(bevy_mesh_from_surface(&bell(14)));
+    let surface = app
+        .world_mut()
+        .spawn((Mesh3d(handle), Transform::default(), opened()))
+        .id();
+    let first = app
+        .world_mut()
+        .spawn((Scalpel { length: 2.5 }, vertical_scalpel(-1.3, 0.1, 2.0)))
+        .id();
+    app.update();
+    let mut compared = 0;
+    for i in 0..=220 {
+        let s = i as f64 / 220.0;
+        // Forward, back a little, forward again, with a jitter across.
+        let along = -1.3 + 2.6 * (s + 0.08 * (9.0 * s).sin());
+        let across = 0.1 + 0.03 * (37.0 * s).sin();
+        *app.world_mut().get_mut::<Transform>(first).unwrap() =
+            vertical_scalpel(along, across, 2.0);
+        if i == 120 {
+            app.world_mut()
+                .spawn((Scalpel { length: 2.5 }, vertical_scalpel(0.2, -1.3, 2.0)));
+        }
+        if i > 120 {
+            let mut q = app
+                .world_mut()
+                .query::<(Entity, &mut Transform, &Scalpel)>();
+            for (e, mut t, _) in q.iter_mut(app.world_mut()) {
+                if e != first {
+                    *t = vertical_scalpel(
+                        0.2 + 0.02 * (i - 120) as f64 * 0.1,
+                        -1.3 + 0.026 * (i - 120) as f64,
+                        2.0,
+                    );
+                }
+            }
+        }
+        app.update();
+        let Some((_, mesh)) = walls_entity(&mut app, surface) else {
+            continue;
+        };
+        let Some(VertexAttributeValues::Float32x3(p)) = mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+        else {
+            panic!("the walls' mesh has positions");
+        };
+        let Some(Indices::U32(ix)) = mesh.indices() else {
+            panic!("the walls' mesh has indices");
+        };
+        let n = mesh.count_vertices();
+        for id in [Mesh::ATTRIBUTE_NORMAL, Mesh::ATTRIBUTE_UV_0] {
+            assert_eq!(mesh.attribute(id).map(|a| a.len()), Some(n), "frame {i}");
+        }
+        let drawn = drawn_set(p, ix.chunks(3).map(|t| [t[0], t[1], t[2]]));
+        let state = app.world().get::<SurfaceCutState>(surface).unwrap();
+        let soup = state.closed_mesh();
+        let skin = state.mesh().face_count();
+        let positions: Vec<[f32; 3]> = soup
+            .positions
+            .iter()
+            .map(|q| q.as_vec3().to_array())
+            .collect();
+        let walls = drawn_set(&positions, soup.triangles[skin..].iter().copied());
+        assert_eq!(drawn, walls, "frame {i}: the mesh draws the walls");
+        compared += usize::from(!walls.is_empty());
+    }
+    assert!(
+        compared > 100,
+        "the walls were compared at {compared} frames"
+    );
 }

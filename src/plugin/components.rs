@@ -80,13 +80,13 @@ pub struct CuttableSurface {
     /// are joined under the skin, so that the cut surface with its walls is
     /// closed wherever the skin was. Drawn on a child entity
     /// ([`WoundWall`](super::WoundWall)) with the surface's look or that of
-    /// a [`WoundLook`](super::WoundLook). Off by default: the walls are
-    /// built again whole each frame that cuts, in time of the incisions'
-    /// length (0.7 ms a frame for a cut across a 100,000-triangle bell, ten
-    /// times the frame without them; see `docs/wound-walls.md`), until they
-    /// are kept up to date where a step changed the cut.
-    /// [`SurfaceCutState::closed_mesh`] gives skin and walls merged either
-    /// way.
+    /// a [`WoundLook`](super::WoundLook). The walls are kept up to date
+    /// where each step changed the cut ([`crate::cut::walls::LiveWalls`]),
+    /// and their mesh written only there, so a frame costs the same however
+    /// long the incisions and however large the mesh; it is still 1.5–2.5
+    /// times the frame without them (see `docs/wound-walls.md`), so they
+    /// are off by default. [`SurfaceCutState::closed_mesh`] gives skin and
+    /// walls merged either way.
     pub walls: bool,
     /// How deep the walls reach, as a fraction of the local edge length
     /// (kept between about 0.7 and 1.5 times the cut edges there, and
@@ -510,9 +510,10 @@ impl SurfaceCutState {
         }
     }
 
-    /// The wound walls of the incisions as last drawn (empty without
-    /// [`CuttableSurface::walls`], or before an incision opens).
-    pub fn wound_walls(&self) -> &crate::cut::walls::WoundWalls {
+    /// The wound walls of the incisions as last drawn, kept up to date step
+    /// by step (empty without [`CuttableSurface::walls`], or before an
+    /// incision opens).
+    pub fn wound_walls(&self) -> &crate::cut::walls::LiveWalls {
         &self.walls.walls
     }
 
@@ -527,8 +528,13 @@ impl SurfaceCutState {
     /// inside tests, or physics), built for the mesh as it is now, whether
     /// or not [`CuttableSurface::walls`] draws them.
     pub fn closed_mesh(&self) -> crate::mesh::TriangleSoup {
-        let walls =
-            crate::cut::walls::WoundWalls::build(self.mesh(), &self.walls.params, self.reference());
+        // The walls drawn, where they are drawn and up to date (a reset
+        // empties them until the next cut).
+        let walls = if self.walls.enabled && !self.walls.stale && !self.dirty {
+            self.walls.walls.to_walls()
+        } else {
+            crate::cut::walls::WoundWalls::build(self.mesh(), &self.walls.params, self.reference())
+        };
         let (positions, triangles) = walls.closed_soup(self.mesh(), self.opening);
         crate::mesh::TriangleSoup {
             positions: positions

@@ -558,14 +558,10 @@ pub(crate) fn regenerate(
                 SurfaceEngine::Planar(_) => None,
                 SurfaceEngine::Surface(c) => c.reference(),
             };
-            let changed_vertex =
-                |v: crate::mesh::VertexId| touched_vertices.binary_search(&v).is_ok();
             // A mirror built this frame: the walls from nothing.
-            state.walls.rebuild(
-                kernel,
-                reference,
-                (!built).then_some(&changed_vertex as &dyn Fn(crate::mesh::VertexId) -> bool),
-            );
+            state
+                .walls
+                .update(kernel, reference, (!built).then_some(&touched_vertices[..]));
             let drawn = DrawnWalls {
                 surface,
                 look_from: wound_look.map(|l| l.0),
@@ -646,13 +642,16 @@ impl DrawnWalls<'_> {
             }
         });
         walls::write(
-            &walls.walls,
+            walls,
             |p| frame.to_local(p),
             pose.as_ref()
                 .map(|f| f as &dyn Fn(crate::mesh::VertexId, glam::DVec3) -> glam::DVec3),
             self.mirror,
             self.carried,
             &mut mesh,
+            // Posed, every vertex moves: the walls are written whole, as the
+            // surface's chunks are.
+            self.posed.is_some(),
         )
     }
 }

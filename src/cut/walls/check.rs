@@ -293,8 +293,38 @@ fn crosses(s: [u32; 3], t: [u32; 3], positions: &[DVec3], ident: &[u32]) -> bool
 /// edge. A touch in the plane of both is not seen, nor a hit within a tenth
 /// of the shortest edge of a shared corner.
 pub(super) fn triangles_cross(s: [u32; 3], ps: [DVec3; 3], t: [u32; 3], pt: [DVec3; 3]) -> bool {
-    let shared: Vec<u32> = s.iter().copied().filter(|k| t.contains(k)).collect();
-    if shared.len() >= 2 {
+    // The corners the two share (no allocation: this is asked hundreds of
+    // times a step).
+    let mut shared = [u32::MAX; 3];
+    let mut n_shared = 0;
+    for &k in &s {
+        if t.contains(&k) {
+            shared[n_shared] = k;
+            n_shared += 1;
+        }
+    }
+    if n_shared >= 2 {
+        return false;
+    }
+    let is_shared = |k: u32| shared[..n_shared].contains(&k);
+    // Apart if one lies wholly on one side of the other's plane (a corner
+    // the two share at one position may lie on it: they meet only there).
+    let apart = |a: [u32; 3], pa: [DVec3; 3], b: [u32; 3], pb: [DVec3; 3]| {
+        let n = (pa[1] - pa[0]).cross(pa[2] - pa[0]);
+        let mut side = 0.0f64;
+        for k in 0..3 {
+            if is_shared(b[k]) && a.iter().zip(&pa).any(|(&i, &p)| i == b[k] && p == pb[k]) {
+                continue;
+            }
+            let d = n.dot(pb[k] - pa[0]);
+            if d == 0.0 || d * side < 0.0 {
+                return false;
+            }
+            side = d;
+        }
+        true
+    };
+    if apart(s, ps, t, pt) || apart(t, pt, s, ps) {
         return false;
     }
     // A shared corner may be two copies of one slit point, a little apart
@@ -305,17 +335,20 @@ pub(super) fn triangles_cross(s: [u32; 3], ps: [DVec3; 3], t: [u32; 3], pt: [DVe
         .flat_map(|p| (0..3).map(move |k| (p[k] - p[(k + 1) % 3]).length()))
         .fold(f64::INFINITY, f64::min);
     let near = (0.1 * shortest).max(1e-12).powi(2);
-    let corners: Vec<DVec3> = shared
-        .iter()
-        .flat_map(|&k| {
-            let a = s.iter().position(|&x| x == k).map(|i| ps[i]);
-            let b = t.iter().position(|&x| x == k).map(|i| pt[i]);
-            a.into_iter().chain(b)
-        })
-        .collect();
+    let mut corners = [DVec3::ZERO; 2];
+    let mut n_corners = 0;
+    for &k in &shared[..n_shared] {
+        for (ids, p) in [(s, ps), (t, pt)] {
+            if let Some(i) = ids.iter().position(|&x| x == k) {
+                corners[n_corners] = p[i];
+                n_corners += 1;
+            }
+        }
+    }
+    let corners = &corners[..n_corners];
     let hits = |a: [u32; 3], pa: [DVec3; 3], [x, y, z]: [DVec3; 3]| {
         (0..3)
-            .filter(|&k| !shared.contains(&a[k]) && !shared.contains(&a[(k + 1) % 3]))
+            .filter(|&k| !is_shared(a[k]) && !is_shared(a[(k + 1) % 3]))
             .any(|k| {
                 segment_triangle_intersection(pa[k], pa[(k + 1) % 3], x, y, z).is_some_and(|hit| {
                     // A hit at a shared corner is where the two meet.

@@ -35,15 +35,18 @@
 //! walls show between them. The walls' top row is the sides as drawn.
 //!
 //! Building the walls costs the length of the incisions, not the size of
-//! the mesh (the mesh keeps a list of the edges it cut).
+//! the mesh (the mesh keeps a list of the edges it cut); keeping them up to
+//! date step by step ([`LiveWalls`]) costs what each step changed.
 //! [`WoundWalls::check`] tells whether skin and walls are one closed,
 //! manifold surface that does not cross itself.
 
 mod check;
+mod live;
 mod sides;
 mod trough;
 
 pub use check::{WALL_ANGLE_DEG, WallDefect, WallReport, closed_surface};
+pub use live::{LiveWalls, WallCorner, WallTriangle};
 
 use crate::geom;
 use crate::mesh::reference::ReferenceSurface;
@@ -136,11 +139,6 @@ impl WallParams {
     }
 }
 
-/// What [`WoundWalls::rebuild_after`] keeps of the last walls: the depth
-/// scale of each side vertex made shallower, and which vertices a step
-/// changed.
-type Near<'a> = (&'a HashMap<VertexId, f64>, &'a dyn Fn(VertexId) -> bool);
-
 /// A node of the walls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallNode {
@@ -189,9 +187,6 @@ pub struct WoundWalls {
     shrunk: usize,
     /// The opening the walls were built with.
     opening: f64,
-    /// The depth scale of each side vertex whose walls were made shallower
-    /// (for [`WoundWalls::rebuild_after`]).
-    kept: HashMap<VertexId, f64>,
     /// The faces from this one on are caps (`trough::caps`).
     cap_start: usize,
 }
@@ -222,32 +217,10 @@ impl WoundWalls {
     /// short.
     /// A depth out of range is taken as [`WallParams::checked_depth`] says
     /// (the plugin warns about it once).
+    ///
+    /// To keep the walls of a cut in progress, [`LiveWalls`] makes them
+    /// again only where each step changed the cut.
     pub fn build(mesh: &SurfaceMesh, params: &WallParams, body: Option<&ReferenceSurface>) -> Self {
-        Self::build_near(mesh, params, body, None)
-    }
-
-    /// [`WoundWalls::build`] after a step of a cut whose walls `last` were
-    /// built before it: only the walls under slit points with a copy for
-    /// which `changed` holds (the vertices of the faces the step made or
-    /// changed) are tested for crossings again; the others keep the depth
-    /// they had. The walls are the same as [`WoundWalls::build`]'s where
-    /// nothing crossed, and the test costs what the step changed.
-    pub fn rebuild_after(
-        mesh: &SurfaceMesh,
-        params: &WallParams,
-        body: Option<&ReferenceSurface>,
-        last: &WoundWalls,
-        changed: &dyn Fn(VertexId) -> bool,
-    ) -> Self {
-        Self::build_near(mesh, params, body, Some((&last.kept, changed)))
-    }
-
-    fn build_near(
-        mesh: &SurfaceMesh,
-        params: &WallParams,
-        body: Option<&ReferenceSurface>,
-        near: Option<Near<'_>>,
-    ) -> Self {
         let params = &WallParams {
             depth: WallParams::checked_depth(params.depth).unwrap_or_else(|(d, _)| d),
             opening: if params.opening.is_finite() {
@@ -259,19 +232,7 @@ impl WoundWalls {
         };
         let sides = Sides::of(mesh);
         let mut scale = vec![1.0; sides.points.len()];
-        let mut test = vec![true; sides.points.len()];
-        if let Some((kept, changed)) = near {
-            for (k, point) in sides.points.iter().enumerate() {
-                if !point.members.iter().any(|&v| changed(v)) {
-                    test[k] = false;
-                    scale[k] = point
-                        .members
-                        .iter()
-                        .filter_map(|v| kept.get(v))
-                        .fold(1.0, |a, &b| f64::min(a, b));
-                }
-            }
-        }
+        let test = vec![true; sides.points.len()];
         let mut walls = Self::build_scaled(mesh, params, body, &sides, &scale);
         for _ in 0..SHRINK_ROUNDS {
             let crossing = walls.crossing_points(mesh, &sides, &test);
@@ -286,13 +247,6 @@ impl WoundWalls {
             walls = Self::build_scaled(mesh, params, body, &sides, &scale);
             walls.shrunk = shrunk;
         }
-        walls.kept = sides
-            .points
-            .iter()
-            .zip(&scale)
-            .filter(|&(_, &s)| s < 1.0)
-            .flat_map(|(p, &s)| p.members.iter().map(move |&v| (v, s)))
-            .collect();
         walls
     }
 
@@ -377,7 +331,6 @@ impl WoundWalls {
             thin,
             shrunk: 0,
             opening: params.opening,
-            kept: HashMap::default(),
             cap_start,
         }
     }
@@ -523,6 +476,12 @@ impl WoundWalls {
     /// The number of wall triangles.
     pub fn triangle_count(&self) -> usize {
         self.faces.len()
+    }
+
+    /// How many of the wall triangles are caps (the last ones): where the
+    /// two sides of a slit are not cut edge for edge alike (`trough::caps`).
+    pub fn cap_count(&self) -> usize {
+        self.faces.len() - self.cap_start
     }
 
     /// The nodes of the walls.

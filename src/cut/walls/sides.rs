@@ -26,7 +26,7 @@ use rustc_hash::FxHashMap as HashMap;
 
 /// The copies of two nodes closer than this fraction of the shortest cut
 /// edge at either are one slit point.
-const SAME_NODE: f64 = 0.1;
+pub(crate) const SAME_NODE: f64 = 0.1;
 
 /// One node of the incisions: its copies on the sides.
 #[derive(Clone, Debug, PartialEq)]

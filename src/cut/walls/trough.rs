@@ -113,6 +113,78 @@ fn fan_h(mesh: &SurfaceMesh, v: VertexId) -> f64 {
     if n == 0 { 0.0 } else { sum / n as f64 }
 }
 
+/// The floor under one slit point: where its node is, how deep below the
+/// slit, and whether the body's thickness cut the depth short.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PointFloor {
+    pub position: DVec3,
+    pub depth: f64,
+    pub thin: bool,
+}
+
+/// The floor under the slit point whose copies are `members` (not a tip),
+/// its shortest and longest cut edges `(shortest, longest)`, for walls of
+/// `rows` rows, its depth scaled by `scale`: along the skin's normal at the
+/// slit into the body, square to the slit, kept between the cut edges'
+/// bounds ([`STEEPEST`]) and cut short by the body ([`THICKNESS_SHARE`]).
+/// Depends only on the copies' fans (what a step that changes none of
+/// them leaves alone).
+pub(crate) fn floor_under(
+    mesh: &SurfaceMesh,
+    members: &[VertexId],
+    (shortest, longest): (f64, f64),
+    params: &WallParams,
+    (rows, scale): (usize, f64),
+    body: Option<&ReferenceSurface>,
+) -> PointFloor {
+    let n = members.len() as f64;
+    let p = members.iter().map(|&v| mesh.position(v)).sum::<DVec3>() / n;
+    let normal = members
+        .iter()
+        .map(|&v| side_normal(mesh, v))
+        .sum::<DVec3>()
+        .normalize_or_zero();
+    let down = if params.inward_normals {
+        normal
+    } else {
+        -normal
+    };
+    // Square to the slit: where the normal leans along the incision (a
+    // narrow fan near a tip, a cut over a tight curve), a floor straight
+    // along it would make the walls there slivers.
+    let along = slit_direction(mesh, members);
+    let down = (down - along * down.dot(along)).normalize_or(down);
+    let h = body
+        .and_then(|b| b.local_h(p))
+        .unwrap_or_else(|| members.iter().map(|&v| fan_h(mesh, v)).sum::<f64>() / n);
+    let rows = rows as f64;
+    let (lo, hi) = (rows * longest / STEEPEST, STEEPEST * rows * shortest);
+    let mut depth = if lo <= hi {
+        (params.depth * h).clamp(lo, hi)
+    } else {
+        (lo * hi).sqrt()
+    };
+    let mut thin = false;
+    if let Some(b) = body
+        && depth > 0.0
+    {
+        let reach = p + down * (depth / THICKNESS_SHARE);
+        if let Some(t) = b.first_crossing(p, reach, SKIP * h) {
+            let allowed = THICKNESS_SHARE * t;
+            if allowed < depth {
+                depth = allowed;
+                thin = true;
+            }
+        }
+    }
+    depth *= scale;
+    PointFloor {
+        position: p + down * depth,
+        depth,
+        thin,
+    }
+}
+
 /// Puts a floor node under every slit point but the tips, for walls of
 /// `rows` rows, its depth scaled by `scale` (per slit point).
 pub(crate) fn floor(
@@ -134,60 +206,22 @@ pub(crate) fn floor(
         if point.tip {
             continue;
         }
-        let n = point.members.len() as f64;
-        let p = point
-            .members
-            .iter()
-            .map(|&v| mesh.position(v))
-            .sum::<DVec3>()
-            / n;
-        let normal = point
-            .members
-            .iter()
-            .map(|&v| side_normal(mesh, v))
-            .sum::<DVec3>()
-            .normalize_or_zero();
-        let down = if params.inward_normals {
-            normal
-        } else {
-            -normal
-        };
-        // Square to the slit: where the normal leans along the incision (a
-        // narrow fan near a tip, a cut over a tight curve), a floor straight
-        // along it would make the walls there slivers.
-        let along = slit_direction(mesh, &point.members);
-        let down = (down - along * down.dot(along)).normalize_or(down);
-        let h = body
-            .and_then(|b| b.local_h(p))
-            .unwrap_or_else(|| point.members.iter().map(|&v| fan_h(mesh, v)).sum::<f64>() / n);
-        let rows = rows as f64;
-        let (lo, hi) = (
-            rows * sides.longest[k] / STEEPEST,
-            STEEPEST * rows * sides.shortest[k],
+        let f = floor_under(
+            mesh,
+            &point.members,
+            (sides.shortest[k], sides.longest[k]),
+            params,
+            (rows, scale[k]),
+            body,
         );
-        let mut depth = if lo <= hi {
-            (params.depth * h).clamp(lo, hi)
-        } else {
-            (lo * hi).sqrt()
-        };
-        if let Some(b) = body
-            && depth > 0.0
-        {
-            let reach = p + down * (depth / THICKNESS_SHARE);
-            if let Some(t) = b.first_crossing(p, reach, SKIP * h) {
-                let allowed = THICKNESS_SHARE * t;
-                if allowed < depth {
-                    depth = allowed;
-                    out.clamped += 1;
-                    out.thin[k] = true;
-                }
-            }
+        if f.thin {
+            out.clamped += 1;
+            out.thin[k] = true;
         }
-        depth *= scale[k];
         out.node[k] = Some(nodes.len() as u32);
-        out.depth[k] = depth;
+        out.depth[k] = f.depth;
         nodes.push(WallNode::Floor { point: k as u32 });
-        positions.push(p + down * depth);
+        positions.push(f.position);
     }
     out
 }
