@@ -1,29 +1,4 @@
-//! The walls kept up to date as the cut goes on ([`LiveWalls`]): after a
-//! step, only the walls of the slit points the step touched are built
-//! again, so that a step costs what it changed, not the incisions' length.
-//!
-//! The walls are made of the same pieces as [`WoundWalls::build`]'s (the
-//! steps of the [module docs](super)), kept apart so that each can be made
-//! again alone:
-//!
-//! - a **slit point** (its copies, whether it is a tip, its floor) for each
-//!   node of the incisions, found from a grid of the side vertices: its
-//!   floor depends only on its copies' fans;
-//! - a **strip** for each cut half-edge, between the columns of its two ends
-//!   (it depends on their two slit points and their positions drawn);
-//! - the **caps**, made again from the floor edges left unmatched (only
-//!   where incisions cross) whenever one of those changes.
-//!
-//! A step that changes the faces round some vertices (the cutter's
-//! changed-face log) makes the slit points of those vertices again, and the
-//! strips at their copies; the rest stays. Where a strip made again crosses
-//! the skin near it or another wall (a tree over the skin near it, a grid
-//! over the walls), its slit points are made shallower, as
-//! [`WoundWalls::build`] does ([`SHRINK_ROUNDS`]).
-//!
-//! The triangles live in *slots* that keep their number while they last,
-//! so that a mesh drawing them (three vertices a slot) is written only
-//! where a step changed it ([`LiveWalls::take_changed_slots`]).
+//! The walls kept up to date as the cut goes on: [`LiveWalls`].
 
 use super::check::{folded, triangles_cross};
 use super::sides::{SAME_NODE, boundary_halfedges};
@@ -107,8 +82,32 @@ struct Strip {
     bottom: Option<[WallCorner; 2]>,
 }
 
-/// The walls of a cut, kept up to date step by step; see the
-/// [module docs](self).
+/// The walls of a cut kept up to date as the cut goes on: after a
+/// step, only the walls of the slit points the step touched are built
+/// again, so that a step costs what it changed, not the incisions' length.
+///
+/// The walls are made of the same pieces as [`WoundWalls::build`]'s (the
+/// steps of the [module docs](crate::cut::walls)), kept apart so that each can be made
+/// again alone:
+///
+/// - a **slit point** (its copies, whether it is a tip, its floor) for each
+///   node of the incisions, found from a grid of the side vertices: its
+///   floor depends only on its copies' fans;
+/// - a **strip** for each cut half-edge, between the columns of its two ends
+///   (it depends on their two slit points and their positions drawn);
+/// - the **caps**, made again from the floor edges left unmatched (only
+///   where incisions cross) whenever one of those changes.
+///
+/// A step that changes the faces round some vertices (the cutter's
+/// changed-face log) makes the slit points of those vertices again, and the
+/// strips at their copies; the rest stays. Where a strip made again crosses
+/// the skin near it (two rings round its columns) or another wall (a grid
+/// over the walls), its slit points are made shallower, as
+/// [`WoundWalls::build`] does ([`SHRINK_ROUNDS`]).
+///
+/// The triangles live in *slots* that keep their number while they last,
+/// so that a mesh drawing them (three vertices a slot) is written only
+/// where a step changed it ([`LiveWalls::take_changed_slots`]).
 #[derive(Clone, Debug, Default)]
 pub struct LiveWalls {
     params: WallParams,
@@ -848,22 +847,6 @@ impl LiveWalls {
         }
     }
 
-    /// The wall triangles whose boxes meet `b`, each once.
-    fn walls_near(&self, b: &Aabb) -> Vec<u32> {
-        let (lo, hi) = (self.key(b.min, 1.0), self.key(b.max, 1.0));
-        let mut out = Vec::new();
-        for x in lo[0]..=hi[0].min(lo[0] + 64) {
-            for y in lo[1]..=hi[1].min(lo[1] + 64) {
-                for z in lo[2]..=hi[2].min(lo[2] + 64) {
-                    out.extend(self.tri_grid.get(&[x, y, z]).into_iter().flatten());
-                }
-            }
-        }
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-
     /// A number for wall node `n` in a crossing test, shared with the skin
     /// (a side node is its vertex; where the sides are not parted the copies
     /// of a slit point share one).
@@ -923,10 +906,11 @@ impl LiveWalls {
         }
         ring.sort_unstable();
         ring.dedup();
-        let mut near: Vec<FaceId> = ring
-            .iter()
-            .flat_map(|&w| mesh.outgoing(w).filter_map(|g| mesh.face(g)))
-            .collect();
+        let mut near: Vec<FaceId> = Vec::with_capacity(8 * ring.len());
+        near.extend(
+            ring.iter()
+                .flat_map(|&w| mesh.outgoing(w).filter_map(|g| mesh.face(g))),
+        );
         near.sort_unstable();
         near.dedup();
         let opening = self.params.opening;
@@ -969,22 +953,21 @@ impl LiveWalls {
                 .any(|(sk, sp, sb)| sb.overlaps(b) && triangles_cross(ids, pos, *sk, *sp));
             let mut others = Vec::new();
             let mine = self.point_set(t);
-            for o in self.walls_near(&b) {
-                let Some(other) = self.slots[o as usize].as_ref() else {
-                    continue;
-                };
+            // A wall filed in several cells is met once for each: tested
+            // again, which changes nothing.
+            self.walls_near_each(&b, |other| {
                 if std::ptr::eq(other, t)
                     || !tri_box(other).overlaps(b)
                     || self.point_set(other) == mine
                 {
-                    continue;
+                    return;
                 }
                 let ids_o = other.corners.map(|c| self.node_id(c.node, cap));
                 if triangles_cross(ids, pos, ids_o, other.positions()) {
                     hit = true;
                     others.extend(self.point_set(other).into_iter().flatten());
                 }
-            }
+            });
             // No depth hangs cleanly from a folded fan: no test there.
             if hit
                 && !t.corners.iter().any(|c| {
