@@ -325,10 +325,11 @@ fn the_bell_the_fold_and_the_arm_are_walled_at_every_step() {
 
 /// Known to fail (issue 30 stays open): two scalpels whose incisions cross
 /// on Spot, the body and the tube leave, after a few hundred to two
-/// thousand steps, a wall that crosses the skin or another wall where one
-/// incision ends a hair's breadth from another's side (a node 0.3% of an
-/// edge from the other incision's cut edge) or where the walls under a
-/// crossing had to be made shallow. The bell and the fold hold.
+/// thousand steps, a wall that crosses another where the cutter left a
+/// node of one incision a hair's breadth from the other's side without
+/// joining them (on the tube at step 294: 0.00025 from the cut edge, 0.14%
+/// of it), so that the skin's boundaries touch and the walls under them
+/// cross however shallow. The bell and the fold hold.
 #[test]
 #[ignore = "known failure of issue 30: walls where crossing incisions nearly touch"]
 fn crossing_incisions_stay_walled() {
