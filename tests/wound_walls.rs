@@ -82,18 +82,10 @@ struct Seen {
     same: usize,
 }
 
-/// Each triangle's corners, rounded, starting from the least: the walls as
-/// a set of triangles, however they are numbered.
-fn triangle_set<'a>(triangles: impl Iterator<Item = [DVec3; 3]> + 'a) -> Vec<[[i64; 3]; 3]> {
-    let mut out: Vec<[[i64; 3]; 3]> = triangles
-        .map(|t| {
-            let r = t.map(|p| (p * 1e8).round().as_i64vec3().to_array());
-            let k = (0..3).min_by_key(|&k| r[k]).unwrap_or(0);
-            [r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
-        })
-        .collect();
-    out.sort_unstable();
-    out
+/// The walls as a set of triangles, however they are numbered: corners
+/// rounded to 1e-8.
+fn triangle_set(triangles: impl Iterator<Item = [DVec3; 3]>) -> Vec<[[i64; 3]; 3]> {
+    common::corner_set(triangles.map(|t| t.map(|p| (p * 1e8).round().as_i64vec3().to_array())))
 }
 
 /// Builds the walls after a step and checks them; panics naming the step.

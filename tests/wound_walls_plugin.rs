@@ -204,16 +204,11 @@ fn drawn_set(
     positions: &[[f32; 3]],
     triangles: impl Iterator<Item = [u32; 3]>,
 ) -> Vec<[[i32; 3]; 3]> {
-    let mut out: Vec<[[i32; 3]; 3]> = triangles
-        .map(|t| t.map(|k| positions[k as usize].map(|x| (x * 1e4).round() as i32)))
-        .filter(|[a, b, c]| !(a == b && b == c))
-        .map(|r| {
-            let k = (0..3).min_by_key(|&k| r[k]).unwrap_or(0);
-            [r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
-        })
-        .collect();
-    out.sort_unstable();
-    out
+    common::corner_set(
+        triangles
+            .map(|t| t.map(|k| positions[k as usize].map(|x| (x * 1e4).round() as i32)))
+            .filter(|[a, b, c]| !(a == b && b == c)),
+    )
 }
 
 #[test]

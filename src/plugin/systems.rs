@@ -453,20 +453,13 @@ pub(crate) fn regenerate(
         }
         let changed = state.take_mirror_changes();
         let state = &mut *state;
-        // With walls: the vertices of the faces this frame changed, near
-        // which the walls are tested again.
-        let mut touched_vertices: Vec<crate::mesh::VertexId> = Vec::new();
-        if state.walls.enabled {
-            let kernel = state.mesh();
-            touched_vertices.extend(
-                changed
-                    .iter()
-                    .filter(|&&f| kernel.is_face_alive(f))
-                    .flat_map(|&f| kernel.face_vertices(f)),
-            );
-            touched_vertices.sort_unstable();
-            touched_vertices.dedup();
-        }
+        // With walls: the faces this frame changed, where the walls are made
+        // again.
+        let wall_faces = if state.walls.enabled {
+            changed.clone()
+        } else {
+            Vec::new()
+        };
         state.touched.extend(changed.iter().copied());
         state.dirty = false;
         let frame = state.frame;
@@ -561,7 +554,7 @@ pub(crate) fn regenerate(
             // A mirror built this frame: the walls from nothing.
             state
                 .walls
-                .update(kernel, reference, (!built).then_some(&touched_vertices[..]));
+                .update(kernel, reference, (!built).then_some(&wall_faces[..]));
             let drawn = DrawnWalls {
                 surface,
                 look_from: wound_look.map(|l| l.0),

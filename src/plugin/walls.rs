@@ -66,16 +66,16 @@ pub(crate) struct WallsState {
 
 impl WallsState {
     /// The walls of the incisions of `kernel` after a step that changed the
-    /// faces round `changed` (`None`: from nothing).
+    /// faces `changed` (`None`: from nothing).
     pub(crate) fn update(
         &mut self,
         kernel: &SurfaceMesh,
         reference: Option<&ReferenceSurface>,
-        changed: Option<&[VertexId]>,
+        changed: Option<&[crate::mesh::FaceId]>,
     ) {
         match (self.enabled, changed) {
             (false, _) => self.walls = LiveWalls::default(),
-            (true, Some(changed)) => self.walls.update(kernel, reference, changed),
+            (true, Some(faces)) => self.walls.update_from_faces(kernel, reference, faces),
             (true, None) => self.walls = LiveWalls::build(kernel, &self.params, reference),
         }
     }

@@ -112,20 +112,10 @@ pub fn total_area(mesh: &SurfaceMesh) -> f64 {
 /// A canonical description of the mesh's triangles by corner positions, for
 /// comparing meshes regardless of handles.
 pub fn triangle_set(mesh: &SurfaceMesh) -> Vec<[[u64; 3]; 3]> {
-    let mut out: Vec<[[u64; 3]; 3]> = mesh
-        .faces()
-        .map(|f| {
-            let mut c = mesh
-                .face_positions(f)
-                .map(|q| q.to_array().map(f64::to_bits));
-            // Rotate so the smallest corner comes first (keeps orientation).
-            let k = (0..3).min_by_key(|&i| c[i]).unwrap();
-            c.rotate_left(k);
-            c
-        })
-        .collect();
-    out.sort();
-    out
+    corner_set(mesh.faces().map(|f| {
+        mesh.face_positions(f)
+            .map(|q| q.to_array().map(f64::to_bits))
+    }))
 }
 
 /// A one-mesh glTF with an embedded base64 buffer: primitive `mode` (4 =
@@ -196,4 +186,17 @@ pub fn tumble(rng: &mut SplitMix64, steps: usize, centre: DVec3, size: f64) -> V
             Blade::new(at + dir * len, at - dir * len)
         })
         .collect()
+}
+
+/// Triangles (each a corner triple, rounded by the caller) as a set:
+/// each started from its least corner, keeping its orientation, sorted.
+pub fn corner_set<T: Ord + Copy>(triangles: impl Iterator<Item = [T; 3]>) -> Vec<[T; 3]> {
+    let mut out: Vec<[T; 3]> = triangles
+        .map(|r| {
+            let k = (0..3).min_by_key(|&k| r[k]).unwrap_or(0);
+            [r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    out
 }

@@ -1,7 +1,7 @@
 //! The walls kept up to date as the cut goes on: [`LiveWalls`].
 
 use super::check::{folded, triangles_cross};
-use super::sides::{SAME_NODE, boundary_halfedges};
+use super::sides::{SAME_NODE, boundary_halfedges, tip_neighbours};
 use super::trough::{self, PointFloor};
 use super::{Corner, SHRINK_ROUNDS, WallNode, WallParams, WoundWalls, parted};
 use crate::geom;
@@ -397,7 +397,6 @@ impl LiveWalls {
                 let Some(u) = self.strips.get(&h).map(|s| s.u) else {
                     continue;
                 };
-                self.remove_strip(h);
                 test.extend(self.make_strip(mesh, h, u));
             }
         }
@@ -503,10 +502,7 @@ impl LiveWalls {
         let [v] = members else {
             return false;
         };
-        let [into, out] = boundary_halfedges(mesh, *v);
-        mesh.is_cut_edge(into.edge())
-            && mesh.is_cut_edge(out.edge())
-            && self.rep_of.get(&mesh.origin(into)) == self.rep_of.get(&mesh.target(out))
+        tip_neighbours(mesh, *v).is_some_and(|[a, b]| self.rep_of.get(&a) == self.rep_of.get(&b))
     }
 
     /// Puts slit point `rep`'s floor where its copies and scale say.
@@ -541,24 +537,9 @@ impl LiveWalls {
             if out.contains_key(&h) {
                 continue;
             }
-            let mut start = h;
-            loop {
-                let p = mesh.prev(start);
-                if !set.contains(&p) || p == h {
-                    break;
-                }
-                start = p;
-            }
-            let mut run = vec![start];
-            loop {
-                let x = mesh.next(*run.last().expect("a run"));
-                if !set.contains(&x) || x == start {
-                    break;
-                }
-                run.push(x);
-            }
+            let run = trough::run_through(mesh, &set, h);
             let lengths: Vec<f64> = run.iter().map(|x| mesh.edge_length(x.edge())).collect();
-            let before = self.strips.get(&mesh.prev(start)).map(|s| s.u[1]);
+            let before = self.strips.get(&mesh.prev(run[0])).map(|s| s.u[1]);
             let after = self
                 .strips
                 .get(&mesh.next(*run.last().expect("a run")))
@@ -599,8 +580,8 @@ impl LiveWalls {
     /// Makes the strip along cut half-edge `h` (as `trough::strip`), with
     /// `u` at its two ends; returns its slots.
     fn make_strip(&mut self, mesh: &SurfaceMesh, h: HalfEdgeId, u: [f64; 2]) -> Vec<u32> {
-        // A half-edge handle the mesh gave again to a new edge: the strip of
-        // the old one goes.
+        // The strip along `h` made before (or along the edge whose handle
+        // the mesh gave again to this one) goes.
         self.remove_strip(h);
         let (a, b) = (mesh.origin(h), mesh.target(h));
         let (Some(&ra), Some(&rb)) = (self.rep_of.get(&a), self.rep_of.get(&b)) else {
@@ -1049,7 +1030,6 @@ impl LiveWalls {
     /// then the caps'.
     pub fn to_walls(&self) -> WoundWalls {
         let mut out = WoundWalls {
-            uv_length: self.params.uv_length,
             clamped: self.clamped,
             shrunk: self.shrunk,
             opening: self.params.opening,

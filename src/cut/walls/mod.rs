@@ -51,7 +51,7 @@ pub use live::{LiveWalls, WallCorner, WallTriangle};
 use crate::geom;
 use crate::mesh::reference::ReferenceSurface;
 use crate::mesh::{SurfaceMesh, VertexId};
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use rustc_hash::FxHashMap as HashMap;
 
 pub(crate) use sides::Sides;
@@ -177,7 +177,6 @@ pub struct WoundWalls {
     faces: Vec<[Corner; 3]>,
     /// The depth below the skin of each node.
     depth: Vec<f64>,
-    uv_length: f64,
     clamped: usize,
     /// Whether each node's depth was cut short by the body's thickness or
     /// by a crossing at full depth.
@@ -189,24 +188,6 @@ pub struct WoundWalls {
     opening: f64,
     /// The faces from this one on are caps (`trough::caps`).
     cap_start: usize,
-}
-
-/// The walls drawn as a mesh of their own: one vertex per node and column
-/// (so each side is shaded apart from the other) and per texture seam.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct WallBuffers {
-    /// Positions, in the frame of the mesh the walls were built from.
-    pub positions: Vec<DVec3>,
-    /// Normals, facing into the wound (out of the body).
-    pub normals: Vec<DVec3>,
-    /// Texture coordinates: `u` along the incision, `v` with depth, each
-    /// in units of [`WallParams::uv_length`].
-    pub uvs: Vec<DVec2>,
-    /// The vertex of the cut mesh on a side that each vertex hangs from (its
-    /// attributes, such as joint weights, are the walls' there).
-    pub hangs_from: Vec<VertexId>,
-    /// The triangles, counter-clockwise seen from the wound.
-    pub triangles: Vec<[u32; 3]>,
 }
 
 impl WoundWalls {
@@ -326,7 +307,6 @@ impl WoundWalls {
             positions,
             faces,
             depth,
-            uv_length: params.uv_length.max(f64::MIN_POSITIVE),
             clamped: floor.clamped,
             thin,
             shrunk: 0,
@@ -549,40 +529,6 @@ impl WoundWalls {
                 .map(|t| t.map(|c| node_index[c.node as usize])),
         );
         (positions, triangles)
-    }
-
-    /// The walls as a mesh of their own, their positions mapped by `place`
-    /// (from the cutter's frame to the mesh's).
-    pub fn buffers(&self, place: impl Fn(DVec3) -> DVec3) -> WallBuffers {
-        let mut out = WallBuffers::default();
-        let mut vertex: HashMap<(u32, VertexId, u64), u32> = HashMap::default();
-        let placed: Vec<DVec3> = self.positions.iter().map(|&p| place(p)).collect();
-        for t in &self.faces {
-            let tri = t.map(|c| {
-                *vertex
-                    .entry((c.node, c.column, c.u.to_bits()))
-                    .or_insert_with(|| {
-                        out.positions.push(placed[c.node as usize]);
-                        out.normals.push(DVec3::ZERO);
-                        out.uvs.push(DVec2::new(
-                            c.u / self.uv_length,
-                            self.depth[c.node as usize] / self.uv_length,
-                        ));
-                        out.hangs_from.push(c.column);
-                        out.positions.len() as u32 - 1
-                    })
-            });
-            let [a, b, c] = tri.map(|i| out.positions[i as usize]);
-            let n = (b - a).cross(c - a);
-            for i in tri {
-                out.normals[i as usize] += n;
-            }
-            out.triangles.push(tri);
-        }
-        for n in &mut out.normals {
-            *n = n.normalize_or(DVec3::Z);
-        }
-        out
     }
 }
 

@@ -154,10 +154,8 @@ impl Sides {
         // gets walls and a floor like any other.
         for p in &mut points {
             if let [v] = p.members[..] {
-                let [into, out] = boundary_halfedges(mesh, v);
-                p.tip = mesh.is_cut_edge(into.edge())
-                    && mesh.is_cut_edge(out.edge())
-                    && point_of.get(&mesh.origin(into)) == point_of.get(&mesh.target(out));
+                p.tip = tip_neighbours(mesh, v)
+                    .is_some_and(|[a, b]| point_of.get(&a) == point_of.get(&b));
             }
         }
         Self {
@@ -181,6 +179,15 @@ impl Sides {
             _ => v.index() as u32,
         }
     }
+}
+
+/// The vertices before and after side vertex `v` along its boundary, if
+/// both its boundary edges are cut: `v` is a tip if they are copies of one
+/// node (one slit point).
+pub(crate) fn tip_neighbours(mesh: &SurfaceMesh, v: VertexId) -> Option<[VertexId; 2]> {
+    let [into, out] = boundary_halfedges(mesh, v);
+    (mesh.is_cut_edge(into.edge()) && mesh.is_cut_edge(out.edge()))
+        .then(|| [mesh.origin(into), mesh.target(out)])
 }
 
 /// The boundary half-edges into and out of boundary vertex `v`.

@@ -1,6 +1,7 @@
 use super::*;
 use crate::cut::{Blade, CutParams, Cutter, DelaunayCutter, ScalpelId, SurfaceCutter};
 use crate::mesh::generate;
+use glam::DVec2;
 
 /// A planar grid cut by a point scalpel along `path`, lifted at the end;
 /// the walls are checked after every step.

@@ -239,27 +239,41 @@ pub(crate) fn along(mesh: &SurfaceMesh, sides: &Sides) -> HashMap<HalfEdgeId, [f
         if out.contains_key(&h) {
             continue;
         }
-        let mut start = h;
-        loop {
-            let p = mesh.prev(start);
-            if !set.contains(&p) || p == h {
-                break;
-            }
-            start = p;
-        }
         let mut at = 0.0;
-        let mut x = start;
-        loop {
+        for x in run_through(mesh, &set, h) {
             let len = mesh.edge_length(x.edge());
             out.insert(x, [at, at + len]);
             at += len;
-            x = mesh.next(x);
-            if !set.contains(&x) || out.contains_key(&x) {
-                break;
-            }
         }
     }
     out
+}
+
+/// The run of half-edges of `set` along the boundary through `h`, in
+/// order: from the first whose previous is not in `set` (or from `h`, where
+/// the run closes on itself) to the last.
+pub(crate) fn run_through(
+    mesh: &SurfaceMesh,
+    set: &HashSet<HalfEdgeId>,
+    h: HalfEdgeId,
+) -> Vec<HalfEdgeId> {
+    let mut start = h;
+    loop {
+        let p = mesh.prev(start);
+        if !set.contains(&p) || p == h {
+            break;
+        }
+        start = p;
+    }
+    let mut run = vec![start];
+    loop {
+        let x = mesh.next(*run.last().expect("a run"));
+        if !set.contains(&x) || x == start {
+            break;
+        }
+        run.push(x);
+    }
+    run
 }
 
 /// The column under side vertex `v`, from the skin down: `rows + 1` nodes,
