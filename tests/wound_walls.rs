@@ -315,19 +315,32 @@ fn the_bell_the_fold_and_the_arm_are_walled_at_every_step() {
     run_sets("tube", tube(40, 24), &[2, 4], 2, false);
 }
 
-/// Known to fail (issue 30 stays open): two scalpels whose incisions cross
-/// on Spot, the body and the tube leave, after a few hundred to two
-/// thousand steps, a wall that crosses another where the cutter left a
-/// node of one incision a hair's breadth from the other's side without
-/// joining them (on the tube at step 294: 0.00025 from the cut edge, 0.14%
-/// of it), so that the skin's boundaries touch and the walls under them
-/// cross however shallow. The bell and the fold hold.
+/// Two scalpels whose incisions cross: where the second exits into the
+/// first one's side (a T-junction), the cutter puts a node on the far side
+/// too (`CutEvent::SideJoined`), so that the junction is one slit point.
+/// Without it, on the tube at step 294, the exit node lay 0.14% of the cut
+/// edge off the far side (the incision split's dilation keeps the sides
+/// that far apart) and the walls under the two sides crossed however
+/// shallow.
 #[test]
-#[ignore = "known failure of issue 30: walls where crossing incisions nearly touch"]
 fn crossing_incisions_stay_walled() {
     run_sets("bell:22", generate::bell(22), &[4], 3, true);
     run_sets("fold:48x16", generate::folded_sheet(48, 16), &[4], 3, true);
-    run_sets("tube", tube(40, 24), &[2, 4], 2, true);
+    let seen = run_sets("tube", tube(40, 24), &[2, 4], 2, true);
+    assert!(
+        seen.events
+            .iter()
+            .any(|e| matches!(e, CutEvent::SideJoined { .. }))
+    );
+}
+
+/// Known to fail (issue 30 stays open): on Spot and the body, two crossing
+/// scalpels leave, after 122 to 402 steps, a wall strip triangle of 8.7° to
+/// 9.5° where the skin it hangs from keeps 10° (`WALL_ANGLE_DEG`), the walls
+/// built from nothing and the walls kept up to date alike.
+#[test]
+#[ignore = "known failure of issue 30: thin wall strips where incisions cross on Spot and the body"]
+fn crossing_incisions_stay_walled_on_spot_and_the_body() {
     run_sets("Spot", spot(), &[0, 3, 4], 2, true);
     run_sets("body:24", generate::body(24), &[1, 2, 5], 2, true);
 }

@@ -1166,8 +1166,11 @@ pub(crate) fn exit_through(
     y: DVec3,
     reach: f64,
     slide: Option<f64>,
+    join: bool,
 ) -> Option<(VertexId, Vec<EdgeId>)> {
     let (u, w) = (mesh.origin(l), mesh.target(l));
+    let old_side =
+        (join && mesh.is_cut_edge(l.edge())).then(|| mesh.position(u).distance(mesh.position(w)));
     let snap = 0.5 * reach;
     let z = if (mesh.position(u) - y).length() < snap {
         u
@@ -1237,6 +1240,9 @@ pub(crate) fn exit_through(
     if contracted > 0 {
         report.push(CutEvent::Contracted(contracted));
     }
+    if let Some(length) = old_side {
+        join_other_side(report, mesh, z, length);
+    }
     let mut forbidden: Vec<EdgeId> = Vec::new();
     for &v in exit_nodes.iter().filter(|&&v| mesh.is_vertex_alive(v)) {
         for h in mesh.outgoing(v) {
@@ -1246,6 +1252,74 @@ pub(crate) fn exit_through(
         }
     }
     Some((z, forbidden))
+}
+
+/// How near the other side of an old slit an exit node must be for
+/// [`join_other_side`], as a fraction of the cut edge it went into: ten
+/// times the two sides' parting by the default `split_dilation` on an
+/// edge of h̄, and half of what the wound walls take for one node.
+const JOIN_SIDE: f64 = 0.05;
+
+/// Ours (issue 30, with the guards): exit node `z` was put in a cut edge
+/// of length `length`, a side of an old incision, where the new incision
+/// meets it (a T-junction). The incision split's dilation (§5.2.2) keeps
+/// an old slit's sides a hair apart, so `z` lies just off the cut edge of
+/// the other side, which has no node there, and the wound walls under
+/// the two sides crossed at the junction (`tube` under two crossing
+/// blades, 0.14% of the edge apart). That side gets a node too, at the
+/// point of its edge nearest `z`, when it is not at an end of the edge
+/// already and its two triangles keep their shape (5°, or the old
+/// triangle's smallest angle if less); otherwise the junction stays as
+/// it was.
+fn join_other_side(report: &mut StepReport, mesh: &mut SurfaceMesh, z: VertexId, length: f64) {
+    if !mesh.is_vertex_alive(z) {
+        return;
+    }
+    let pz = mesh.position(z);
+    let near = JOIN_SIDE * length;
+    let mut best: Option<(f64, HalfEdgeId, f64)> = None;
+    for g in mesh.halfedges() {
+        if mesh.face(g).is_some() || !mesh.is_cut_edge(g.edge()) {
+            continue;
+        }
+        let (p, q) = (mesh.origin(g), mesh.target(g));
+        if p == z || q == z {
+            continue;
+        }
+        let (pp, pq) = (mesh.position(p), mesh.position(q));
+        let (d, t) = crate::geom::point_segment_distance(pz, pp, pq);
+        let len = pp.distance(pq);
+        if d <= near.min(JOIN_SIDE * len)
+            && pz.distance(pp).min(pz.distance(pq)) > 2.0 * JOIN_SIDE * len
+            && best.is_none_or(|(bd, _, _)| d < bd)
+        {
+            best = Some((d, g, t));
+        }
+    }
+    let Some((_, g, t)) = best else {
+        return;
+    };
+    let inner = g.twin();
+    if mesh.face(inner).is_none() {
+        return;
+    }
+    let (p, q) = (mesh.origin(g), mesh.target(g));
+    let o = mesh.origin(mesh.prev(inner));
+    let (pp, pq, po) = (mesh.position(p), mesh.position(q), mesh.position(o));
+    let y = pp.lerp(pq, t);
+    let smallest = |a: DVec3, b: DVec3, c: DVec3| {
+        crate::geom::triangle_angles(a, b, c)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let floor = 5f64.to_radians().min(smallest(pp, pq, po));
+    if smallest(pp, y, po).min(smallest(y, pq, po)) < floor
+        || mesh.can_split_edge(g.edge(), y).is_err()
+    {
+        return;
+    }
+    let n = mesh.split_edge(g.edge(), y);
+    report.push(CutEvent::SideJoined { node: n, at: y });
 }
 
 #[cfg(test)]

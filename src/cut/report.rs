@@ -82,6 +82,16 @@ pub enum CutEvent {
         /// Where the extrapolation met the boundary.
         at: DVec3,
     },
+    /// Ours (issue 30): an exit into an old incision's side (a T-junction)
+    /// put a node on the other side too, facing the exit node across the
+    /// slit the incision split's dilation keeps open, so that the junction
+    /// is one node of the incisions on every side.
+    SideJoined {
+        /// The node put on the other side.
+        node: VertexId,
+        /// Where.
+        at: DVec3,
+    },
     /// Edges were dissected (opened) (Figure 5.7c, or a subdivision cut).
     Dissected {
         /// The edges opened.

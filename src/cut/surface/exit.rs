@@ -35,9 +35,16 @@ impl SurfaceCutter {
             return;
         };
         let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
-        let Some((z, forbidden)) =
-            remesh::exit_through(report, &mut self.mesh, a, l, y, reach, slide)
-        else {
+        let Some((z, forbidden)) = remesh::exit_through(
+            report,
+            &mut self.mesh,
+            a,
+            l,
+            y,
+            reach,
+            slide,
+            self.params.guards,
+        ) else {
             return;
         };
         let pz = self.mesh.position(z);

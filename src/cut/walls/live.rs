@@ -747,8 +747,12 @@ impl LiveWalls {
                 }
             }
         }
+        let mut at: Vec<DVec3> = vec![DVec3::ZERO; number.len()];
+        for c in &corners {
+            at[number[&c.node] as usize] = c.position;
+        }
         let mut faces = Vec::new();
-        trough::caps(&bottoms, &mut faces);
+        trough::caps(&bottoms, |c| at[c.node as usize], &mut faces);
         let find = |c: &Corner| {
             *corners
                 .iter()

@@ -278,7 +278,7 @@ impl WoundWalls {
             }
         }
         let cap_start = faces.len();
-        trough::caps(&bottoms, &mut faces);
+        trough::caps(&bottoms, |c| positions[c.node as usize], &mut faces);
         let thin = nodes
             .iter()
             .map(|n| match *n {

@@ -380,9 +380,16 @@ pub(crate) type Bottom = (Corner, Corner);
 /// round through a third (a gap of three cut edges with no skin in it, left
 /// where incisions cross or meet), the bottom edges do not pair up. The
 /// ones left over run in loops; each is capped by a fan of triangles, so
-/// that every floor edge has a triangle on either side. Returns how many
-/// loops were capped.
-pub(crate) fn caps(bottoms: &[Bottom], faces: &mut Vec<[Corner; 3]>) -> usize {
+/// that every floor edge has a triangle on either side: the fan, from the
+/// corner of the loop (at `position`) whose triangles keep the largest
+/// smallest angle (a fan from the first corner left a 0.86° cap where one
+/// incision crossed another on the tube). Returns how many loops were
+/// capped.
+pub(crate) fn caps(
+    bottoms: &[Bottom],
+    position: impl Fn(&Corner) -> DVec3,
+    faces: &mut Vec<[Corner; 3]>,
+) -> usize {
     let mut count: HashMap<(u32, u32), i64> = HashMap::default();
     for (x, y) in bottoms {
         *count.entry((x.node, y.node)).or_default() += 1;
@@ -419,9 +426,25 @@ pub(crate) fn caps(bottoms: &[Bottom], faces: &mut Vec<[Corner; 3]>) -> usize {
                 at = next.1;
             }
             if closed && ring.len() >= 3 {
-                for i in 1..ring.len() - 1 {
-                    faces.push([ring[0], ring[i + 1], ring[i]]);
-                }
+                let n = ring.len();
+                let at: Vec<DVec3> = ring.iter().map(&position).collect();
+                let fan_from =
+                    |k: usize| (1..n - 1).map(move |i| [k, (k + i + 1) % n, (k + i) % n]);
+                let smallest = |k: usize| {
+                    fan_from(k)
+                        .map(|t| {
+                            let [a, b, c] = t.map(|i| at[i]);
+                            crate::geom::triangle_angles(a, b, c)
+                                .into_iter()
+                                .fold(f64::INFINITY, f64::min)
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let best = (0..n)
+                    .map(|k| (smallest(k), k))
+                    .fold((f64::NEG_INFINITY, 0), |b, x| if x.0 > b.0 { x } else { b })
+                    .1;
+                faces.extend(fan_from(best).map(|t| t.map(|i| ring[i])));
                 capped += 1;
             }
         }
