@@ -327,6 +327,7 @@ fn crossing_incisions_stay_walled() {
     run_sets("bell:22", generate::bell(22), &[4], 3, true);
     run_sets("fold:48x16", generate::folded_sheet(48, 16), &[4], 3, true);
     let seen = run_sets("tube", tube(40, 24), &[2, 4], 2, true);
+    run_sets("Spot", spot(), &[0, 3, 4], 2, true);
     assert!(
         seen.events
             .iter()
@@ -334,14 +335,17 @@ fn crossing_incisions_stay_walled() {
     );
 }
 
-/// Known to fail (issue 30 stays open): on Spot and the body, two crossing
-/// scalpels leave, after 122 to 402 steps, a wall strip triangle of 8.7° to
-/// 9.5° where the skin it hangs from keeps 10° (`WALL_ANGLE_DEG`), the walls
-/// built from nothing and the walls kept up to date alike.
+/// Spot holds too (1,104 steps), since a strip's quads are split along
+/// their shorter diagonal (`trough::deeper_first`; 9.5° on Spot and 8.7°
+/// on the body were strip triangles split the other way). Known to fail
+/// (issue 30 stays open): the body, at step 972 of its second seed, where
+/// the second incision entered through a side of the first, on a node of
+/// it (`EntryFixUp` with both nodes the same old node): a wall under the
+/// old side crosses a skin triangle of the new incision's, after 12
+/// halvings.
 #[test]
-#[ignore = "known failure of issue 30: thin wall strips where incisions cross on Spot and the body"]
-fn crossing_incisions_stay_walled_on_spot_and_the_body() {
-    run_sets("Spot", spot(), &[0, 3, 4], 2, true);
+#[ignore = "known failure of issue 30: an entry through an old incision's side on the body"]
+fn crossing_incisions_stay_walled_on_the_body() {
     run_sets("body:24", generate::body(24), &[1, 2, 5], 2, true);
 }
 

@@ -600,7 +600,9 @@ impl LiveWalls {
         let ca: Vec<u32> = col_a.iter().map(&mut number).collect();
         let cb: Vec<u32> = col_b.iter().map(&mut number).collect();
         let mut faces = Vec::new();
-        trough::strip(&ca, &cb, u, (a, b), ra < rb, &mut faces);
+        let depth = |col: &[(Node, DVec3, f64)]| col[col.len() - 1].2;
+        let a_first = trough::deeper_first(depth(&col_a), depth(&col_b), ra < rb);
+        trough::strip(&ca, &cb, u, (a, b), a_first, &mut faces);
         // The normal of a column's nodes: square to the side there and to
         // the column (the same in the strips on either side of it).
         let square = |v: VertexId, col: &[(Node, DVec3, f64)]| {

@@ -265,7 +265,8 @@ impl WoundWalls {
             let (a, b) = (mesh.origin(h), mesh.target(h));
             let ca = columns.column(a, sides, &top, &mut nodes, &mut positions);
             let cb = columns.column(b, sides, &top, &mut nodes, &mut positions);
-            let a_first = sides.point_of[&a] < sides.point_of[&b];
+            let (pa, pb) = (sides.point_of[&a], sides.point_of[&b]);
+            let a_first = trough::deeper_first(floor.depth[pa], floor.depth[pb], pa < pb);
             let [ua, ub] = along[&h];
             trough::strip(&ca, &cb, [ua, ub], (a, b), a_first, &mut faces);
             if ca.len() > 1 || cb.len() > 1 {

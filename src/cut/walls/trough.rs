@@ -324,13 +324,12 @@ impl Columns<'_> {
 /// between the columns of `a` and `b`, row by row, each triangle with `a → b`
 /// (or its part of the row) the way the skin's boundary runs, so that skin
 /// and walls are one oriented surface. Each quad of the strip is split along
-/// the diagonal from the top of the column of the lower-numbered slit point
-/// (`a_first`: it is `a`'s) to the bottom of the other's, the same on both
-/// sides of an incision: where the two walls nearly meet (sides barely
-/// parted, and the surface's normal turning from one slit point to the
-/// next), splitting the two alike keeps them apart, where opposite
-/// diagonals would cross. Triangles that would repeat a node (against a
-/// tip's column) are left out.
+/// the diagonal from the top of `a`'s column to the bottom of `b`'s when
+/// `a_first` ([`deeper_first`]), else the other, the same on both sides of
+/// an incision: where the two walls nearly meet (sides barely parted, and
+/// the surface's normal turning from one slit point to the next), splitting
+/// the two alike keeps them apart, where opposite diagonals would cross.
+/// Triangles that would repeat a node (against a tip's column) are left out.
 pub(crate) fn strip(
     ca: &[u32],
     cb: &[u32],
@@ -367,6 +366,21 @@ pub(crate) fn strip(
                 faces.push(tri);
             }
         }
+    }
+}
+
+/// Which diagonal splits the quads of the strip from slit point `a` (its
+/// floor `depth_a` deep) to `b`: from the top of the deeper column to the
+/// bottom of the shallower, the shorter diagonal (a strip from a point
+/// 0.0028 deep to one 0.0092 deep, 0.006 apart, split the other way, left
+/// 8.7° on `body:24`); at equal depths, from the lower-numbered point
+/// (`a_before_b`). It depends only on the two slit points, so both sides of
+/// an incision split alike.
+pub(crate) fn deeper_first(depth_a: f64, depth_b: f64, a_before_b: bool) -> bool {
+    match depth_a.total_cmp(&depth_b) {
+        std::cmp::Ordering::Greater => true,
+        std::cmp::Ordering::Less => false,
+        std::cmp::Ordering::Equal => a_before_b,
     }
 }
 
