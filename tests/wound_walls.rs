@@ -338,11 +338,11 @@ fn crossing_incisions_stay_walled() {
 /// Spot holds too (1,104 steps), since a strip's quads are split along
 /// their shorter diagonal (`trough::deeper_first`; 9.5° on Spot and 8.7°
 /// on the body were strip triangles split the other way). Known to fail
-/// (issue 30 stays open): the body, at step 972 of its second seed, where
-/// the second incision entered through a side of the first, on a node of
-/// it (`EntryFixUp` with both nodes the same old node): a wall under the
-/// old side crosses a skin triangle of the new incision's, after 12
-/// halvings.
+/// (issue 30 stays open): the body, at step 972 of its second seed. There
+/// a puncture's first split and a snap left a slit of three cut edges, one
+/// side a single edge and the other through the split node, 0.0055 (0.3
+/// h̄) off its chord; the cap over that hole crosses the skin triangle
+/// beside it even with all three slit points halved six times.
 #[test]
 #[ignore = "known failure of issue 30: an entry through an old incision's side on the body"]
 fn crossing_incisions_stay_walled_on_the_body() {
