@@ -1157,8 +1157,10 @@ impl DelaunayCutter {
             l,
             y,
             reach,
-            slide,
-            self.params.guards,
+            remesh::ExitRules {
+                slide,
+                join: self.params.guards,
+            },
         ) else {
             return;
         };

@@ -1150,6 +1150,17 @@ fn nearest_end_within(mesh: &SurfaceMesh, l: HalfEdgeId, y: DVec3, reach: f64) -
         .map(|(_, v)| v)
 }
 
+/// Our additions to the exit of Figure 5.7, each off in the paper's method.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ExitRules {
+    /// [`CutParams::boundary_slide`](crate::cut::CutParams::boundary_slide),
+    /// in the mesh's units.
+    pub slide: Option<f64>,
+    /// Whether an exit into an old incision's side puts a node on its far
+    /// side too ([`join_other_side`]; the guards).
+    pub join: bool,
+}
+
 /// Figure 5.7b–d: a node at the exit point `y` of boundary edge `l` (an end
 /// of the edge within half of `reach`, or a new one; with
 /// [`CutParams::boundary_slide`](crate::cut::CutParams::boundary_slide), an
@@ -1165,8 +1176,7 @@ pub(crate) fn exit_through(
     l: HalfEdgeId,
     y: DVec3,
     reach: f64,
-    slide: Option<f64>,
-    join: bool,
+    ExitRules { slide, join }: ExitRules,
 ) -> Option<(VertexId, Vec<EdgeId>)> {
     let (u, w) = (mesh.origin(l), mesh.target(l));
     let old_side =

@@ -42,8 +42,10 @@ impl SurfaceCutter {
             l,
             y,
             reach,
-            slide,
-            self.params.guards,
+            remesh::ExitRules {
+                slide,
+                join: self.params.guards,
+            },
         ) else {
             return;
         };
