@@ -19,6 +19,7 @@ pub(crate) mod restrictions;
 pub mod score;
 mod subdivision;
 mod surface;
+pub mod tissue;
 pub mod trajectory;
 pub mod walls;
 
