@@ -373,6 +373,34 @@ impl EntryIndex {
         out
     }
 
+    /// The boundary half-edges of the faces whose boxes come within `r` of
+    /// `p` (applying the log first).
+    pub(crate) fn boundary_around(
+        &mut self,
+        mesh: &mut SurfaceMesh,
+        p: glam::DVec3,
+        r: f64,
+    ) -> Vec<HalfEdgeId> {
+        self.sync(mesh);
+        let b = Aabb {
+            min: p - glam::DVec3::splat(r),
+            max: p + glam::DVec3::splat(r),
+        };
+        let mut out = Vec::new();
+        self.bvh.query(b, |f| {
+            let f = FaceId(f);
+            if !mesh.is_face_alive(f) {
+                return;
+            }
+            for h in mesh.face_halfedges(f) {
+                if mesh.face(h.twin()).is_none() {
+                    out.push(h.twin());
+                }
+            }
+        });
+        out
+    }
+
     /// Whether `p` lies in a triangle of the planar `mesh`, its boundary
     /// included, whichever way the triangle turns (applying the log first).
     pub(crate) fn contains(&mut self, mesh: &mut SurfaceMesh, p: DVec2) -> bool {

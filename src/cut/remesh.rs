@@ -1152,13 +1152,15 @@ fn nearest_end_within(mesh: &SurfaceMesh, l: HalfEdgeId, y: DVec3, reach: f64) -
 
 /// Our additions to the exit of Figure 5.7, each off in the paper's method.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct ExitRules {
+pub(crate) struct ExitRules<'a> {
     /// [`CutParams::boundary_slide`](crate::cut::CutParams::boundary_slide),
     /// in the mesh's units.
     pub slide: Option<f64>,
-    /// Whether an exit into an old incision's side puts a node on its far
-    /// side too ([`join_other_side`]; the guards).
-    pub join: bool,
+    /// With the guards: the boundary half-edges near the exit point (from
+    /// the cutter's spatial index, [`crate::cut::EntryIndex::boundary_around`]),
+    /// among which an exit into an old incision's side finds its far side
+    /// to put a node on too ([`join_other_side`]).
+    pub join: Option<&'a [HalfEdgeId]>,
 }
 
 /// Figure 5.7b–d: a node at the exit point `y` of boundary edge `l` (an end
@@ -1176,11 +1178,12 @@ pub(crate) fn exit_through(
     l: HalfEdgeId,
     y: DVec3,
     reach: f64,
-    ExitRules { slide, join }: ExitRules,
+    ExitRules { slide, join }: ExitRules<'_>,
 ) -> Option<(VertexId, Vec<EdgeId>)> {
     let (u, w) = (mesh.origin(l), mesh.target(l));
-    let old_side =
-        (join && mesh.is_cut_edge(l.edge())).then(|| mesh.position(u).distance(mesh.position(w)));
+    let old_side = join
+        .filter(|_| mesh.is_cut_edge(l.edge()))
+        .map(|near| (near, mesh.position(u).distance(mesh.position(w))));
     let snap = 0.5 * reach;
     let z = if (mesh.position(u) - y).length() < snap {
         u
@@ -1250,8 +1253,8 @@ pub(crate) fn exit_through(
     if contracted > 0 {
         report.push(CutEvent::Contracted(contracted));
     }
-    if let Some(length) = old_side {
-        join_other_side(report, mesh, z, length);
+    if let Some((near, length)) = old_side {
+        join_other_side(report, mesh, z, length, near);
     }
     let mut forbidden: Vec<EdgeId> = Vec::new();
     for &v in exit_nodes.iter().filter(|&&v| mesh.is_vertex_alive(v)) {
@@ -1268,7 +1271,7 @@ pub(crate) fn exit_through(
 /// [`join_other_side`], as a fraction of the cut edge it went into: ten
 /// times the two sides' parting by the default `split_dilation` on an
 /// edge of h̄, and half of what the wound walls take for one node.
-const JOIN_SIDE: f64 = 0.05;
+pub(crate) const JOIN_SIDE: f64 = 0.05;
 
 /// Ours (issue 30, with the guards): exit node `z` was put in a cut edge
 /// of length `length`, a side of an old incision, where the new incision
@@ -1280,16 +1283,24 @@ const JOIN_SIDE: f64 = 0.05;
 /// point of its edge nearest `z`, when it is not at an end of the edge
 /// already and its two triangles keep their shape (5°, or the old
 /// triangle's smallest angle if less); otherwise the junction stays as
-/// it was.
-fn join_other_side(report: &mut StepReport, mesh: &mut SurfaceMesh, z: VertexId, length: f64) {
+/// it was. The far side is looked for among `near`, boundary half-edges
+/// round the exit point found before it (those the exit changed are
+/// skipped or tested as they are now).
+fn join_other_side(
+    report: &mut StepReport,
+    mesh: &mut SurfaceMesh,
+    z: VertexId,
+    length: f64,
+    near: &[HalfEdgeId],
+) {
     if !mesh.is_vertex_alive(z) {
         return;
     }
     let pz = mesh.position(z);
-    let near = JOIN_SIDE * length;
+    let within = JOIN_SIDE * length;
     let mut best: Option<(f64, HalfEdgeId, f64)> = None;
-    for g in mesh.halfedges() {
-        if mesh.face(g).is_some() || !mesh.is_cut_edge(g.edge()) {
+    for &g in near {
+        if !mesh.is_halfedge_alive(g) || mesh.face(g).is_some() || !mesh.is_cut_edge(g.edge()) {
             continue;
         }
         let (p, q) = (mesh.origin(g), mesh.target(g));
@@ -1299,7 +1310,7 @@ fn join_other_side(report: &mut StepReport, mesh: &mut SurfaceMesh, z: VertexId,
         let (pp, pq) = (mesh.position(p), mesh.position(q));
         let (d, t) = crate::geom::point_segment_distance(pz, pp, pq);
         let len = pp.distance(pq);
-        if d <= near.min(JOIN_SIDE * len)
+        if d <= within.min(JOIN_SIDE * len)
             && pz.distance(pp).min(pz.distance(pq)) > 2.0 * JOIN_SIDE * len
             && best.is_none_or(|(bd, _, _)| d < bd)
         {

@@ -35,6 +35,12 @@ impl SurfaceCutter {
             return;
         };
         let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
+        // The far side of an old slit the exit may go into, looked for
+        // round the exit point (`remesh::ExitRules::join`).
+        let near = self.params.guards.then(|| {
+            let r = remesh::JOIN_SIDE * self.mesh.edge_length(l.edge());
+            self.index.boundary_around(&mut self.mesh, y, r)
+        });
         let Some((z, forbidden)) = remesh::exit_through(
             report,
             &mut self.mesh,
@@ -44,7 +50,7 @@ impl SurfaceCutter {
             reach,
             remesh::ExitRules {
                 slide,
-                join: self.params.guards,
+                join: near.as_deref(),
             },
         ) else {
             return;
