@@ -24,7 +24,9 @@ pub struct TissueParams {
     /// lengths are this much shorter than the reference's, as living skin
     /// is stretched over the body, so that a cut gapes.
     pub pretension: f64,
-    /// Substeps per step (1–64).
+    /// Substeps in a step of 1/60 s (1–64); a shorter step takes as many
+    /// in proportion, at least one (a step of 1 ms at the default: one),
+    /// so a substep lasts about as long at any rate.
     pub substeps: u32,
     /// The share of its velocity a vertex loses each substep, in `[0, 1)`.
     pub damping: f64,

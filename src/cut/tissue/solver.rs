@@ -40,6 +40,13 @@ pub struct ContactForce {
     pub punctured: bool,
 }
 
+/// How many substeps a step of `dt` takes: `per_sixtieth` in 1/60 s, in
+/// proportion, at least one and at most 64.
+pub(super) fn substeps(per_sixtieth: u32, dt: f64) -> u32 {
+    // (Less a hair, so that 8 × (1/60) × 60 is 8, not 9.)
+    ((per_sixtieth as f64 * dt * 60.0 - 1e-9).ceil() as u32).clamp(1, 64)
+}
+
 /// The constraints of the region, as vertex slots and rest values.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Constraints {
@@ -139,7 +146,7 @@ impl Tissue {
         }
         let c = std::mem::take(&mut self.constraints);
         let p = self.params;
-        let n = p.substeps.max(1);
+        let n = substeps(p.substeps, dt);
         let h = dt / n as f64;
         let inv_h2 = 1.0 / (h * h);
         let (a_stretch, a_bend, a_tether) = (
@@ -299,5 +306,19 @@ impl Tissue {
             })
             .sum::<DVec3>();
         (n.length() > 0.0).then(|| n.normalize())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::substeps;
+
+    #[test]
+    fn a_substep_lasts_about_as_long_at_any_rate() {
+        assert_eq!(substeps(8, 1.0 / 60.0), 8);
+        assert_eq!(substeps(8, 1.0 / 30.0), 16);
+        assert_eq!(substeps(8, 1.0 / 1000.0), 1);
+        assert_eq!(substeps(8, 1.0), 64);
+        assert_eq!(substeps(1, 1.0 / 120.0), 1);
     }
 }
