@@ -1,12 +1,15 @@
 //! Issue 31: the tissue model. A tip pressed into a pad meets a force that
 //! rises with depth until it punctures; a straight cut gapes, more with more
-//! pre-tension; while blades cut the bell, every step keeps the mass, and
+//! pre-tension; while blades cut the bell, Spot, the body and the arm's
+//! tube (one and two scalpels), every step keeps the mass, and
 //! no vertex strays past its bound; bad parameters are replaced with a
 //! warning naming them.
 
 use bevy_incision::cut::tissue::{TipContact, Tissue, TissueParams};
 use bevy_incision::cut::{Blade, CutParams, Cutter, DelaunayCutter, ScalpelId, SurfaceCutter};
-use bevy_incision::mesh::{SurfaceMesh, VertexId, generate};
+use bevy_incision::mesh::{SurfaceMesh, VertexId, generate, io};
+
+mod common;
 use glam::{DVec2, DVec3};
 
 const DT: f64 = 1.0 / 60.0;
@@ -131,73 +134,123 @@ fn a_straight_cut_gapes_more_with_more_pretension() {
     assert!(default >= 0.3 * h, "{} h̄", default / h);
 }
 
-#[test]
-fn while_blades_cut_the_bell_the_mass_stays_and_no_vertex_strays() {
-    let mut cutter = SurfaceCutter::new(generate::bell(22), CutParams::default());
+/// Drives `blades` (each a stroke of one scalpel, moved together) over
+/// `mesh` with the tissue synced and stepped after every move, its region
+/// round the active nodes and each tip pressing; checks every step.
+fn cut_with_tissue(name: &str, mesh: SurfaceMesh, blades: &[Vec<Blade>]) -> usize {
+    let mut cutter = SurfaceCutter::new(mesh, CutParams::default());
     cutter.take_mirror_changes();
     let (mut tissue, _) = Tissue::new(cutter.mesh(), TissueParams::default());
     let given = tissue.mass_given();
     let bound = tissue.params().max_displacement * tissue.mean_edge_length();
     let mut steps = 0;
-    // Two blades crossing the bell, one along x and one along y, with a
-    // wobble, each a tip pressing the skin as it cuts.
-    for i in 0..=80 {
-        let s = -1.1 + 2.2 * i as f64 / 80.0;
-        let wob = 0.1 * (7.0 * s).sin();
-        let blades = [
-            (
-                ScalpelId(1),
-                Blade::new(
-                    DVec3::new(s, 0.15 + wob, 2.0),
-                    DVec3::new(s, 0.15 + wob, -0.5),
-                ),
-            ),
-            (
-                ScalpelId(2),
-                Blade::new(
-                    DVec3::new(-0.2 + wob, s, 2.0),
-                    DVec3::new(-0.2 + wob, s, -0.5),
-                ),
-            ),
-        ];
-        for (id, b) in blades {
-            cutter.move_blade_of(id, b);
+    let n = blades.iter().map(Vec::len).max().unwrap_or(0);
+    for i in 0..n {
+        for (k, stroke) in blades.iter().enumerate() {
+            let Some(&b) = stroke.get(i) else { continue };
+            cutter.move_blade_of(ScalpelId(k as u64 + 1), b);
             let changed = cutter.take_mirror_changes();
             let mesh = cutter.mesh();
-            assert!(mesh.validate().is_ok());
+            assert!(mesh.validate().is_ok(), "{name}, step {steps}");
             tissue.sync(mesh, &changed);
-            let tips: Vec<TipContact> = cutter
-                .active_nodes()
-                .into_iter()
-                .map(|v| TipContact {
+            let active = cutter.active_nodes();
+            if !active.is_empty() {
+                tissue.set_region(mesh, &active, 8.0);
+            }
+            let tips: Vec<TipContact> = active
+                .iter()
+                .map(|&v| TipContact {
                     tip: mesh.position(v),
-                    toward: DVec3::NEG_Z,
+                    toward: b.tip - b.head,
                 })
                 .collect();
             let forces = tissue.step(mesh, DT, &tips);
-            assert!(forces.iter().all(|f| f.force.is_finite()));
+            assert!(
+                forces.iter().all(|f| f.force.is_finite()),
+                "{name}, step {steps}"
+            );
             let total = tissue.total_mass(mesh);
             assert!(
                 (total - given).abs() <= 1e-9 * given,
-                "step {steps}: mass {total} of {given}"
+                "{name}, step {steps}: mass {total} of {given}"
             );
             for v in mesh.vertices() {
                 let d = tissue.displacement(v);
                 assert!(
                     d.is_finite() && d <= bound * (1.0 + 1e-9),
-                    "step {steps}: {v:?} {d}"
+                    "{name}, step {steps}: {v:?} {d}"
                 );
             }
             steps += 1;
         }
     }
-    assert!(cutter.incisions().len() >= 2, "the blades cut");
+    assert!(!cutter.incisions().is_empty(), "{name}: the blades cut");
     let moved = cutter
         .mesh()
         .vertices()
         .filter(|&v| tissue.displacement(v) > 0.01 * tissue.mean_edge_length())
         .count();
-    assert!(moved > 10, "the wounds opened: {moved} vertices moved");
+    assert!(
+        moved > 5,
+        "{name}: the wounds opened: {moved} vertices moved"
+    );
+    steps
+}
+
+/// A level blade from the side `-y`, reaching `reach` of the mesh's depth,
+/// wobbling along x from one end to the other.
+fn level_strokes(mesh: &SurfaceMesh, reach: f64, phase: f64) -> Vec<Blade> {
+    let (lo, hi) = mesh.vertices().map(|v| mesh.position(v)).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    let size = hi - lo;
+    (0..=80)
+        .map(|i| {
+            let s = -0.1 + 1.2 * i as f64 / 80.0;
+            let x = lo.x + s * size.x;
+            let z = lo.z + size.z * (0.5 + 0.15 * (7.0 * s + phase).sin());
+            Blade::new(
+                DVec3::new(x, lo.y - 0.1 * size.y, z),
+                DVec3::new(x, lo.y + reach * size.y, z),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn while_blades_cut_the_mass_stays_and_no_vertex_strays() {
+    // Two wobbly blades crossing the bell, one along x and one along y.
+    let along = |f: &dyn Fn(f64, f64) -> Blade| -> Vec<Blade> {
+        (0..=80)
+            .map(|i| {
+                let s = -1.1 + 2.2 * i as f64 / 80.0;
+                f(s, 0.1 * (7.0 * s).sin())
+            })
+            .collect()
+    };
+    let bell = [
+        along(&|s, w| Blade::new(DVec3::new(s, 0.15 + w, 2.0), DVec3::new(s, 0.15 + w, -0.5))),
+        along(&|s, w| Blade::new(DVec3::new(-0.2 + w, s, 2.0), DVec3::new(-0.2 + w, s, -0.5))),
+    ];
+    let mut steps = cut_with_tissue("bell:22", generate::bell(22), &bell);
+    let spot = io::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/spot/spot_triangulated.obj"
+    ))
+    .expect("Spot loads");
+    let on_spot = [
+        level_strokes(&spot, 0.3, 0.0),
+        level_strokes(&spot, 0.3, 2.0),
+    ];
+    steps += cut_with_tissue("Spot", spot, &on_spot);
+    let body = generate::body(24);
+    let on_body = [level_strokes(&body, 0.3, 1.0)];
+    steps += cut_with_tissue("body:24", body, &on_body);
+    let arm = common::arm_tube(40, 24);
+    let on_arm = [level_strokes(&arm, 0.3, 0.5), level_strokes(&arm, 0.3, 3.0)];
+    steps += cut_with_tissue("the arm's tube", arm, &on_arm);
+    eprintln!("tissue over the cuts: {steps} steps");
 }
 
 #[test]

@@ -12,8 +12,8 @@ mod common;
 use bevy_incision::cut::walls::{LiveWalls, WallParams, WoundWalls};
 use bevy_incision::cut::{Blade, CutEvent, CutParams, ScalpelId, SurfaceCutter};
 use bevy_incision::mesh::generate::{self, SplitMix64};
-use bevy_incision::mesh::{BuildOptions, SurfaceMesh, TriangleSoup, io};
-use common::tumble;
+use bevy_incision::mesh::{SurfaceMesh, io};
+use common::{arm_tube as tube, tumble};
 use glam::DVec3;
 use std::f64::consts::TAU;
 
@@ -23,36 +23,6 @@ fn spot() -> SurfaceMesh {
         "/assets/spot/spot_triangulated.obj"
     ))
     .expect("Spot loads")
-}
-
-/// The arm scene's limb: an open tube along x, 4 long and of radius 0.45,
-/// `rings` × `around` quads, its seam welded.
-fn tube(rings: usize, around: usize) -> SurfaceMesh {
-    let mut positions = Vec::new();
-    for i in 0..=rings {
-        let x = 4.0 * i as f64 / rings as f64;
-        for k in 0..around {
-            let a = TAU * k as f64 / around as f64;
-            positions.push(DVec3::new(x, 0.45 * a.cos(), 0.45 * a.sin()));
-        }
-    }
-    let at = |i: usize, k: usize| (i * around + k % around) as u32;
-    let mut triangles = Vec::new();
-    for i in 0..rings {
-        for k in 0..around {
-            let (a, b, c, d) = (at(i, k), at(i + 1, k), at(i + 1, k + 1), at(i, k + 1));
-            triangles.extend([[a, c, b], [a, d, c]]);
-        }
-    }
-    SurfaceMesh::from_soup(
-        &TriangleSoup {
-            positions,
-            triangles,
-            corner_uvs: None,
-        },
-        BuildOptions::default(),
-    )
-    .expect("the tube builds")
 }
 
 fn bounds(mesh: &SurfaceMesh) -> (DVec3, DVec3) {

@@ -6,7 +6,7 @@ pub mod tube;
 
 use bevy_incision::cut::Blade;
 use bevy_incision::mesh::generate::SplitMix64;
-use bevy_incision::mesh::{SurfaceMesh, TriangleSoup};
+use bevy_incision::mesh::{BuildOptions, SurfaceMesh, TriangleSoup};
 use glam::{DVec2, DVec3};
 
 pub fn p(x: f64, y: f64) -> DVec3 {
@@ -199,4 +199,34 @@ pub fn corner_set<T: Ord + Copy>(triangles: impl Iterator<Item = [T; 3]>) -> Vec
         .collect();
     out.sort_unstable();
     out
+}
+
+/// The arm scene's limb: an open tube along x, 4 long and of radius 0.45,
+/// `rings` × `around` quads, its seam welded.
+pub fn arm_tube(rings: usize, around: usize) -> SurfaceMesh {
+    let mut positions = Vec::new();
+    for i in 0..=rings {
+        let x = 4.0 * i as f64 / rings as f64;
+        for k in 0..around {
+            let a = std::f64::consts::TAU * k as f64 / around as f64;
+            positions.push(DVec3::new(x, 0.45 * a.cos(), 0.45 * a.sin()));
+        }
+    }
+    let at = |i: usize, k: usize| (i * around + k % around) as u32;
+    let mut triangles = Vec::new();
+    for i in 0..rings {
+        for k in 0..around {
+            let (a, b, c, d) = (at(i, k), at(i + 1, k), at(i + 1, k + 1), at(i, k + 1));
+            triangles.extend([[a, c, b], [a, d, c]]);
+        }
+    }
+    SurfaceMesh::from_soup(
+        &TriangleSoup {
+            positions,
+            triangles,
+            corner_uvs: None,
+        },
+        BuildOptions::default(),
+    )
+    .expect("the tube builds")
 }
