@@ -357,20 +357,7 @@ impl EntryIndex {
     /// The boundary half-edges of the faces whose boxes the segment `qp`'s box
     /// overlaps.
     pub(crate) fn boundary_near(&self, mesh: &SurfaceMesh, q: DVec2, p: DVec2) -> Vec<HalfEdgeId> {
-        let b = Aabb::around(&[q.extend(0.0), p.extend(0.0)]);
-        let mut out = Vec::new();
-        self.bvh.query(b, |f| {
-            let f = FaceId(f);
-            if !mesh.is_face_alive(f) {
-                return;
-            }
-            for h in mesh.face_halfedges(f) {
-                if mesh.face(h.twin()).is_none() {
-                    out.push(h.twin());
-                }
-            }
-        });
-        out
+        self.boundary_in(mesh, Aabb::around(&[q.extend(0.0), p.extend(0.0)]))
     }
 
     /// The boundary half-edges of the faces whose boxes come within `r` of
@@ -382,10 +369,18 @@ impl EntryIndex {
         r: f64,
     ) -> Vec<HalfEdgeId> {
         self.sync(mesh);
-        let b = Aabb {
-            min: p - glam::DVec3::splat(r),
-            max: p + glam::DVec3::splat(r),
-        };
+        let r = glam::DVec3::splat(r);
+        self.boundary_in(
+            mesh,
+            Aabb {
+                min: p - r,
+                max: p + r,
+            },
+        )
+    }
+
+    /// The boundary half-edges of the live faces whose boxes overlap `b`.
+    fn boundary_in(&self, mesh: &SurfaceMesh, b: Aabb) -> Vec<HalfEdgeId> {
         let mut out = Vec::new();
         self.bvh.query(b, |f| {
             let f = FaceId(f);

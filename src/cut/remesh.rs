@@ -1163,6 +1163,34 @@ pub(crate) struct ExitRules<'a> {
     pub join: Option<&'a [HalfEdgeId]>,
 }
 
+impl<'a> ExitRules<'a> {
+    /// The rules of a cutter with `guards` and `slide`, `near` holding the
+    /// boundary half-edges round the exit point (filled by
+    /// [`ExitRules::near_exit`]).
+    pub(crate) fn new(guards: bool, slide: Option<f64>, near: &'a Option<Vec<HalfEdgeId>>) -> Self {
+        Self {
+            slide,
+            join: near.as_deref().filter(|_| guards),
+        }
+    }
+
+    /// With the guards, the boundary half-edges round exit point `y` of
+    /// boundary edge `l`, where [`join_other_side`] looks for the far side
+    /// of an old slit the exit may go into.
+    pub(crate) fn near_exit(
+        guards: bool,
+        index: &mut crate::cut::EntryIndex,
+        mesh: &mut SurfaceMesh,
+        l: HalfEdgeId,
+        y: DVec3,
+    ) -> Option<Vec<HalfEdgeId>> {
+        guards.then(|| {
+            let r = JOIN_SIDE * mesh.edge_length(l.edge());
+            index.boundary_around(mesh, y, r)
+        })
+    }
+}
+
 /// Figure 5.7b–d: a node at the exit point `y` of boundary edge `l` (an end
 /// of the edge within half of `reach`, or a new one; with
 /// [`CutParams::boundary_slide`](crate::cut::CutParams::boundary_slide), an
@@ -1271,7 +1299,7 @@ pub(crate) fn exit_through(
 /// [`join_other_side`], as a fraction of the cut edge it went into: ten
 /// times the two sides' parting by the default `split_dilation` on an
 /// edge of h̄, and half of what the wound walls take for one node.
-pub(crate) const JOIN_SIDE: f64 = 0.05;
+const JOIN_SIDE: f64 = 0.05;
 
 /// Ours (issue 30, with the guards): exit node `z` was put in a cut edge
 /// of length `length`, a side of an old incision, where the new incision

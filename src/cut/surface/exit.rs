@@ -35,24 +35,12 @@ impl SurfaceCutter {
             return;
         };
         let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
-        // The far side of an old slit the exit may go into, looked for
-        // round the exit point (`remesh::ExitRules::join`).
-        let near = self.params.guards.then(|| {
-            let r = remesh::JOIN_SIDE * self.mesh.edge_length(l.edge());
-            self.index.boundary_around(&mut self.mesh, y, r)
-        });
-        let Some((z, forbidden)) = remesh::exit_through(
-            report,
-            &mut self.mesh,
-            a,
-            l,
-            y,
-            reach,
-            remesh::ExitRules {
-                slide,
-                join: near.as_deref(),
-            },
-        ) else {
+        let guards = self.params.guards;
+        let near = remesh::ExitRules::near_exit(guards, &mut self.index, &mut self.mesh, l, y);
+        let rules = remesh::ExitRules::new(guards, slide, &near);
+        let Some((z, forbidden)) =
+            remesh::exit_through(report, &mut self.mesh, a, l, y, reach, rules)
+        else {
             return;
         };
         let pz = self.mesh.position(z);
