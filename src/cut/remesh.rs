@@ -1164,13 +1164,12 @@ pub(crate) struct ExitRules<'a> {
 }
 
 impl<'a> ExitRules<'a> {
-    /// The rules of a cutter with `guards` and `slide`, `near` holding the
-    /// boundary half-edges round the exit point (filled by
-    /// [`ExitRules::near_exit`]).
-    pub(crate) fn new(guards: bool, slide: Option<f64>, near: &'a Option<Vec<HalfEdgeId>>) -> Self {
+    /// The rules with `slide`, `near` holding the boundary half-edges round
+    /// the exit point ([`ExitRules::near_exit`]: none without the guards).
+    pub(crate) fn new(slide: Option<f64>, near: &'a Option<Vec<HalfEdgeId>>) -> Self {
         Self {
             slide,
-            join: near.as_deref().filter(|_| guards),
+            join: near.as_deref(),
         }
     }
 
@@ -1356,12 +1355,8 @@ fn join_other_side(
     let o = mesh.origin(mesh.prev(inner));
     let (pp, pq, po) = (mesh.position(p), mesh.position(q), mesh.position(o));
     let y = pp.lerp(pq, t);
-    let smallest = |a: DVec3, b: DVec3, c: DVec3| {
-        crate::geom::triangle_angles(a, b, c)
-            .into_iter()
-            .fold(f64::INFINITY, f64::min)
-    };
-    let floor = 5f64.to_radians().min(smallest(pp, pq, po));
+    let smallest = |a: DVec3, b: DVec3, c: DVec3| min_deg(geom::triangle_angles(a, b, c));
+    let floor = smallest(pp, pq, po).min(5.0);
     if smallest(pp, y, po).min(smallest(y, pq, po)) < floor
         || mesh.can_split_edge(g.edge(), y).is_err()
     {

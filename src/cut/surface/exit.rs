@@ -35,9 +35,9 @@ impl SurfaceCutter {
             return;
         };
         let slide = self.params.boundary_slide.map(|f| f * self.scale_at(a));
-        let guards = self.params.guards;
-        let near = remesh::ExitRules::near_exit(guards, &mut self.index, &mut self.mesh, l, y);
-        let rules = remesh::ExitRules::new(guards, slide, &near);
+        let near =
+            remesh::ExitRules::near_exit(self.params.guards, &mut self.index, &mut self.mesh, l, y);
+        let rules = remesh::ExitRules::new(slide, &near);
         let Some((z, forbidden)) =
             remesh::exit_through(report, &mut self.mesh, a, l, y, reach, rules)
         else {
